@@ -1,0 +1,22 @@
+# Host side: C++17. Each part lives in its folder with its own CMakeLists.txt; a part is added
+# when its option is on and its folder has a CMakeLists.txt.
+function(cib_add_part dir)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endfunction()
+
+if(CIB_WITH_ADJUST OR CIB_WITH_MEASURE OR CIB_WITH_STATION)
+  cib_add_part(adjust)      # circular/free blocks, refraction, Ceres solver, statistics, project I/O
+endif()
+if(CIB_WITH_MEASURE OR CIB_WITH_STATION)
+  cib_add_part(render)      # synthetic camera: scene -> frames + truth
+  cib_add_part(measure)     # target detection, NCC search, LSQ matching, correspondences
+endif()
+if(CIB_WITH_STATION)
+  cib_add_part(link)        # serial backends, reliable channel, clock sync
+  cib_add_part(bus)         # LCM bridge and command validation
+  cib_add_part(capture)     # camera sources and frame <-> trigger pairing
+  cib_add_part(station)     # session store, acquisition flow, station configuration
+endif()
+cib_add_part(cli)           # `cib` and `cibd`

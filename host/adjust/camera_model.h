@@ -1,0 +1,248 @@
+// Geometry of the circular imaging block and of the camera: the one place where the formulas of
+// the thesis (seed 003) and of ../shared/spec/project-format.md are written. Templated on the
+// scalar so that Ceres' Jets, plain doubles and the renderer all use the same code.
+//
+// Frames (spec, "Frames and conventions"):
+//  * object frame: origin at the rotation centre, Y up (normal of the rotation plane), X towards the
+//    projection centre of the first image of the first circular block, Z = X x Y;
+//  * image coordinates (pixels): x = u - cx (right), y = cy - v (up); the camera looks along -z;
+//  * pixel coordinates: u column, v row, origin at the centre of the top-left pixel (OpenCV).
+#ifndef CIB_ADJUST_CAMERA_MODEL_H
+#define CIB_ADJUST_CAMERA_MODEL_H
+
+#include <cmath>
+
+namespace cib::adjust {
+
+// 3x3 matrix, row-major: m[row][col]. Plain arrays keep it usable with any scalar type.
+template <typename T>
+struct Mat3 {
+  T m[3][3];
+};
+
+template <typename T>
+Mat3<T> Multiply(const Mat3<T>& a, const Mat3<T>& b) {
+  Mat3<T> c;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) c.m[i][j] = a.m[i][0] * b.m[0][j] + a.m[i][1] * b.m[1][j] + a.m[i][2] * b.m[2][j];
+  return c;
+}
+
+// Object-to-camera rotation R(omega, phi, kappa) of thesis eq. (16); angles in radians.
+template <typename T>
+Mat3<T> RotationOpk(const T& omega, const T& phi, const T& kappa) {
+  using std::cos;
+  using std::sin;
+  const T so = sin(omega), co = cos(omega), sp = sin(phi), cp = cos(phi), sk = sin(kappa), ck = cos(kappa);
+  Mat3<T> r;
+  r.m[0][0] = cp * ck;
+  r.m[0][1] = co * sk + so * sp * ck;
+  r.m[0][2] = so * sk - co * sp * ck;
+  r.m[1][0] = -cp * sk;
+  r.m[1][1] = co * ck - so * sp * sk;
+  r.m[1][2] = so * ck + co * sp * sk;
+  r.m[2][0] = sp;
+  r.m[2][1] = -so * cp;
+  r.m[2][2] = co * cp;
+  return r;
+}
+
+// Ry(alpha) of eq. (29): the turn of the bar about the Y axis.
+template <typename T>
+Mat3<T> RotationAlpha(const T& alpha) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(alpha), s = sin(alpha), z(0.0), one(1.0);
+  return Mat3<T>{{{c, z, -s}, {z, one, z}, {s, z, c}}};
+}
+
+// Rx(nu) of the refined model (spec): roll of the camera about the bar.
+template <typename T>
+Mat3<T> RotationNu(const T& nu) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(nu), s = sin(nu), z(0.0), one(1.0);
+  return Mat3<T>{{{one, z, z}, {z, c, s}, {z, -s, c}}};
+}
+
+// Rz(theta) of the refined model (spec): transversal tilt of the bar.
+template <typename T>
+Mat3<T> RotationTheta(const T& theta) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(theta), s = sin(theta), z(0.0), one(1.0);
+  return Mat3<T>{{{c, s, z}, {-s, c, z}, {z, z, one}}};
+}
+
+// Order of the rotation product of a circular block. Eq. (28) and Appendix I use R0 * M_i (the
+// default); the element list printed as eq. (30) corresponds to M_i * R0 (offered for comparison).
+enum class RotationOrder { kBlockThenImage /* eq. 28: R0 * M */, kImageThenBlock /* eq. 30: M * R0 */ };
+
+// Pose of image i of a circular block: object-to-camera rotation and projection centre.
+template <typename T>
+struct Pose {
+  Mat3<T> cam_from_object;  // rows r1, r2, r3 of eq. (15)
+  T center[3];              // projection centre in the object frame (m)
+};
+
+// Circular block pose (spec "Circular block model"): M_i = Rz(theta) Rx(nu) Ry(alpha),
+// R_i = R(omega0, phi0, kappa0) M_i, C_i = (r cos(alpha) cos(theta), h + r sin(theta), -r sin(alpha) cos(theta)).
+// The sign of Z follows eq. (31) and the appendices (eq. 27 prints +r sin(alpha): see seeds/README).
+// Angles in radians, radius and height in metres.
+template <typename T>
+Pose<T> CircularPose(const T& omega0, const T& phi0, const T& kappa0, const T& radius, const T& height,
+                     const T& alpha, const T& theta, const T& nu,
+                     RotationOrder order = RotationOrder::kBlockThenImage) {
+  using std::cos;
+  using std::sin;
+  const Mat3<T> r0 = RotationOpk(omega0, phi0, kappa0);
+  const Mat3<T> m = Multiply(RotationTheta(theta), Multiply(RotationNu(nu), RotationAlpha(alpha)));
+  Pose<T> pose;
+  pose.cam_from_object = order == RotationOrder::kBlockThenImage ? Multiply(r0, m) : Multiply(m, r0);
+  pose.center[0] = radius * cos(alpha) * cos(theta);
+  pose.center[1] = height + radius * sin(theta);
+  pose.center[2] = -radius * sin(alpha) * cos(theta);
+  return pose;
+}
+
+// Pose of an image of a "free" block: six parameters (omega, phi, kappa in radians; X0, Y0, Z0 in m).
+template <typename T>
+Pose<T> FreePose(const T& omega, const T& phi, const T& kappa, const T& x0, const T& y0, const T& z0) {
+  Pose<T> pose;
+  pose.cam_from_object = RotationOpk(omega, phi, kappa);
+  pose.center[0] = x0;
+  pose.center[1] = y0;
+  pose.center[2] = z0;
+  return pose;
+}
+
+// Point in camera coordinates: R (P - C).
+template <typename T>
+void PointInCamera(const Pose<T>& pose, const T point_in_object[3], T point_in_camera[3]) {
+  const T d[3] = {point_in_object[0] - pose.center[0], point_in_object[1] - pose.center[1],
+                  point_in_object[2] - pose.center[2]};
+  for (int i = 0; i < 3; ++i)
+    point_in_camera[i] = pose.cam_from_object.m[i][0] * d[0] + pose.cam_from_object.m[i][1] * d[1] +
+                         pose.cam_from_object.m[i][2] * d[2];
+}
+
+// Collinearity, eq. (15): ideal image coordinates (pixels, y up) of a point given in camera
+// coordinates. Returns false for a point behind the camera (z >= 0: the camera looks along -z).
+template <typename T>
+bool ProjectCollinear(const T& c, const T point_in_camera[3], T* x, T* y) {
+  if (!(point_in_camera[2] < T(0.0))) return false;
+  *x = -c * point_in_camera[0] / point_in_camera[2];
+  *y = -c * point_in_camera[1] / point_in_camera[2];
+  return true;
+}
+
+// Interior orientation of the spec's "camera" object. Units: c, cx, cy in pixels; a, b
+// dimensionless; k1, k2, k3 in px^-2, px^-4, px^-6; p1, p2 in px^-1 (radii measured in pixels).
+struct CameraIntrinsics {
+  int width = 0, height = 0;  // image size (px)
+  double c = 0.0;             // camera constant (px)
+  double cx = 0.0, cy = 0.0;  // principal point (px, pixel coordinates)
+  double a = 1.0, b = 0.0;    // affinity and skew of eq. (17)
+  double k1 = 0.0, k2 = 0.0, k3 = 0.0;  // radial distortion of eq. (20)
+  double p1 = 0.0, p2 = 0.0;            // decentring distortion of eq. (20)
+};
+
+// Correction of an observation (thesis eq. 17 then eq. 20): observed image coordinates (x, y)
+// (pixels, principal-point centred, y up) -> corrected (x_corr, y_corr), comparable with the
+// collinearity projection. T may be a Jet when intrinsics are self-calibrated; dist holds
+// {a, b, k1, k2, k3, p1, p2}.
+template <typename T>
+void CorrectObservation(const T dist[7], const T& x, const T& y, T* x_corr, T* y_corr) {
+  const T& a = dist[0];
+  const T& b = dist[1];
+  const T& k1 = dist[2];
+  const T& k2 = dist[3];
+  const T& k3 = dist[4];
+  const T& p1 = dist[5];
+  const T& p2 = dist[6];
+  // eq. (17) with the principal point already removed: x_l = x + b y, y_l = a y.
+  const T xl = x + b * y;
+  const T yl = a * y;
+  // eq. (20): x_l r^-1 (k1 r^3 + k2 r^5 + k3 r^7) = x_l (k1 r^2 + k2 r^4 + k3 r^6).
+  const T r2 = xl * xl + yl * yl;
+  const T radial = k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+  *x_corr = xl + xl * radial + p1 * (r2 + T(2.0) * xl * xl) + T(2.0) * p2 * xl * yl;
+  *y_corr = yl + yl * radial + p2 * (r2 + T(2.0) * yl * yl) + T(2.0) * p1 * xl * yl;
+}
+
+// The seven correction parameters of an intrinsics value, in the order CorrectObservation takes.
+inline void DistortionArray(const CameraIntrinsics& cam, double dist[7]) {
+  dist[0] = cam.a;
+  dist[1] = cam.b;
+  dist[2] = cam.k1;
+  dist[3] = cam.k2;
+  dist[4] = cam.k3;
+  dist[5] = cam.p1;
+  dist[6] = cam.p2;
+}
+
+// Inverse of CorrectObservation, for rendering: the observed (x, y) whose correction is
+// (x_corr, y_corr). Newton's method on the 2x2 system; converges in a few steps for any
+// distortion a real lens has. Returns false if it did not converge to 1e-10 px.
+inline bool UncorrectObservation(const CameraIntrinsics& cam, double x_corr, double y_corr, double* x,
+                                 double* y) {
+  double dist[7];
+  DistortionArray(cam, dist);
+  // Start from the inverse of the linear part (eq. 17).
+  double yo = y_corr / cam.a;
+  double xo = x_corr - cam.b * yo;
+  for (int it = 0; it < 50; ++it) {
+    double fx, fy;
+    CorrectObservation(dist, xo, yo, &fx, &fy);
+    const double ex = fx - x_corr, ey = fy - y_corr;
+    if (std::abs(ex) < 1e-10 && std::abs(ey) < 1e-10) {
+      *x = xo;
+      *y = yo;
+      return true;
+    }
+    // Numerical Jacobian (central differences, 1e-4 px): the function is a low-order polynomial.
+    const double h = 1e-4;
+    double fxp, fyp, fxm, fym, gxp, gyp, gxm, gym;
+    CorrectObservation(dist, xo + h, yo, &fxp, &fyp);
+    CorrectObservation(dist, xo - h, yo, &fxm, &fym);
+    CorrectObservation(dist, xo, yo + h, &gxp, &gyp);
+    CorrectObservation(dist, xo, yo - h, &gxm, &gym);
+    const double j11 = (fxp - fxm) / (2 * h), j21 = (fyp - fym) / (2 * h);
+    const double j12 = (gxp - gxm) / (2 * h), j22 = (gyp - gym) / (2 * h);
+    const double det = j11 * j22 - j12 * j21;
+    if (!(std::abs(det) > 1e-12)) return false;
+    xo -= (j22 * ex - j12 * ey) / det;
+    yo -= (-j21 * ex + j11 * ey) / det;
+  }
+  return false;
+}
+
+// Pixel <-> image coordinates (spec): x = u - cx, y = cy - v.
+inline void PixelToImage(const CameraIntrinsics& cam, double u, double v, double* x, double* y) {
+  *x = u - cam.cx;
+  *y = cam.cy - v;
+}
+inline void ImageToPixel(const CameraIntrinsics& cam, double x, double y, double* u, double* v) {
+  *u = cam.cx + x;
+  *v = cam.cy - y;
+}
+
+// Where a point appears in the image (pixel coordinates, with distortion): collinearity, then the
+// inverse of the observation correction. Returns false behind the camera or if the inversion fails.
+inline bool ProjectToPixel(const CameraIntrinsics& cam, const Pose<double>& pose, const double point_in_object[3],
+                           double* u, double* v) {
+  double pc[3], xc, yc, x, y;
+  PointInCamera(pose, point_in_object, pc);
+  if (!ProjectCollinear(cam.c, pc, &xc, &yc)) return false;
+  if (!UncorrectObservation(cam, xc, yc, &x, &y)) return false;
+  ImageToPixel(cam, x, y, u, v);
+  return true;
+}
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double DegToRad(double deg) { return deg * kPi / 180.0; }
+constexpr double RadToDeg(double rad) { return rad * 180.0 / kPi; }
+
+}  // namespace cib::adjust
+
+#endif  // CIB_ADJUST_CAMERA_MODEL_H

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs exactly the Debian 12 packages CIB Station needs to build, test and run.
+# Idempotent: packages already present are left alone; apt-get update runs only when
+# something is missing. The one list of packages is DEBIAN_PACKAGES below.
+set -euo pipefail
+
+DEBIAN_PACKAGES=(
+  # build
+  cmake ninja-build g++ pkg-config git
+  # adjustment and geometry
+  libceres-dev libeigen3-dev
+  # image capture, rendering and measurement (aruco lives in contrib)
+  libopencv-dev libopencv-contrib-dev
+  # serial ports and host GPIO lines
+  libserialport-dev libgpiod-dev
+  # the protocol and the bus (lcm.pc needs glib's pkg-config file)
+  liblcm-dev liblcm-bin libglib2.0-dev
+  # command line, configuration, JSON, logging
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libspdlog-dev
+  # tests: unit tests, the libFuzzer harness with sanitizers
+  libgtest-dev clang libclang-rt-14-dev
+  # firmware images and hardware-in-the-loop
+  gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
+  # python tools (scripted acquisition, plots, benchmarks)
+  python3 python3-venv python3-pip
+)
+
+missing=()
+for p in "${DEBIAN_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  echo "setup: installing ${#missing[@]} Debian packages: ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+else
+  echo "setup: all ${#DEBIAN_PACKAGES[@]} Debian packages present"
+fi
