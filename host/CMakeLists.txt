@@ -7,7 +7,8 @@ function(cib_add_part dir)
 endfunction()
 
 if(CIB_WITH_ADJUST OR CIB_WITH_MEASURE OR CIB_WITH_STATION)
-  cib_add_part(adjust)      # circular/free blocks, refraction, Ceres solver, statistics, project I/O
+  cib_add_part(adjust/refraction)  # ray models through a water surface (flat, wave, flat port)
+  cib_add_part(adjust)      # circular/free blocks, Ceres solver, statistics, project I/O
 endif()
 if(CIB_WITH_MEASURE OR CIB_WITH_STATION)
   cib_add_part(render)      # synthetic camera: scene -> frames + truth
