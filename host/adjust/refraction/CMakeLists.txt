@@ -1,0 +1,18 @@
+# Ray models through a water surface (issue 7): flat plane, harmonic wave surface, flat-port housing.
+# Depends only on Eigen; the Jet wrappers (refraction_jet.h) need Ceres' headers, which come with the
+# Ceres target linked as a usage requirement.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+
+add_library(cib_refraction STATIC
+  surfaces.cc
+  snell.cc
+  flat_refraction.cc
+)
+target_include_directories(cib_refraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
+target_link_libraries(cib_refraction PUBLIC Eigen3::Eigen Ceres::ceres)
+
+# Speed benchmark (tools/bench/refraction, docs/bench/refraction.md).
+if(EXISTS ${PROJECT_SOURCE_DIR}/tools/bench/refraction/CMakeLists.txt)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tools/bench/refraction ${CMAKE_BINARY_DIR}/tools/bench/refraction)
+endif()

@@ -1,0 +1,73 @@
+// Ceres-friendly entry points: the refraction point for double or ceres::Jet inputs, so a templated
+// cost functor (AutoDiffCostFunction) can call the ray models like any other function.
+//
+// The documented Ceres pattern for an implicitly defined function (Ceres "Interfacing with Automatic
+// Differentiation"): solve with the scalar parts (Jet::a) only, then fill the derivative parts (Jet::v)
+// with the chain rule through the Jacobian of the implicit function theorem,
+//   S.v = dS/dC C.v + dS/dP P.v + dS/dH H.v + dS/dn n.v (+ dS/da_j a_j.v + dS/db_j b_j.v),
+// so AutoDiff never differentiates the iteration. Overloads: a plain-double one and one per Jet size.
+//
+// On a status other than kOk the outputs are untouched; a cost functor should then return false
+// (Ceres treats the step as infeasible). The engine should reject such observations up front, at the
+// initial values, with the status name as the reason.
+#ifndef CIB_ADJUST_REFRACTION_REFRACTION_JET_H
+#define CIB_ADJUST_REFRACTION_REFRACTION_JET_H
+
+#include <ceres/jet.h>
+
+#include <Eigen/Core>
+
+#include "adjust/camera_model.h"
+#include "flat_refraction.h"
+#include "refraction_status.h"
+
+namespace cib::adjust::refraction {
+
+// --- flat surface -------------------------------------------------------------------------------
+
+// Refraction point S (object frame, m) of the point P in water seen from C, plane normal.X = H
+// (normal: unit, fixed, into the air), water index n.
+inline RefractionStatus RefractionPointFlat(const double C[3], const double P[3], const double& H, const double& n,
+                                            const Eigen::Vector3d& normal, double S[3]) {
+  const PlaneSurface plane{normal, H, n};
+  FlatRefraction r;
+  const RefractionStatus st =
+      RefractFlat(Eigen::Vector3d(C[0], C[1], C[2]), Eigen::Vector3d(P[0], P[1], P[2]), plane, &r, false);
+  if (st != RefractionStatus::kOk) return st;
+  for (int i = 0; i < 3; ++i) S[i] = r.point[i];
+  return st;
+}
+
+template <int N>
+RefractionStatus RefractionPointFlat(const ceres::Jet<double, N> C[3], const ceres::Jet<double, N> P[3],
+                                     const ceres::Jet<double, N>& H, const ceres::Jet<double, N>& n,
+                                     const Eigen::Vector3d& normal, ceres::Jet<double, N> S[3]) {
+  const PlaneSurface plane{normal, H.a, n.a};
+  FlatRefraction r;
+  const RefractionStatus st = RefractFlat(Eigen::Vector3d(C[0].a, C[1].a, C[2].a),
+                                          Eigen::Vector3d(P[0].a, P[1].a, P[2].a), plane, &r, true);
+  if (st != RefractionStatus::kOk) return st;
+  for (int i = 0; i < 3; ++i) {
+    S[i].a = r.point[i];
+    S[i].v = r.d_offset[i] * H.v + r.d_index[i] * n.v;
+    for (int j = 0; j < 3; ++j) S[i].v += r.d_center(i, j) * C[j].v + r.d_point(i, j) * P[j].v;
+  }
+  return st;
+}
+
+// Image coordinates (pixels, y up; camera constant c in px) of a point in water seen through a flat
+// surface: refraction point, then the collinearity of eq. (15). False (with *status) when the ray
+// model has no answer or S is behind the camera (then *status stays kOk).
+template <typename T>
+bool ProjectThroughPlane(const Pose<T>& pose, const T point_in_object[3], const T& H, const T& n,
+                         const Eigen::Vector3d& normal, const T& c, T* x, T* y, RefractionStatus* status) {
+  T s[3], pc[3];
+  *status = RefractionPointFlat(pose.center, point_in_object, H, n, normal, s);
+  if (*status != RefractionStatus::kOk) return false;
+  PointInCamera(pose, s, pc);
+  return ProjectCollinear(c, pc, x, y);
+}
+
+}  // namespace cib::adjust::refraction
+
+#endif
