@@ -95,7 +95,9 @@ target_link_libraries(cib_codes PUBLIC cib_codes_enum)
 # C++ types (header only) for the host.
 add_library(cib_proto_cpp INTERFACE)
 add_dependencies(cib_proto_cpp cib_proto_generate)
-target_include_directories(cib_proto_cpp INTERFACE ${gen}/cpp ${gen}/c ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# SYSTEM: warnings in generated code are not ours to fix.
+target_include_directories(cib_proto_cpp SYSTEM INTERFACE ${gen}/cpp ${gen}/c ${gen}/lcm_include)
+target_include_directories(cib_proto_cpp INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 # cib-codes: prints the code list (docs/codes.csv is its --csv output).
 add_executable(cib-codes codes_main.c)

@@ -75,11 +75,12 @@ enum cib_event_rx_verdict cib_event_rx_accept(struct cib_event_rx *rx, uint16_t 
 
 int cib_event_rx_missing(const struct cib_event_rx *rx, uint16_t *first, uint16_t *last) {
   if (!rx->synced) return 0;
-  /* Scan from the oldest bit towards the newest for the first run of zeros. */
-  for (int k = CIB_EVENT_WINDOW - 1; k >= 1; k--) {
+  /* Scan from the oldest bit towards the newest for the first run of zeros. The newest (k = 0) can be
+   * missing too, after cib_event_rx_note_sent. */
+  for (int k = CIB_EVENT_WINDOW - 1; k >= 0; k--) {
     if (rx->seen >> k & 1u) continue;
     int end = k;
-    while (end - 1 >= 1 && !(rx->seen >> (end - 1) & 1u)) end--;
+    while (end - 1 >= 0 && !(rx->seen >> (end - 1) & 1u)) end--;
     *first = (uint16_t)(rx->highest - k);
     *last = (uint16_t)(rx->highest - end);
     return 1;
@@ -96,4 +97,15 @@ void cib_event_rx_forget_before(struct cib_event_rx *rx, uint16_t seq) {
     return;
   }
   for (int k = back + 1; k < CIB_EVENT_WINDOW; k++) rx->seen |= (uint64_t)1 << k;
+}
+
+void cib_event_rx_note_sent(struct cib_event_rx *rx, uint16_t next_seq) {
+  if (!rx->synced) return;
+  const uint16_t last_sent = (uint16_t)(next_seq - 1);
+  const int32_t ahead = cib_seq_diff(rx->highest, last_sent);
+  if (ahead <= 0) return;
+  /* Move the window to the last event sent, leaving the ones not seen as missing. */
+  rx->seen = ahead >= 64 ? 0 : rx->seen << ahead;
+  rx->highest = last_sent;
+  rx->gaps_opened++;
 }

@@ -31,25 +31,17 @@ static int frame_slot(struct cib_rel_tx_slot *s, uint8_t flags, const uint8_t *p
   return n != 0;
 }
 
-void cib_rel_tx_resync(struct cib_rel_tx *tx) {
-  tx->synced = 0;
-  /* The frames in flight were encoded without SYNC: the receiver, reset, would drop them. Since the
-   * oldest is retransmitted first and alone carries the new base, re-flag only what is needed: the
-   * firmware accepts a SYNC frame as the new start, and then the following seqs in order. */
-  int oldest = -1;
+int cib_rel_tx_resync(struct cib_rel_tx *tx, uint16_t *dropped, int max) {
+  int n = 0;
   for (int i = 0; i < CIB_TX_WINDOW; i++) {
     struct cib_rel_tx_slot *s = &tx->slots[i];
     if (!s->used) continue;
-    if (oldest < 0 || cib_seq_diff(tx->slots[oldest].seq, s->seq) < 0) oldest = i;
+    if (n < max && dropped != NULL) dropped[n] = s->seq;
+    n++;
+    s->used = 0;
   }
-  if (oldest < 0) return;
-  struct cib_rel_tx_slot *s = &tx->slots[oldest];
-  /* Recover the payload from the stored frame: decode it back (it is our own, well-formed). */
-  uint8_t raw[CIB_FRAME_MAX_RAW];
-  const size_t raw_len = cib_cobs_decode(s->wire, (size_t)s->wire_len - 1, raw, sizeof raw);
-  if (raw_len == (size_t)-1 || raw_len < CIB_FRAME_HEADER + CIB_FRAME_CRC) return;
-  frame_slot(s, (uint8_t)(raw[2] | CIB_FLAG_SYNC), raw + CIB_FRAME_HEADER, raw_len - CIB_FRAME_HEADER - CIB_FRAME_CRC);
-  s->deadline_us = 0; /* due at once */
+  tx->synced = 0;
+  return n;
 }
 
 int cib_rel_tx_in_flight(const struct cib_rel_tx *tx) {
@@ -65,6 +57,10 @@ int cib_rel_tx_send(struct cib_rel_tx *tx, const uint8_t *payload, size_t len, u
    * must not let a later seq become the base. */
   const int window = tx->synced ? CIB_TX_WINDOW : 1;
   if (cib_rel_tx_in_flight(tx) >= window) return CIB_ERR_QUEUE_FULL;
+  /* The window is contiguous: nothing beyond the oldest unacknowledged command + window, so the
+   * receiver is never further ahead of a command whose ack was lost than its ack history reaches. */
+  for (int i = 0; i < CIB_TX_WINDOW; i++)
+    if (tx->slots[i].used && cib_seq_diff(tx->slots[i].seq, tx->next_seq) >= window) return CIB_ERR_QUEUE_FULL;
   struct cib_rel_tx_slot *s = NULL;
   for (int i = 0; i < CIB_TX_WINDOW; i++)
     if (!tx->slots[i].used) {

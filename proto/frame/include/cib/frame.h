@@ -159,9 +159,13 @@ struct cib_rel_tx {
  * the initial timeout and the number of transmissions before a command is given up. */
 void cib_rel_tx_init(struct cib_rel_tx *tx, uint16_t first_seq, uint32_t initial_rto_us, uint8_t max_tries);
 
-/* Start again with SYNC frames, e.g. after the firmware was reset (its boot id changed). Commands in
- * flight are kept and will be retransmitted with the SYNC flag. */
-void cib_rel_tx_resync(struct cib_rel_tx *tx);
+/* The firmware was reset (its boot id changed): it lost its state and its command history. The
+ * commands in flight are dropped, since whether each was executed before the reset is unknowable and
+ * executing one again on a reset machine (a relative move, a block) would be wrong: their seqs are
+ * written to dropped[0 .. max-1] and their number returned, so that the caller can decide what to
+ * send again after it has re-identified and re-configured the firmware. The next command carries
+ * SYNC. The caller must also drop acks of the previous boot (cib.ack carries the boot id). */
+int cib_rel_tx_resync(struct cib_rel_tx *tx, uint16_t *dropped, int max);
 
 /* Frame a command for sending now. On success returns CIB_OK, stores its seq and points *wire at the
  * bytes to write (valid until the slot is freed). Returns CIB_ERR_QUEUE_FULL when the window is full
@@ -182,7 +186,7 @@ int cib_rel_tx_in_flight(const struct cib_rel_tx *tx);
 
 /* ---- reliable commands, firmware side ----------------------------------------------------- */
 
-#define CIB_RX_ACK_HISTORY 8  /* acks remembered for duplicate suppression */
+#define CIB_RX_ACK_HISTORY 8  /* acks remembered for duplicate suppression (> CIB_TX_WINDOW) */
 #define CIB_ACK_MAX 64        /* largest stored ack payload (bytes) */
 
 enum cib_rel_rx_verdict {
@@ -271,6 +275,10 @@ enum cib_event_rx_verdict cib_event_rx_accept(struct cib_event_rx *rx, uint16_t 
 /* The oldest run of missing events inside the window, as first..last (inclusive). Returns 1 if there
  * is one, 0 if nothing is missing. */
 int cib_event_rx_missing(const struct cib_event_rx *rx, uint16_t *first, uint16_t *last);
+
+/* The firmware reported (in its status) that next_seq is the seq of its next event: events before it
+ * that never arrived count as missing, so even a lost last event is noticed. */
+void cib_event_rx_note_sent(struct cib_event_rx *rx, uint16_t next_seq);
 
 /* Give up on events older than seq (the firmware reported them lost): they no longer count as missing. */
 void cib_event_rx_forget_before(struct cib_event_rx *rx, uint16_t seq);
