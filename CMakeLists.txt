@@ -35,6 +35,10 @@ function(cib_sanitize target)
     target_compile_options(${target} PRIVATE ${CIB_SANITIZER_FLAGS})
     target_link_options(${target} PRIVATE ${CIB_SANITIZER_FLAGS})
   endif()
+  if(CIB_FUZZ)
+    # Coverage instrumentation, so that the fuzzer sees the code of these libraries.
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
 endfunction()
 
 add_subdirectory(proto)
