@@ -22,6 +22,8 @@ option(CIB_WITH_FIRMWARE "Firmware core, the emulator and their tests" ON)
 option(CIB_WITH_ADJUST "Adjustment engine" ON)
 option(CIB_WITH_MEASURE "Synthetic camera and image measurement" ON)
 option(CIB_WITH_STATION "Link, bus, capture, daemon and CLI" ON)
+set(CIB_ARM_IMAGE_DIR "" CACHE PATH
+    "Build folder of the Cortex-M images (preset arm): enables the QEMU hardware-in-the-loop tests")
 
 add_compile_options(-Wall -Wextra)
 if(CIB_WERROR)
