@@ -8,6 +8,7 @@ add_library(cib_refraction STATIC
   surfaces.cc
   snell.cc
   flat_refraction.cc
+  wave_refraction.cc
 )
 target_include_directories(cib_refraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
 target_link_libraries(cib_refraction PUBLIC Eigen3::Eigen Ceres::ceres)

@@ -20,6 +20,7 @@
 #include "adjust/camera_model.h"
 #include "flat_refraction.h"
 #include "refraction_status.h"
+#include "wave_refraction.h"
 
 namespace cib::adjust::refraction {
 
@@ -63,6 +64,67 @@ bool ProjectThroughPlane(const Pose<T>& pose, const T point_in_object[3], const 
                          const Eigen::Vector3d& normal, const T& c, T* x, T* y, RefractionStatus* status) {
   T s[3], pc[3];
   *status = RefractionPointFlat(pose.center, point_in_object, H, n, normal, s);
+  if (*status != RefractionStatus::kOk) return false;
+  PointInCamera(pose, s, pc);
+  return ProjectCollinear(c, pc, x, y);
+}
+
+// --- wave surface ------------------------------------------------------------------------------
+
+// Refraction point through a wave surface. `geometry` supplies what is known and fixed (normal,
+// direction, count and wavenumbers k_j); H, n and the coefficients a[j], b[j] (j < geometry.count)
+// come as scalars so they can be estimated. The a_m, b_m, offset_m and n stored in `geometry` are
+// ignored.
+inline RefractionStatus RefractionPointWave(const double C[3], const double P[3], const double& H, const double& n,
+                                            const double* a, const double* b, const WaveSurface& geometry,
+                                            double S[3], const WaveSolveOptions& options = WaveSolveOptions()) {
+  WaveSurface w = geometry;
+  w.offset_m = H;
+  w.n = n;
+  for (int j = 0; j < w.count; ++j) w.waves[j].a_m = a[j], w.waves[j].b_m = b[j];
+  WaveSolveOptions o = options;
+  o.with_derivatives = false;
+  WaveRefraction r;
+  const RefractionStatus st =
+      RefractWave(Eigen::Vector3d(C[0], C[1], C[2]), Eigen::Vector3d(P[0], P[1], P[2]), w, &r, o);
+  if (st != RefractionStatus::kOk) return st;
+  for (int i = 0; i < 3; ++i) S[i] = r.point[i];
+  return st;
+}
+
+template <int N>
+RefractionStatus RefractionPointWave(const ceres::Jet<double, N> C[3], const ceres::Jet<double, N> P[3],
+                                     const ceres::Jet<double, N>& H, const ceres::Jet<double, N>& n,
+                                     const ceres::Jet<double, N>* a, const ceres::Jet<double, N>* b,
+                                     const WaveSurface& geometry, ceres::Jet<double, N> S[3],
+                                     const WaveSolveOptions& options = WaveSolveOptions()) {
+  WaveSurface w = geometry;
+  w.offset_m = H.a;
+  w.n = n.a;
+  for (int j = 0; j < w.count; ++j) w.waves[j].a_m = a[j].a, w.waves[j].b_m = b[j].a;
+  WaveSolveOptions o = options;
+  o.with_derivatives = true;
+  WaveRefraction r;
+  const RefractionStatus st = RefractWave(Eigen::Vector3d(C[0].a, C[1].a, C[2].a),
+                                          Eigen::Vector3d(P[0].a, P[1].a, P[2].a), w, &r, o);
+  if (st != RefractionStatus::kOk) return st;
+  for (int i = 0; i < 3; ++i) {
+    S[i].a = r.point[i];
+    S[i].v = r.d_offset[i] * H.v + r.d_index[i] * n.v;
+    for (int j = 0; j < 3; ++j) S[i].v += r.d_center(i, j) * C[j].v + r.d_point(i, j) * P[j].v;
+    for (int j = 0; j < w.count; ++j) S[i].v += r.d_a(i, j) * a[j].v + r.d_b(i, j) * b[j].v;
+  }
+  return st;
+}
+
+// Image coordinates (px, y up) of a point in water seen through a wave surface (see
+// ProjectThroughPlane).
+template <typename T>
+bool ProjectThroughWave(const Pose<T>& pose, const T point_in_object[3], const T& H, const T& n, const T* a,
+                        const T* b, const WaveSurface& geometry, const T& c, T* x, T* y, RefractionStatus* status,
+                        const WaveSolveOptions& options = WaveSolveOptions()) {
+  T s[3], pc[3];
+  *status = RefractionPointWave(pose.center, point_in_object, H, n, a, b, geometry, s, options);
   if (*status != RefractionStatus::kOk) return false;
   PointInCamera(pose, s, pc);
   return ProjectCollinear(c, pc, x, y);
