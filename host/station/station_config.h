@@ -1,0 +1,87 @@
+// Station configuration: the TOML file an operator edits (see docs/station.md for every key).
+// Loading validates every value; an error is one line naming the file, the key and the problem,
+// e.g. "station.toml: mechanics.gear_ratio: must be an integer in 1 .. 10000 (got -3)".
+#ifndef CIB_STATION_STATION_CONFIG_H
+#define CIB_STATION_STATION_CONFIG_H
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "units.h"
+
+namespace cib::station {
+
+// Invalid configuration: what() is the one-line message; key() the offending key.
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(const std::string& key, const std::string& message) : std::runtime_error(message), key_(key) {}
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string key_;
+};
+
+struct StationConfig {
+  // [station] which serial port: "auto" (by USB ids), or a path (a pty for the emulator or QEMU).
+  std::string port = "auto";
+  int usb_vid = -1, usb_pid = -1;  // -1: any
+  std::string usb_serial;          // empty: any
+
+  // [mechanics]
+  Drive drive;                        // microsteps_per_rev, gear_ratio
+  double max_speed_deg_s = 30.0;      // bar speed (deg/s)
+  double acceleration_deg_s2 = 60.0;  // (deg/s^2)
+  double jerk_deg_s3 = 0.0;           // (deg/s^3); 0 = trapezoidal profile
+  double step_pulse_us = 2.0;         // STEP high time (us)
+  double backlash_takeup_deg = 0.5;   // overshoot before each stop (deg)
+  int approach_direction = 1;         // +1 / -1
+
+  // [homing]
+  int homing_direction = -1;
+  double homing_fast_deg_s = 10.0, homing_slow_deg_s = 1.0;
+  double homing_backoff_deg = 2.0;
+  double home_offset_deg = 0.0;         // bar angle of the switch edge (deg)
+  double home_debounce_ms = 5.0;
+  double lost_steps_threshold_deg = 0.05;
+
+  // [trigger]
+  double trigger_pulse_ms = 100.0;
+  double focus_lead_ms = 0.0;           // 0: no focus line
+  double min_trigger_interval_ms = 500.0;
+  double settle_ms = 500.0;
+  double exposure_timeout_ms = 1000.0;  // 0: no flash-sync feedback
+  int trigger_retries = 2;
+
+  // [safety]
+  double heartbeat_timeout_ms = 2000.0;  // 0: off
+  double motor_idle_timeout_s = 60.0;    // 0: never
+
+  // [camera] "synthetic", "v4l2:/dev/videoN", "gstreamer:PIPELINE", "files:DIR"
+  std::string camera_source = "synthetic";
+  std::string scene;                     // scene file of the synthetic camera ("" = built-in default)
+  double frame_timeout_ms = 5000.0;      // a trigger with no frame after this is re-shot
+  int max_reshoots = 3;                  // per stop, then the stop is flagged
+
+  // [blocks]
+  int stops_per_block = 30;
+  int blocks = 2;                        // 1 or 2 (block II after turning the camera 180 deg)
+  int block_direction = 1;
+  std::vector<double> positions_deg;     // explicit stop angles (deg); empty = equal spacing
+
+  // [output]
+  std::string output_folder = "sessions";
+
+  // [bus]
+  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+};
+
+// Parse and validate a TOML document; `origin` names it in error messages (a file name).
+StationConfig ParseStationConfig(const std::string& toml_text, const std::string& origin);
+// Read, parse and validate a TOML file.
+StationConfig LoadStationConfig(const std::string& path);
+
+}  // namespace cib::station
+
+#endif

@@ -1,0 +1,3 @@
+add_executable(station_config_test station_config_test.cc)
+target_link_libraries(station_config_test PRIVATE cib_station GTest::gtest_main)
+gtest_discover_tests(station_config_test)
