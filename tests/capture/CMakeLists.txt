@@ -1,0 +1,3 @@
+add_executable(frame_pairer_test frame_pairer_test.cc)
+target_link_libraries(frame_pairer_test PRIVATE cib_capture GTest::gtest_main)
+gtest_discover_tests(frame_pairer_test)
