@@ -231,7 +231,7 @@ inline void ImageToPixel(const CameraIntrinsics& cam, double x, double y, double
 // inverse of the observation correction. Returns false behind the camera or if the inversion fails.
 inline bool ProjectToPixel(const CameraIntrinsics& cam, const Pose<double>& pose, const double point_in_object[3],
                            double* u, double* v) {
-  double pc[3], xc, yc, x, y;
+  double pc[3], xc = 0.0, yc = 0.0, x = 0.0, y = 0.0;  // initialised: keeps -Wuninitialized quiet when inlined
   PointInCamera(pose, point_in_object, pc);
   if (!ProjectCollinear(cam.c, pc, &xc, &yc)) return false;
   if (!UncorrectObservation(cam, xc, yc, &x, &y)) return false;

@@ -1,0 +1,187 @@
+// The adjustment engine: a cib-project/1 Project turned into a Ceres problem (problem_builder.cc),
+// checked for its datum (datum_check.cc), solved (solver.cc), with precision and reliability computed
+// through the Schur structure (statistics.cc) and data snooping (snooping.cc). Result writing lives in
+// result_io.cc. The layers only meet in this header.
+#ifndef CIB_ADJUST_ADJUSTMENT_H
+#define CIB_ADJUST_ADJUSTMENT_H
+
+#include <array>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <ceres/ceres.h>
+
+#include "project.h"
+
+namespace cib::adjust {
+
+// Options of one adjustment, with defaults that reproduce the thesis's estimation.
+struct AdjustOptions {
+  int max_iterations = 100;
+  int num_threads = 1;
+  double function_tolerance = 1e-14;    // relative change of the cost (Ceres)
+  double parameter_tolerance = 1e-12;   // relative step size (Ceres)
+  bool staged_fallback = true;          // thesis 6.1: release parameter groups one by one if the direct solve fails
+  bool numeric_rank_check = true;       // factor the reduced normal matrix at the initial values before solving
+  bool statistics = true;               // covariances, redundancy numbers, standardized residuals
+  bool snooping = false;                // data snooping with iterative rejection (thesis 6.4.2)
+  double snoop_alpha = 0.001;           // significance level of the two-sided test on w
+  double delta0 = 4.13;                 // non-centrality (alpha = 0.001, beta = 0.2)
+  int max_snoop_rounds = 100;
+  double hard_distance_sigma_m = 1e-7;  // sigma that stands for a hard distance constraint (sigma 0 in the input)
+  bool verbose = false;
+  // Throws std::invalid_argument naming the bad option.
+  void Check() const;
+};
+
+// One parameter block of the problem (Ceres owns nothing of it: the values live in Adjustment).
+struct ParamBlock {
+  std::string name;                      // e.g. "I.block", "I-03.image", "P17"
+  double* data = nullptr;
+  int size = 0;
+  std::vector<int> free_local;           // free coordinates (local indices)
+  std::vector<std::string> coord_names;  // one name per coordinate
+  int point = -1;                        // point index if this is a point block
+  bool eliminated = false;               // eliminated in the Schur complement (an ordinary tie point)
+  int elim_index = -1;                   // index among eliminated points
+  std::vector<int> col;                  // per local coordinate: reduced column or local point column (0..2); -1 fixed
+};
+
+enum class TermKind { kImage, kDistance, kPrior };
+
+// One residual block: an image observation (2 rows), a distance (1) or a prior (1).
+struct Term {
+  TermKind kind = TermKind::kImage;
+  int index = -1;  // observation index, distance index, or prior index
+  std::string label;
+  ceres::CostFunction* cost = nullptr;  // owned by the ceres::Problem
+  std::vector<double*> blocks;
+  ceres::ResidualBlockId id = nullptr;
+  int rows = 0;
+  bool active = true;  // false once rejected by data snooping
+};
+
+// Statistics of a solution (thesis 2.1, 6.3, 6.4). Cofactors are unscaled (N^-1); covariance =
+// sigma0^2 * cofactor (eq. 6, 45).
+struct Statistics {
+  bool valid = false;
+  double sigma0 = 0.0;  // eq. 45
+  int rows = 0, unknowns = 0, redundancy = 0;
+  Eigen::MatrixXd q_reduced;               // Q11: cofactor of the reduced parameters (n1 x n1)
+  std::vector<Eigen::Matrix3d> q_points;   // Q22 block of every eliminated point
+  // Per term and row: redundancy number r (eq. 51), whitened residual e = v / sigma, standardized w (eq. 52).
+  std::vector<std::array<double, 3>> r, e, w;
+};
+
+// Per-observation reliability (eq. 57, 58, 63) of an image observation row.
+struct Reliability {
+  double controllability = 0.0;  // delta'_0 = delta0 / sqrt(r)
+  double internal_px = 0.0;      // nabla_0 l = sigma_l delta0 / sqrt(r)
+  double sensitivity = 0.0;      // lambda = sqrt((1 - r) / r) delta0
+};
+
+struct SolveReport {
+  bool converged = false;
+  int iterations = 0;
+  bool staged = false;  // the staged fallback was used
+  double initial_cost = 0.0, final_cost = 0.0;
+  std::string message;
+  double seconds = 0.0;
+};
+
+struct ImageRef {
+  int block = -1, image = -1;  // indices into project.blocks and its images
+};
+
+class Adjustment {
+ public:
+  // Validates the datum (structural checks) and builds the Ceres problem. Throws InputError.
+  Adjustment(Project project, AdjustOptions options = {});
+  ~Adjustment();
+  Adjustment(const Adjustment&) = delete;
+  Adjustment& operator=(const Adjustment&) = delete;
+
+  // Solves (direct, then staged if it fails), then the statistics with plain L2 if asked.
+  SolveReport Solve();
+  // Statistics at the current parameter values (no solve).
+  const Statistics& ComputeStatistics();
+  // Data snooping with iterative rejection: solve, test w, reject, repeat. Returns rejected count.
+  int Snoop();
+
+  const Project& project() const { return project_; }
+  const AdjustOptions& options() const { return options_; }
+  const Statistics& statistics() const { return stats_; }
+  const std::vector<Term>& terms() const { return terms_; }
+  const std::vector<ParamBlock>& params() const { return params_; }
+  int reduced_size() const { return n_reduced_; }
+  int num_eliminated_points() const { return n_eliminated_; }
+  ceres::Problem& problem() { return *problem_; }
+
+  // Current values (radians and metres inside, degrees in the accessors of result_io.cc).
+  double* block_params(int b) { return blocks_[b].data(); }   // omega0, phi0, kappa0, r
+  double* block_height(int b) { return heights_[b].data(); }
+  double* image_params(int b, int i) { return images_[image_offset_[b] + i].data(); }  // (alpha, theta, nu) or 6
+  double* point_params(int p) { return points_[p].data(); }
+  double* intrinsics() { return intrinsics_.data(); }  // c, cx, cy, k1, k2
+  const double* point_params(int p) const { return points_[p].data(); }
+
+  // Index of the parameter block holding `data`, or -1.
+  int ParamIndex(const double* data) const;
+  // A-posteriori sigma of coordinate `local` of the block at `data` (0 if fixed). Needs statistics.
+  double Sigma(const double* data, int local) const;
+  // sqrt of the cofactor (N^-1)_jj of a coordinate: its sigma for sigma0 = 1 (0 if fixed).
+  double CofactorSigma(const double* data, int local) const;
+  // Cofactor block of a point (3x3): covariance for sigma0 = 1.
+  Eigen::Matrix3d PointCofactor(int point) const;
+  // A-posteriori covariance of a point (3x3, m^2).
+  Eigen::Matrix3d PointCovariance(int point) const;
+  // Covariance between free coordinates of reduced blocks, in the given (block, local) order.
+  Eigen::MatrixXd ReducedCovariance(const std::vector<std::pair<const double*, int>>& coords) const;
+  // Reliability of row `row` of term `t` (eq. 57, 58, 63).
+  Reliability RowReliability(int t, int row) const;
+  // Result in cib-result/1 (result_io.cc).
+  std::string ResultJson(const SolveReport& report) const;
+  // Pose of an image (for plots, simulation and reports).
+  Pose<double> ImagePose(int b, int i) const;
+  // Dense reference computation for tests: full normal matrix, its inverse and redundancy numbers.
+  // Only for small problems (throws std::length_error above 3000 unknowns).
+  void DenseReference(Eigen::MatrixXd* q_full, std::vector<std::array<double, 3>>* r) const;
+  // Column layout of the full (dense) parameter vector: reduced columns first, then eliminated points.
+  int FullColumn(int param, int local) const;
+
+  // Warm start: take initial values from a previous cib-result/1 (blocks, images, points by id).
+  static void ApplyWarmStart(Project* project, const std::string& result_json);
+
+ private:
+  friend struct ProblemBuilder;
+  void Build(const bool* release_block = nullptr);
+  void CheckDatumStructure() const;
+  void CheckDatumNumeric();
+  SolveReport RunCeres(int max_iterations);
+  SolveReport SolveStaged();
+
+  Project project_;
+  AdjustOptions options_;
+  std::unique_ptr<ceres::Problem> problem_;
+  std::vector<std::array<double, 4>> blocks_;
+  std::vector<std::array<double, 1>> heights_;
+  std::vector<std::array<double, 6>> images_;
+  std::vector<int> image_offset_;
+  std::vector<std::array<double, 3>> points_;
+  std::array<double, 5> intrinsics_{};
+  std::unordered_map<std::string, ImageRef> image_index_;
+  std::unordered_map<std::string, int> point_index_;
+  std::vector<ParamBlock> params_;
+  std::unordered_map<const double*, int> param_of_data_;
+  std::vector<Term> terms_;
+  int n_reduced_ = 0, n_eliminated_ = 0;
+  Statistics stats_;
+  friend class StatisticsEngine;
+};
+
+}  // namespace cib::adjust
+
+#endif  // CIB_ADJUST_ADJUSTMENT_H

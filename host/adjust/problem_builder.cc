@@ -1,0 +1,296 @@
+// Project -> Ceres problem: parameter blocks with their datum (which coordinates are free),
+// residual blocks (image observations, distances of eq. 32, priors of thesis 7.2), the Schur
+// ordering (points first), and the initial values of points without coordinates.
+#include <algorithm>
+#include <set>
+#include <sstream>
+
+#include "adjustment.h"
+#include "observation_costs.h"
+#include "residuals.h"
+
+namespace cib::adjust {
+
+void AdjustOptions::Check() const {
+  if (max_iterations < 1) throw std::invalid_argument("max_iterations: must be >= 1");
+  if (num_threads < 1) throw std::invalid_argument("num_threads: must be >= 1");
+  if (!(snoop_alpha > 0.0 && snoop_alpha < 0.5)) throw std::invalid_argument("snoop_alpha: must be in (0, 0.5)");
+  if (!(delta0 > 0.0)) throw std::invalid_argument("delta0: must be > 0");
+  if (!(hard_distance_sigma_m > 0.0)) throw std::invalid_argument("hard_distance_sigma_m: must be > 0");
+}
+
+namespace {
+
+// Least-squares intersection of rays (origin C, unit direction d): sum (I - d d^T)(P - C) = 0.
+bool IntersectRays(const std::vector<Eigen::Vector3d>& origins, const std::vector<Eigen::Vector3d>& dirs,
+                   Eigen::Vector3d* point) {
+  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < origins.size(); ++k) {
+    const Eigen::Matrix3d m = Eigen::Matrix3d::Identity() - dirs[k] * dirs[k].transpose();
+    a += m;
+    b += m * origins[k];
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(a);  // ascending eigenvalues
+  if (!(eig.eigenvalues()(0) > 1e-9 * eig.eigenvalues()(2))) return false;
+  *point = a.ldlt().solve(b);
+  return point->allFinite();
+}
+
+}  // namespace
+
+Adjustment::Adjustment(Project project, AdjustOptions options)
+    : project_(std::move(project)), options_(options) {
+  options_.Check();
+  const Project& p = project_;
+  // Values: degrees -> radians.
+  for (size_t b = 0; b < p.blocks.size(); ++b) {
+    const BlockSpec& bs = p.blocks[b];
+    blocks_.push_back({DegToRad(bs.omega_deg), DegToRad(bs.phi_deg), DegToRad(bs.kappa_deg), bs.radius_m});
+    heights_.push_back({bs.height_m});
+    image_offset_.push_back(static_cast<int>(images_.size()));
+    for (size_t i = 0; i < bs.images.size(); ++i) {
+      const ImageSpec& im = bs.images[i];
+      if (bs.circular)
+        images_.push_back({DegToRad(im.alpha_deg), DegToRad(im.theta_deg), DegToRad(im.nu_deg), 0.0, 0.0, 0.0});
+      else
+        images_.push_back({DegToRad(im.omega_deg), DegToRad(im.phi_deg), DegToRad(im.kappa_deg), im.x0_m, im.y0_m,
+                           im.z0_m});
+      image_index_[im.id] = ImageRef{static_cast<int>(b), static_cast<int>(i)};
+    }
+  }
+  intrinsics_ = {p.camera.c, p.camera.cx, p.camera.cy, p.camera.k1, p.camera.k2};
+  for (size_t k = 0; k < p.points.size(); ++k) {
+    point_index_[p.points[k].id] = static_cast<int>(k);
+    points_.push_back({p.points[k].xyz_m[0], p.points[k].xyz_m[1], p.points[k].xyz_m[2]});
+  }
+  CheckDatumStructure();
+
+  // Points without coordinates: intersect the rays of their observations from the initial poses.
+  std::vector<std::vector<int>> obs_of_point(p.points.size());
+  for (size_t o = 0; o < p.observations.size(); ++o) obs_of_point[point_index_.at(p.observations[o].point)].push_back(o);
+  for (size_t k = 0; k < p.points.size(); ++k) {
+    if (p.points[k].has_xyz) continue;
+    std::vector<Eigen::Vector3d> origins, dirs;
+    for (int o : obs_of_point[k]) {
+      const ObservationSpec& ob = p.observations[o];
+      const ImageRef ref = image_index_.at(ob.image);
+      const Pose<double> pose = ImagePose(ref.block, ref.image);
+      double xc, yc;
+      CorrectedImageCoordinates(p.camera, ob.u_px, ob.v_px, &xc, &yc);
+      Eigen::Matrix3d r;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) r(i, j) = pose.cam_from_object.m[i][j];
+      const Eigen::Vector3d d_cam(xc, yc, -p.camera.c);
+      origins.emplace_back(pose.center[0], pose.center[1], pose.center[2]);
+      dirs.push_back((r.transpose() * d_cam).normalized());
+    }
+    Eigen::Vector3d x;
+    if (!IntersectRays(origins, dirs, &x))
+      throw InputError("points[" + std::to_string(k) + "]",
+                       "point \"" + p.points[k].id + "\" has no coordinates and its rays do not intersect");
+    for (int i = 0; i < 3; ++i) points_[k][i] = x(i);
+  }
+  Build();
+  if (options_.numeric_rank_check) CheckDatumNumeric();
+}
+
+Adjustment::~Adjustment() = default;
+
+Pose<double> Adjustment::ImagePose(int b, int i) const {
+  const BlockSpec& bs = project_.blocks[b];
+  const std::array<double, 6>& im = images_[image_offset_[b] + i];
+  if (bs.circular) {
+    const std::array<double, 4>& bl = blocks_[b];
+    return CircularPose(bl[0], bl[1], bl[2], bl[3], heights_[b][0], im[0], im[1], im[2], project_.rotation_order);
+  }
+  return FreePose(im[0], im[1], im[2], im[3], im[4], im[5]);
+}
+
+int Adjustment::ParamIndex(const double* data) const {
+  auto it = param_of_data_.find(data);
+  return it == param_of_data_.end() ? -1 : it->second;
+}
+
+// Builds the Ceres problem from the current values. release_block (4 flags: omega, phi, kappa, r)
+// holds block parameters fixed during the staged solve; nullptr frees all of them.
+void Adjustment::Build(const bool* release_block) {
+  const Project& p = project_;
+  ceres::Problem::Options popts;
+  popts.enable_fast_removal = true;
+  problem_ = std::make_unique<ceres::Problem>(popts);
+  params_.clear();
+  param_of_data_.clear();
+  terms_.clear();
+
+  const bool selfcal = !p.camera_estimate.empty();
+  auto add_param = [&](std::string name, double* data, int size, std::vector<int> free_local,
+                       std::vector<std::string> coord_names, int point) {
+    ParamBlock pb;
+    pb.name = std::move(name);
+    pb.data = data;
+    pb.size = size;
+    pb.free_local = std::move(free_local);
+    pb.coord_names = std::move(coord_names);
+    pb.point = point;
+    problem_->AddParameterBlock(data, size);
+    if (pb.free_local.empty()) {
+      problem_->SetParameterBlockConstant(data);
+    } else if (static_cast<int>(pb.free_local.size()) < size) {
+      std::vector<int> fixed;
+      for (int k = 0; k < size; ++k)
+        if (std::find(pb.free_local.begin(), pb.free_local.end(), k) == pb.free_local.end()) fixed.push_back(k);
+      problem_->SetManifold(data, new ceres::SubsetManifold(size, fixed));
+    }
+    param_of_data_[data] = static_cast<int>(params_.size());
+    params_.push_back(std::move(pb));
+  };
+
+  // Blocks and images, with the datum of the spec.
+  bool first_circular = true;
+  for (size_t b = 0; b < p.blocks.size(); ++b) {
+    const BlockSpec& bs = p.blocks[b];
+    if (bs.circular) {
+      std::vector<int> free_block;
+      for (int k = 0; k < 4; ++k)
+        if (!release_block || release_block[k]) free_block.push_back(k);
+      add_param(bs.id + ".block", blocks_[b].data(), 4, free_block, {"omega", "phi", "kappa", "radius"}, -1);
+      add_param(bs.id + ".height", heights_[b].data(), 1, bs.estimate_height ? std::vector<int>{0} : std::vector<int>{},
+                {"height"}, -1);
+    }
+    for (size_t i = 0; i < bs.images.size(); ++i) {
+      double* data = images_[image_offset_[b] + i].data();
+      if (bs.circular) {
+        std::vector<int> free_local;
+        if (!(first_circular && i == 0)) free_local.push_back(0);                           // alpha
+        if (p.model != BlockModel::kBasic && i > 0) free_local.push_back(1);                // theta
+        if (p.model == BlockModel::kTiltRoll && i > 0) free_local.push_back(2);             // nu
+        add_param(bs.images[i].id + ".image", data, 3, free_local, {"alpha", "theta", "nu"}, -1);
+      } else {
+        add_param(bs.images[i].id + ".image", data, 6, {0, 1, 2, 3, 4, 5}, {"omega", "phi", "kappa", "X0", "Y0", "Z0"},
+                  -1);
+      }
+    }
+    if (bs.circular) first_circular = false;
+  }
+  if (selfcal) {
+    static const char* kNames[5] = {"c", "cx", "cy", "k1", "k2"};
+    std::vector<int> free_local;
+    for (int k = 0; k < 5; ++k)
+      if (std::find(p.camera_estimate.begin(), p.camera_estimate.end(), kNames[k]) != p.camera_estimate.end())
+        free_local.push_back(k);
+    add_param("camera", intrinsics_.data(), 5, free_local, {"c", "cx", "cy", "k1", "k2"}, -1);
+  }
+  // Points: which are tied to another point by a distance (not eliminated: the eliminated blocks
+  // of the Schur complement must not be coupled to each other).
+  std::set<int> coupled;
+  for (const DistanceSpec& d : p.distances) {
+    coupled.insert(point_index_.at(d.from));
+    coupled.insert(point_index_.at(d.to));
+  }
+  for (size_t k = 0; k < p.points.size(); ++k) {
+    const PointSpec& ps = p.points[k];
+    std::vector<int> free_local;
+    for (int c = 0; c < 3; ++c)
+      if (!(ps.control && ps.sigma_m[c] == 0.0)) free_local.push_back(c);
+    add_param(ps.id, points_[k].data(), 3, free_local, {"X", "Y", "Z"}, static_cast<int>(k));
+  }
+
+  // Column layout: reduced parameters first (blocks, images, camera, coupled points), then the
+  // eliminated points, three columns each.
+  n_reduced_ = 0;
+  n_eliminated_ = 0;
+  for (ParamBlock& pb : params_) {
+    pb.col.assign(pb.size, -1);
+    pb.eliminated = pb.point >= 0 && !coupled.count(pb.point) && static_cast<int>(pb.free_local.size()) == 3;
+    if (pb.eliminated) {
+      pb.elim_index = n_eliminated_++;
+      for (int c = 0; c < 3; ++c) pb.col[c] = c;
+    } else {
+      for (int k : pb.free_local) pb.col[k] = n_reduced_++;
+    }
+  }
+
+  // Residual blocks.
+  auto add_term = [&](TermKind kind, int index, std::string label, ceres::CostFunction* cost,
+                      std::vector<double*> blocks) {
+    Term t;
+    t.kind = kind;
+    t.index = index;
+    t.label = std::move(label);
+    t.cost = cost;
+    t.blocks = std::move(blocks);
+    t.rows = cost->num_residuals();
+    t.id = problem_->AddResidualBlock(cost, nullptr, t.blocks);
+    terms_.push_back(std::move(t));
+  };
+  for (size_t o = 0; o < p.observations.size(); ++o) {
+    const ObservationSpec& ob = p.observations[o];
+    const ImageRef ref = image_index_.at(ob.image);
+    const BlockSpec& bs = p.blocks[ref.block];
+    const int pt = point_index_.at(ob.point);
+    ImageObservationContext ctx;
+    ctx.circular = bs.circular;
+    ctx.self_calibrating = selfcal;
+    ctx.u_px = ob.u_px;
+    ctx.v_px = ob.v_px;
+    ctx.sigma_px = ob.sigma_px;
+    ctx.camera = &p.camera;
+    ctx.order = p.rotation_order;
+    ctx.medium = p.points[pt].medium;
+    std::vector<double*> blocks;
+    if (bs.circular) blocks = {blocks_[ref.block].data(), heights_[ref.block].data()};
+    blocks.push_back(images_[image_offset_[ref.block] + ref.image].data());
+    blocks.push_back(points_[pt].data());
+    if (selfcal) blocks.push_back(intrinsics_.data());
+    add_term(TermKind::kImage, static_cast<int>(o), ob.image + "/" + ob.point, MakeImageObservationCost(ctx), blocks);
+  }
+  for (size_t d = 0; d < p.distances.size(); ++d) {
+    const DistanceSpec& ds = p.distances[d];
+    const double sigma = ds.sigma_m > 0.0 ? ds.sigma_m : options_.hard_distance_sigma_m;
+    add_term(TermKind::kDistance, static_cast<int>(d), ds.from + "-" + ds.to, DistanceCost::Create(ds.d_m, sigma),
+             {points_[point_index_.at(ds.from)].data(), points_[point_index_.at(ds.to)].data()});
+  }
+  // Priors: initial values of the project as weighted observations (only on free coordinates).
+  int prior_index = 0;
+  auto is_free = [&](const double* data, int local) {
+    const ParamBlock& pb = params_[param_of_data_.at(data)];
+    return pb.col[local] >= 0;
+  };
+  for (size_t b = 0; b < p.blocks.size(); ++b) {
+    const BlockSpec& bs = p.blocks[b];
+    if (!bs.circular) continue;
+    const double init[4] = {DegToRad(bs.omega_deg), DegToRad(bs.phi_deg), DegToRad(bs.kappa_deg), bs.radius_m};
+    const std::optional<double> sig[4] = {bs.prior.omega_deg, bs.prior.phi_deg, bs.prior.kappa_deg, bs.prior.radius_m};
+    static const char* kNames[4] = {"omega", "phi", "kappa", "radius"};
+    for (int k = 0; k < 4; ++k) {
+      if (!sig[k] || !is_free(blocks_[b].data(), k)) continue;
+      const double s = k < 3 ? DegToRad(*sig[k]) : *sig[k];
+      add_term(TermKind::kPrior, prior_index++, bs.id + ".prior." + kNames[k],
+               new ParameterPriorCost<4>(k, init[k], s), {blocks_[b].data()});
+    }
+    if (bs.prior.height_m && bs.estimate_height)
+      add_term(TermKind::kPrior, prior_index++, bs.id + ".prior.height",
+               new ParameterPriorCost<1>(0, bs.height_m, *bs.prior.height_m), {heights_[b].data()});
+    if (bs.prior.alpha_deg) {
+      for (size_t i = 0; i < bs.images.size(); ++i) {
+        double* data = images_[image_offset_[b] + i].data();
+        if (!is_free(data, 0)) continue;
+        add_term(TermKind::kPrior, prior_index++, bs.images[i].id + ".prior.alpha",
+                 new ParameterPriorCost<3>(0, DegToRad(bs.images[i].alpha_deg), DegToRad(*bs.prior.alpha_deg)),
+                 {data});
+      }
+    }
+  }
+  for (size_t k = 0; k < p.points.size(); ++k) {
+    const PointSpec& ps = p.points[k];
+    if (!ps.control) continue;
+    for (int c = 0; c < 3; ++c) {
+      if (ps.sigma_m[c] <= 0.0) continue;
+      add_term(TermKind::kPrior, prior_index++, ps.id + ".control." + "XYZ"[c],
+               new ParameterPriorCost<3>(c, ps.xyz_m[c], ps.sigma_m[c]), {points_[k].data()});
+    }
+  }
+}
+
+}  // namespace cib::adjust

@@ -1,0 +1,193 @@
+// Adjustment -> cib-result/1 (spec "cib-result/1"), and the warm start that reads one back.
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "adjustment.h"
+
+namespace cib::adjust {
+
+using nlohmann::json;
+
+namespace {
+double Deg(double rad) { return RadToDeg(rad); }
+json Correlation(const Eigen::MatrixXd& cov, const std::vector<std::string>& names) {
+  json m = json::array();
+  for (int i = 0; i < cov.rows(); ++i) {
+    json row = json::array();
+    for (int j = 0; j < cov.cols(); ++j) {
+      const double d = std::sqrt(cov(i, i) * cov(j, j));
+      row.push_back(d > 0.0 ? cov(i, j) / d : (i == j ? 1.0 : 0.0));
+    }
+    m.push_back(row);
+  }
+  return {{"names", names}, {"matrix", m}};
+}
+}  // namespace
+
+std::string Adjustment::ResultJson(const SolveReport& report) const {
+  const Project& p = project_;
+  const Statistics& st = stats_;
+  json doc;
+  doc["format"] = "cib-result/1";
+  doc["converged"] = report.converged;
+  doc["iterations"] = report.iterations;
+  doc["sigma0"] = st.valid ? st.sigma0 : 0.0;
+  doc["redundancy"] = st.valid ? st.redundancy : 0;
+  doc["staged"] = report.staged;
+  doc["model"] = ModelName(p.model);
+  doc["blocks"] = json::array();
+  static const char* kBlockNames[4] = {"omega", "phi", "kappa", "radius"};
+  for (size_t b = 0; b < p.blocks.size(); ++b) {
+    const BlockSpec& bs = p.blocks[b];
+    json jb;
+    jb["id"] = bs.id;
+    jb["type"] = bs.circular ? "circular" : "free";
+    jb["images"] = json::array();
+    if (bs.circular) {
+      const std::array<double, 4>& v = blocks_[b];
+      jb["omega"] = Deg(v[0]);
+      jb["phi"] = Deg(v[1]);
+      jb["kappa"] = Deg(v[2]);
+      jb["radius"] = v[3];
+      jb["height"] = heights_[b][0];
+      json sig;
+      std::vector<std::pair<const double*, int>> coords;
+      std::vector<std::string> names;
+      for (int k = 0; k < 4; ++k) {
+        const double s = Sigma(v.data(), k);
+        sig[kBlockNames[k]] = k < 3 ? Deg(s) : s;
+        coords.push_back({v.data(), k});
+        names.push_back(kBlockNames[k]);
+      }
+      if (bs.estimate_height) {
+        sig["height"] = Sigma(heights_[b].data(), 0);
+        coords.push_back({heights_[b].data(), 0});
+        names.push_back("height");
+      }
+      jb["sigma"] = sig;
+      jb["correlation"] = Correlation(ReducedCovariance(coords), names);
+      for (size_t i = 0; i < bs.images.size(); ++i) {
+        const double* im = images_[image_offset_[b] + i].data();
+        json ji = {{"id", bs.images[i].id}, {"alpha", Deg(im[0])}, {"sigma_alpha", Deg(Sigma(im, 0))},
+                   {"theta", Deg(im[1])}, {"nu", Deg(im[2])}};
+        if (p.model != BlockModel::kBasic) ji["sigma_theta"] = Deg(Sigma(im, 1));
+        if (p.model == BlockModel::kTiltRoll) ji["sigma_nu"] = Deg(Sigma(im, 2));
+        jb["images"].push_back(ji);
+      }
+    } else {
+      for (size_t i = 0; i < bs.images.size(); ++i) {
+        const double* im = images_[image_offset_[b] + i].data();
+        jb["images"].push_back({{"id", bs.images[i].id}, {"omega", Deg(im[0])}, {"phi", Deg(im[1])},
+                                {"kappa", Deg(im[2])}, {"X0", im[3]}, {"Y0", im[4]}, {"Z0", im[5]},
+                                {"sigma", {{"omega", Deg(Sigma(im, 0))}, {"phi", Deg(Sigma(im, 1))},
+                                           {"kappa", Deg(Sigma(im, 2))}, {"X0", Sigma(im, 3)},
+                                           {"Y0", Sigma(im, 4)}, {"Z0", Sigma(im, 5)}}}});
+      }
+    }
+    doc["blocks"].push_back(jb);
+  }
+  if (!p.camera_estimate.empty()) {
+    static const char* kNames[5] = {"c", "cx", "cy", "k1", "k2"};
+    json cam, sig;
+    for (int k = 0; k < 5; ++k) {
+      cam[kNames[k]] = intrinsics_[k];
+      sig[kNames[k]] = Sigma(intrinsics_.data(), k);
+    }
+    cam["sigma"] = sig;
+    doc["camera"] = cam;
+  }
+  doc["points"] = json::array();
+  for (size_t k = 0; k < p.points.size(); ++k) {
+    const Eigen::Matrix3d c = PointCovariance(static_cast<int>(k));
+    doc["points"].push_back({{"id", p.points[k].id}, {"X", points_[k][0]}, {"Y", points_[k][1]}, {"Z", points_[k][2]},
+                             {"sigma", {std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), std::sqrt(c(2, 2))}}});
+  }
+  doc["observations"] = json::array();
+  for (size_t t = 0; t < terms_.size(); ++t) {
+    const Term& term = terms_[t];
+    if (term.kind != TermKind::kImage) continue;
+    const ObservationSpec& ob = p.observations[term.index];
+    json jo = {{"image", ob.image}, {"point", ob.point}};
+    double e[3] = {0, 0, 0};
+    if (term.active && st.valid) {
+      e[0] = st.e[t][0];
+      e[1] = st.e[t][1];
+    } else {
+      std::vector<const double*> pars(term.blocks.begin(), term.blocks.end());
+      term.cost->Evaluate(pars.data(), e, nullptr);
+    }
+    jo["vx"] = e[0] * ob.sigma_px;
+    jo["vy"] = e[1] * ob.sigma_px;
+    if (term.active && st.valid) {
+      const Reliability rx = RowReliability(static_cast<int>(t), 0), ry = RowReliability(static_cast<int>(t), 1);
+      jo["r"] = {st.r[t][0], st.r[t][1]};
+      jo["w"] = {st.w[t][0], st.w[t][1]};
+      jo["controllability"] = {rx.controllability, ry.controllability};
+      jo["sensitivity"] = {rx.sensitivity, ry.sensitivity};
+    } else {
+      jo["r"] = nullptr;
+      jo["w"] = nullptr;
+    }
+    jo["rejected"] = !term.active;
+    doc["observations"].push_back(jo);
+  }
+  doc["interface"] = json::parse(p.interface_json);
+  doc["warnings"] = p.warnings;
+  doc["seconds"] = report.seconds;
+  return doc.dump(1);
+}
+
+void Adjustment::ApplyWarmStart(Project* project, const std::string& result_json) {
+  json doc;
+  try {
+    doc = json::parse(result_json);
+  } catch (const json::parse_error& e) {
+    throw InputError("warm-start", std::string("not valid JSON: ") + e.what());
+  }
+  if (doc.value("format", "") != "cib-result/1") throw InputError("warm-start.format", "must be \"cib-result/1\"");
+  std::unordered_map<std::string, const json*> blocks, images, points;
+  for (const json& b : doc.value("blocks", json::array())) {
+    blocks[b.value("id", "")] = &b;
+    for (const json& im : b.value("images", json::array())) images[im.value("id", "")] = &im;
+  }
+  for (const json& pt : doc.value("points", json::array())) points[pt.value("id", "")] = &pt;
+  auto num = [](const json& j, const char* key, double* out) {
+    if (j.contains(key) && j.at(key).is_number()) *out = j.at(key).get<double>();
+  };
+  for (BlockSpec& b : project->blocks) {
+    if (blocks.count(b.id)) {
+      const json& jb = *blocks.at(b.id);
+      num(jb, "omega", &b.omega_deg);
+      num(jb, "phi", &b.phi_deg);
+      num(jb, "kappa", &b.kappa_deg);
+      num(jb, "radius", &b.radius_m);
+      num(jb, "height", &b.height_m);
+    }
+    for (ImageSpec& im : b.images) {
+      if (!images.count(im.id)) continue;
+      const json& ji = *images.at(im.id);
+      num(ji, "alpha", &im.alpha_deg);
+      num(ji, "theta", &im.theta_deg);
+      num(ji, "nu", &im.nu_deg);
+      num(ji, "omega", &im.omega_deg);
+      num(ji, "phi", &im.phi_deg);
+      num(ji, "kappa", &im.kappa_deg);
+      num(ji, "X0", &im.x0_m);
+      num(ji, "Y0", &im.y0_m);
+      num(ji, "Z0", &im.z0_m);
+    }
+  }
+  for (PointSpec& pt : project->points) {
+    if (!points.count(pt.id) || pt.control) continue;
+    const json& jp = *points.at(pt.id);
+    if (jp.contains("X") && jp.contains("Y") && jp.contains("Z")) {
+      num(jp, "X", &pt.xyz_m[0]);
+      num(jp, "Y", &pt.xyz_m[1]);
+      num(jp, "Z", &pt.xyz_m[2]);
+      pt.has_xyz = true;
+    }
+  }
+}
+
+}  // namespace cib::adjust

@@ -1,0 +1,172 @@
+// Solving: Levenberg-Marquardt in Ceres with a Schur linear solver (points eliminated first, eq.
+// 36-37), chosen by the size of the reduced system; the staged release of thesis 6.1 when the
+// direct solve fails; data snooping (thesis 6.4.2) by iterative rejection.
+#include <chrono>
+#include <cmath>
+
+#include "adjustment.h"
+
+namespace cib::adjust {
+
+namespace {
+double NormalQuantileTwoSided(double alpha) {
+  // Inverse of erfc by bisection: P(|z| > k) = erfc(k / sqrt 2) = alpha. alpha = 0.001 -> 3.2905.
+  double lo = 0.0, hi = 40.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (std::erfc(mid / std::sqrt(2.0)) > alpha) lo = mid;
+    else hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+}  // namespace
+
+SolveReport Adjustment::RunCeres(int max_iterations) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ceres::Solver::Options o;
+  o.minimizer_type = ceres::TRUST_REGION;
+  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  o.max_num_iterations = max_iterations;
+  o.function_tolerance = options_.function_tolerance;
+  o.parameter_tolerance = options_.parameter_tolerance;
+  o.gradient_tolerance = 1e-16;
+  o.num_threads = options_.num_threads;
+  o.minimizer_progress_to_stdout = options_.verbose;
+  o.logging_type = options_.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  // Schur ordering: eliminated points first, everything else second.
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  bool any_elim = false;
+  for (const ParamBlock& pb : params_) {
+    ordering->AddElementToGroup(pb.data, pb.eliminated ? 0 : 1);
+    any_elim |= pb.eliminated;
+  }
+  if (any_elim) {
+    o.linear_solver_ordering = ordering;
+    if (n_reduced_ <= 1500 ||
+        !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+      o.linear_solver_type = ceres::DENSE_SCHUR;
+    } else {
+      o.linear_solver_type = ceres::SPARSE_SCHUR;
+      o.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+    }
+  } else {
+    o.linear_solver_type = ceres::DENSE_QR;
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(o, problem_.get(), &summary);
+  SolveReport rep;
+  rep.converged = summary.termination_type == ceres::CONVERGENCE && summary.IsSolutionUsable();
+  rep.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  rep.initial_cost = summary.initial_cost;
+  rep.final_cost = summary.final_cost;
+  rep.message = summary.message;
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return rep;
+}
+
+// Thesis 6.1: with poor initial values release the parameter groups one by one: alpha (with the
+// points) first, then omega, phi, kappa, then the radii. The other groups are held at their values.
+SolveReport Adjustment::SolveStaged() {
+  SolveReport total;
+  total.staged = true;
+  const bool stages[5][4] = {{false, false, false, false},
+                             {true, false, false, false},
+                             {true, true, false, false},
+                             {true, true, true, false},
+                             {true, true, true, true}};
+  for (int s = 0; s < 5; ++s) {
+    Build(stages[s]);
+    const SolveReport rep = RunCeres(options_.max_iterations);
+    total.iterations += rep.iterations;
+    total.seconds += rep.seconds;
+    if (s == 0) total.initial_cost = rep.initial_cost;
+    total.final_cost = rep.final_cost;
+    total.converged = rep.converged;
+    total.message = rep.message;
+  }
+  return total;
+}
+
+SolveReport Adjustment::Solve() {
+  // Keep the starting values in case the direct solve wanders off and the staged one must restart.
+  const auto blocks0 = blocks_;
+  const auto heights0 = heights_;
+  const auto images0 = images_;
+  const auto points0 = points_;
+  const auto intr0 = intrinsics_;
+  SolveReport rep = RunCeres(options_.max_iterations);
+  // A direct solve "fails" if Ceres did not converge or if the fit is far worse than the given
+  // sigmas allow (a wrong local minimum: sigma0 > 10).
+  int rows = 0;
+  for (const Term& t : terms_)
+    if (t.active) rows += t.rows;
+  const int unknowns = n_reduced_ + 3 * n_eliminated_;
+  const double s0 = rows > unknowns ? std::sqrt(2.0 * rep.final_cost / (rows - unknowns)) : 0.0;
+  bool any_circular = false;
+  for (const BlockSpec& b : project_.blocks) any_circular |= b.circular;
+  if ((!rep.converged || s0 > 10.0) && options_.staged_fallback && any_circular) {
+    const auto blocks1 = blocks_;
+    const auto heights1 = heights_;
+    const auto images1 = images_;
+    const auto points1 = points_;
+    const auto intr1 = intrinsics_;
+    blocks_ = blocks0;
+    heights_ = heights0;
+    images_ = images0;
+    points_ = points0;
+    intrinsics_ = intr0;
+    SolveReport staged = SolveStaged();
+    staged.seconds += rep.seconds;
+    if (staged.final_cost <= rep.final_cost || !rep.converged) {
+      rep = staged;
+    } else {
+      blocks_ = blocks1;
+      heights_ = heights1;
+      images_ = images1;
+      points_ = points1;
+      intrinsics_ = intr1;
+      Build();
+    }
+  }
+  if (options_.statistics && rep.converged) ComputeStatistics();
+  return rep;
+}
+
+int Adjustment::Snoop() {
+  const double k = NormalQuantileTwoSided(options_.snoop_alpha);
+  int rejected = 0;
+  for (int round = 0; round < options_.max_snoop_rounds; ++round) {
+    if (!stats_.valid) ComputeStatistics();
+    // Test every image observation row; reject the largest |w| beyond k, and in the same round any
+    // other observation above k of a different point whose |w| is at least half the largest (so that
+    // many gross errors do not need as many rounds; one per point keeps the test local).
+    double wmax = 0.0;
+    for (size_t t = 0; t < terms_.size(); ++t)
+      if (terms_[t].active && terms_[t].kind == TermKind::kImage)
+        wmax = std::max({wmax, std::abs(stats_.w[t][0]), std::abs(stats_.w[t][1])});
+    if (wmax <= k) break;
+    std::unordered_map<const double*, std::pair<double, int>> best_of_point;
+    for (size_t t = 0; t < terms_.size(); ++t) {
+      if (!terms_[t].active || terms_[t].kind != TermKind::kImage) continue;
+      const double w = std::max(std::abs(stats_.w[t][0]), std::abs(stats_.w[t][1]));
+      if (w <= k || w < 0.5 * wmax) continue;
+      const double* pt = terms_[t].blocks[terms_[t].blocks.size() - (project_.camera_estimate.empty() ? 1 : 2)];
+      auto it = best_of_point.find(pt);
+      if (it == best_of_point.end() || it->second.first < w) best_of_point[pt] = {w, static_cast<int>(t)};
+    }
+    for (const auto& kv : best_of_point) {
+      Term& t = terms_[kv.second.second];
+      t.active = false;
+      problem_->RemoveResidualBlock(t.id);
+      ++rejected;
+    }
+    const SolveReport rep = RunCeres(options_.max_iterations);
+    stats_.valid = false;
+    if (!rep.converged) break;
+    ComputeStatistics();
+  }
+  if (!stats_.valid) ComputeStatistics();
+  return rejected;
+}
+
+}  // namespace cib::adjust

@@ -1,0 +1,363 @@
+#include "statistics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace cib::adjust {
+
+void StatisticsEngine::Assemble() {
+  const std::vector<Term>& terms = adj_.terms();
+  const std::vector<ParamBlock>& params = adj_.params();
+  n1_ = adj_.reduced_size();
+  const int ne = adj_.num_eliminated_points();
+  tj_.assign(terms.size(), TermJ());
+  cols_.clear();
+  jc_.clear();
+  jp_.clear();
+  point_terms_.assign(ne, {});
+
+  // 1. Evaluate every active term: whitened residual and Jacobian, split into the reduced part
+  //    (columns of S) and the eliminated point part.
+  std::vector<double> jac_buf;
+  std::vector<double*> jac_ptrs;
+  std::vector<int> tmp_cols;
+  std::vector<double> tmp_jc;
+  for (size_t t = 0; t < terms.size(); ++t) {
+    const Term& term = terms[t];
+    TermJ& tj = tj_[t];
+    tj.rows = term.rows;
+    tj.col_off = cols_.size();
+    tj.jc_off = jc_.size();
+    tj.jp_off = jp_.size();
+    if (!term.active) continue;
+    size_t total = 0;
+    for (double* b : term.blocks) total += static_cast<size_t>(term.rows) * params[adj_.ParamIndex(b)].size;
+    jac_buf.assign(total, 0.0);
+    jac_ptrs.clear();
+    size_t off = 0;
+    for (double* b : term.blocks) {
+      jac_ptrs.push_back(jac_buf.data() + off);
+      off += static_cast<size_t>(term.rows) * params[adj_.ParamIndex(b)].size;
+    }
+    std::vector<const double*> pars(term.blocks.begin(), term.blocks.end());
+    if (!term.cost->Evaluate(pars.data(), tj.e, jac_ptrs.data()))
+      throw std::runtime_error("statistics: residual " + term.label + " cannot be evaluated (point behind the camera?)");
+    // Reduced columns, in ascending order, with the Jacobian entries.
+    tmp_cols.clear();
+    for (size_t bi = 0; bi < term.blocks.size(); ++bi) {
+      const ParamBlock& pb = params[adj_.ParamIndex(term.blocks[bi])];
+      if (pb.eliminated) {
+        tj.point = pb.elim_index;
+        continue;
+      }
+      for (int l = 0; l < pb.size; ++l)
+        if (pb.col[l] >= 0) tmp_cols.push_back(pb.col[l]);
+    }
+    tj.k = static_cast<int>(tmp_cols.size());
+    std::vector<int> order(tj.k);
+    for (int i = 0; i < tj.k; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return tmp_cols[a] < tmp_cols[b]; });
+    tmp_jc.assign(static_cast<size_t>(tj.rows) * tj.k, 0.0);
+    double jp[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    int kk = 0;
+    for (size_t bi = 0; bi < term.blocks.size(); ++bi) {
+      const ParamBlock& pb = params[adj_.ParamIndex(term.blocks[bi])];
+      const double* jb = jac_ptrs[bi];
+      for (int l = 0; l < pb.size; ++l) {
+        if (pb.col[l] < 0) continue;
+        for (int r = 0; r < tj.rows; ++r) {
+          const double v = jb[r * pb.size + l];
+          if (pb.eliminated) jp[r * 3 + pb.col[l]] = v;
+          else tmp_jc[r * tj.k + kk] = v;
+        }
+        if (!pb.eliminated) ++kk;
+      }
+    }
+    for (int i = 0; i < tj.k; ++i) cols_.push_back(tmp_cols[order[i]]);
+    for (int r = 0; r < tj.rows; ++r)
+      for (int i = 0; i < tj.k; ++i) jc_.push_back(tmp_jc[r * tj.k + order[i]]);
+    if (tj.point >= 0) {
+      for (int r = 0; r < tj.rows * 3; ++r) jp_.push_back(jp[r]);
+      point_terms_[tj.point].push_back(static_cast<int>(t));
+    }
+  }
+
+  // 2. N11 from every term, N22_j and N21_j per point, then the reduction of eq. (36).
+  s_.setZero(n1_, n1_);
+  for (size_t t = 0; t < tj_.size(); ++t) {
+    const TermJ& tj = tj_[t];
+    if (!terms[t].active || tj.k == 0) continue;
+    const int* c = cols_.data() + tj.col_off;
+    const double* a = jc_.data() + tj.jc_off;
+    for (int r = 0; r < tj.rows; ++r) {
+      const double* ar = a + r * tj.k;
+      for (int i = 0; i < tj.k; ++i)
+        for (int j = 0; j < tj.k; ++j) s_(c[i], c[j]) += ar[i] * ar[j];
+    }
+  }
+  point_cols_.assign(ne, {});
+  n22_inv_.assign(ne, Eigen::Matrix3d::Zero());
+  w_.assign(ne, Eigen::MatrixXd());
+  point_singular_.assign(ne, false);
+  for (int j = 0; j < ne; ++j) {
+    std::vector<int>& pc = point_cols_[j];
+    for (int t : point_terms_[j]) {
+      const TermJ& tj = tj_[t];
+      pc.insert(pc.end(), cols_.begin() + tj.col_off, cols_.begin() + tj.col_off + tj.k);
+    }
+    std::sort(pc.begin(), pc.end());
+    pc.erase(std::unique(pc.begin(), pc.end()), pc.end());
+    const int k = static_cast<int>(pc.size());
+    Eigen::Matrix3d n22 = Eigen::Matrix3d::Zero();
+    Eigen::MatrixXd n21 = Eigen::MatrixXd::Zero(3, k);
+    for (int t : point_terms_[j]) {
+      const TermJ& tj = tj_[t];
+      const double* jp = jp_.data() + tj.jp_off;
+      const double* a = jc_.data() + tj.jc_off;
+      const int* c = cols_.data() + tj.col_off;
+      for (int r = 0; r < tj.rows; ++r) {
+        const Eigen::Map<const Eigen::Vector3d> ap(jp + r * 3);
+        n22 += ap * ap.transpose();
+        for (int i = 0; i < tj.k; ++i) {
+          const int pos = static_cast<int>(std::lower_bound(pc.begin(), pc.end(), c[i]) - pc.begin());
+          n21.col(pos) += ap * a[r * tj.k + i];
+        }
+      }
+    }
+    Eigen::LLT<Eigen::Matrix3d> llt(n22);
+    if (llt.info() != Eigen::Success || !(std::abs(n22.determinant()) > 1e-18 * std::pow(n22.trace(), 3))) {
+      point_singular_[j] = true;
+      continue;
+    }
+    n22_inv_[j] = llt.solve(Eigen::Matrix3d::Identity());
+    w_[j] = n22_inv_[j] * n21;
+    const Eigen::MatrixXd sub = n21.transpose() * w_[j];
+    for (int a = 0; a < k; ++a)
+      for (int b = 0; b < k; ++b) s_(pc[a], pc[b]) -= sub(a, b);
+  }
+}
+
+std::vector<std::string> StatisticsEngine::RankDefects() const {
+  std::vector<std::string> defects;
+  const std::vector<ParamBlock>& params = adj_.params();
+  std::vector<std::string> col_name(n1_);
+  for (const ParamBlock& pb : params)
+    if (!pb.eliminated)
+      for (int l = 0; l < pb.size; ++l)
+        if (pb.col[l] >= 0) col_name[pb.col[l]] = pb.name + "." + pb.coord_names[l];
+  for (const ParamBlock& pb : params)
+    if (pb.eliminated && point_singular_[pb.elim_index]) defects.push_back("point " + pb.name);
+  if (n1_ == 0) return defects;
+  // Scale to a unit diagonal so that angles (rad) and lengths (m) compare, then pivoted LDL^T:
+  // a pivot that falls to ~0 marks a column that the previous ones already determine.
+  Eigen::VectorXd d = s_.diagonal();
+  for (int i = 0; i < n1_; ++i)
+    if (!(d(i) > 0.0)) defects.push_back(col_name[i] + " (no observation constrains it)");
+  if (!defects.empty()) return defects;
+  const Eigen::VectorXd inv = d.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd scaled = inv.asDiagonal() * s_ * inv.asDiagonal();
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(scaled);
+  const Eigen::VectorXd piv = ldlt.vectorD();
+  Eigen::VectorXi perm = ldlt.transpositionsP() * Eigen::VectorXi::LinSpaced(n1_, 0, n1_ - 1);
+  for (int i = 0; i < n1_; ++i)
+    if (!(piv(i) > 1e-10)) defects.push_back(col_name[perm(i)]);
+  return defects;
+}
+
+Statistics StatisticsEngine::Finish() {
+  const std::vector<Term>& terms = adj_.terms();
+  Statistics st;
+  const int ne = adj_.num_eliminated_points();
+  for (int j = 0; j < ne; ++j)
+    if (point_singular_[j]) throw std::runtime_error("statistics: a tie point is not determined (singular 3x3 block)");
+  Eigen::LLT<Eigen::MatrixXd> llt(s_);
+  if (llt.info() != Eigen::Success) throw std::runtime_error("statistics: the reduced normal matrix is singular");
+  st.q_reduced = llt.solve(Eigen::MatrixXd::Identity(n1_, n1_));
+  const Eigen::MatrixXd& q11 = st.q_reduced;
+  st.q_points.assign(ne, Eigen::Matrix3d::Zero());
+  std::vector<Eigen::MatrixXd> q21(ne);
+  for (int j = 0; j < ne; ++j) {
+    const std::vector<int>& pc = point_cols_[j];
+    const int k = static_cast<int>(pc.size());
+    Eigen::MatrixXd q11_sub(k, k);
+    for (int a = 0; a < k; ++a)
+      for (int b = 0; b < k; ++b) q11_sub(a, b) = q11(pc[a], pc[b]);
+    q21[j] = -w_[j] * q11_sub;                                      // 3 x k
+    st.q_points[j] = n22_inv_[j] - q21[j] * w_[j].transpose();      // N22^-1 + W Q11 W^T
+  }
+  // Redundancy numbers: r = 1 - a^T Q a per whitened row a (eq. 51 with Q_ll = I after whitening).
+  st.r.assign(terms.size(), {0, 0, 0});
+  st.e.assign(terms.size(), {0, 0, 0});
+  st.w.assign(terms.size(), {0, 0, 0});
+  double vtpv = 0.0;
+  int rows = 0;
+  for (size_t t = 0; t < terms.size(); ++t) {
+    if (!terms[t].active) continue;
+    const TermJ& tj = tj_[t];
+    const int* c = cols_.data() + tj.col_off;
+    const double* a = jc_.data() + tj.jc_off;
+    std::vector<int> pos;
+    if (tj.point >= 0)
+      for (int i = 0; i < tj.k; ++i)
+        pos.push_back(static_cast<int>(std::lower_bound(point_cols_[tj.point].begin(), point_cols_[tj.point].end(), c[i]) -
+                                       point_cols_[tj.point].begin()));
+    for (int r = 0; r < tj.rows; ++r) {
+      const double* ar = a + r * tj.k;
+      double q = 0.0;
+      for (int i = 0; i < tj.k; ++i) {
+        double s = 0.0;
+        for (int j = 0; j < tj.k; ++j) s += q11(c[i], c[j]) * ar[j];
+        q += ar[i] * s;
+      }
+      if (tj.point >= 0) {
+        const Eigen::Map<const Eigen::Vector3d> ap(jp_.data() + tj.jp_off + r * 3);
+        q += ap.dot(st.q_points[tj.point] * ap);
+        const Eigen::MatrixXd& q21j = q21[tj.point];
+        for (int i = 0; i < tj.k; ++i) q += 2.0 * ap.dot(q21j.col(pos[i])) * ar[i];
+      }
+      st.r[t][r] = 1.0 - q;
+      st.e[t][r] = tj.e[r];
+      vtpv += tj.e[r] * tj.e[r];
+      ++rows;
+    }
+  }
+  st.rows = rows;
+  st.unknowns = n1_ + 3 * ne;
+  st.redundancy = rows - st.unknowns;
+  st.sigma0 = st.redundancy > 0 ? std::sqrt(vtpv / st.redundancy) : 0.0;
+  // Standardized residuals, eq. (52): w = -v / (sigma_l sqrt(r)) = -e / sqrt(r).
+  for (size_t t = 0; t < terms.size(); ++t)
+    for (int r = 0; r < tj_[t].rows; ++r)
+      st.w[t][r] = st.r[t][r] > 1e-12 ? -st.e[t][r] / std::sqrt(st.r[t][r]) : 0.0;
+  st.valid = true;
+  return st;
+}
+
+// ---- Adjustment members that read the statistics ----
+
+const Statistics& Adjustment::ComputeStatistics() {
+  StatisticsEngine engine(*this);
+  engine.Assemble();
+  stats_ = engine.Finish();
+  return stats_;
+}
+
+void Adjustment::CheckDatumNumeric() {
+  StatisticsEngine engine(*this);
+  engine.Assemble();
+  const std::vector<std::string> defects = engine.RankDefects();
+  if (defects.empty()) return;
+  std::string list;
+  for (size_t i = 0; i < defects.size() && i < 5; ++i) list += (i ? ", " : "") + defects[i];
+  if (defects.size() > 5) list += ", ... (" + std::to_string(defects.size()) + " in all)";
+  throw InputError("datum", "rank deficient at the initial values, not determined: " + list);
+}
+
+double Adjustment::CofactorSigma(const double* data, int local) const {
+  const int idx = ParamIndex(data);
+  if (idx < 0 || !stats_.valid) return 0.0;
+  const ParamBlock& pb = params_[idx];
+  if (pb.col[local] < 0) return 0.0;
+  const double q = pb.eliminated ? stats_.q_points[pb.elim_index](local, local)
+                                 : stats_.q_reduced(pb.col[local], pb.col[local]);
+  return std::sqrt(std::max(q, 0.0));
+}
+
+double Adjustment::Sigma(const double* data, int local) const { return stats_.sigma0 * CofactorSigma(data, local); }
+
+Eigen::Matrix3d Adjustment::PointCofactor(int point) const {
+  const ParamBlock& pb = params_[ParamIndex(points_[point].data())];
+  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+  if (!stats_.valid) return c;
+  if (pb.eliminated) return stats_.q_points[pb.elim_index];
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      if (pb.col[a] >= 0 && pb.col[b] >= 0) c(a, b) = stats_.q_reduced(pb.col[a], pb.col[b]);
+  return c;
+}
+
+Eigen::Matrix3d Adjustment::PointCovariance(int point) const {
+  return stats_.sigma0 * stats_.sigma0 * PointCofactor(point);
+}
+
+Eigen::MatrixXd Adjustment::ReducedCovariance(const std::vector<std::pair<const double*, int>>& coords) const {
+  const int n = static_cast<int>(coords.size());
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(n, n);
+  if (!stats_.valid) return c;
+  std::vector<int> cols(n);
+  for (int i = 0; i < n; ++i) {
+    const ParamBlock& pb = params_[ParamIndex(coords[i].first)];
+    cols[i] = pb.eliminated ? -1 : pb.col[coords[i].second];
+  }
+  const double s2 = stats_.sigma0 * stats_.sigma0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (cols[i] >= 0 && cols[j] >= 0) c(i, j) = s2 * stats_.q_reduced(cols[i], cols[j]);
+  return c;
+}
+
+Reliability Adjustment::RowReliability(int t, int row) const {
+  Reliability rel;
+  const double r = stats_.r[t][row];
+  if (!(r > 1e-12)) return rel;
+  rel.controllability = options_.delta0 / std::sqrt(r);                  // eq. (58)
+  double sigma_l = 1.0;
+  if (terms_[t].kind == TermKind::kImage) sigma_l = project_.observations[terms_[t].index].sigma_px;
+  rel.internal_px = sigma_l * rel.controllability;                       // eq. (57)
+  rel.sensitivity = std::sqrt(std::max(0.0, (1.0 - r) / r)) * options_.delta0;  // eq. (63)
+  return rel;
+}
+
+int Adjustment::FullColumn(int param, int local) const {
+  const ParamBlock& pb = params_[param];
+  if (pb.col[local] < 0) return -1;
+  return pb.eliminated ? n_reduced_ + 3 * pb.elim_index + pb.col[local] : pb.col[local];
+}
+
+void Adjustment::DenseReference(Eigen::MatrixXd* q_full, std::vector<std::array<double, 3>>* r) const {
+  const int u = n_reduced_ + 3 * n_eliminated_;
+  if (u > 3000) throw std::length_error("DenseReference: problem too large");
+  int rows = 0;
+  for (const Term& t : terms_)
+    if (t.active) rows += t.rows;
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(rows, u);
+  std::vector<int> row_of_term(terms_.size(), -1);
+  int row = 0;
+  for (size_t t = 0; t < terms_.size(); ++t) {
+    const Term& term = terms_[t];
+    if (!term.active) continue;
+    row_of_term[t] = row;
+    std::vector<std::vector<double>> jac(term.blocks.size());
+    std::vector<double*> ptrs;
+    for (size_t b = 0; b < term.blocks.size(); ++b) {
+      jac[b].assign(term.rows * params_[ParamIndex(term.blocks[b])].size, 0.0);
+      ptrs.push_back(jac[b].data());
+    }
+    double e[3];
+    std::vector<const double*> pars(term.blocks.begin(), term.blocks.end());
+    term.cost->Evaluate(pars.data(), e, ptrs.data());
+    for (size_t b = 0; b < term.blocks.size(); ++b) {
+      const int pi = ParamIndex(term.blocks[b]);
+      const int size = params_[pi].size;
+      for (int l = 0; l < size; ++l) {
+        const int col = FullColumn(pi, l);
+        if (col < 0) continue;
+        for (int rr = 0; rr < term.rows; ++rr) j(row + rr, col) = jac[b][rr * size + l];
+      }
+    }
+    row += term.rows;
+  }
+  const Eigen::MatrixXd n = j.transpose() * j;
+  *q_full = n.ldlt().solve(Eigen::MatrixXd::Identity(u, u));
+  r->assign(terms_.size(), {0, 0, 0});
+  for (size_t t = 0; t < terms_.size(); ++t) {
+    if (row_of_term[t] < 0) continue;
+    for (int rr = 0; rr < terms_[t].rows; ++rr) {
+      const Eigen::RowVectorXd a = j.row(row_of_term[t] + rr);
+      (*r)[t][rr] = 1.0 - (a * (*q_full) * a.transpose())(0, 0);
+    }
+  }
+}
+
+}  // namespace cib::adjust

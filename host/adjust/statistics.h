@@ -1,0 +1,56 @@
+// Precision and reliability through the Schur structure (thesis eq. 36-37):
+//   N = [N11 N12; N21 N22] with N22 block-diagonal (3x3 per tie point),
+//   S = N11 - N12 N22^-1 N21 (reduced normal matrix, eq. 36),
+//   Q11 = S^-1,  Q21_j = -N22_j^-1 N21_j Q11,  Q22_j = N22_j^-1 + N22_j^-1 N21_j Q11 N12_j N22_j^-1
+// (the back-substitution of eq. 37 applied to the cofactors). Only the 3x3 point blocks of Q22 and the
+// columns of Q21 that an observation touches are formed: the full N is never inverted.
+#ifndef CIB_ADJUST_STATISTICS_H
+#define CIB_ADJUST_STATISTICS_H
+
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "adjustment.h"
+
+namespace cib::adjust {
+
+class StatisticsEngine {
+ public:
+  explicit StatisticsEngine(const Adjustment& adjustment) : adj_(adjustment) {}
+
+  // Evaluates all active terms at the current values and forms S (eq. 36).
+  void Assemble();
+  // The reduced normal matrix after Assemble().
+  const Eigen::MatrixXd& reduced_normal() const { return s_; }
+  // Names the parameters whose columns of S are (numerically) dependent; empty if S is regular.
+  // Also reports tie points whose 3x3 block is singular.
+  std::vector<std::string> RankDefects() const;
+  // Q11, point cofactors, redundancy numbers, residuals, standardized residuals and sigma0.
+  Statistics Finish();
+
+ private:
+  const Adjustment& adj_;
+  int n1_ = 0;
+  Eigen::MatrixXd s_;
+  // Per term: residual rows, reduced columns and their Jacobian, point Jacobian (rows x 3), point.
+  struct TermJ {
+    int rows = 0, point = -1, k = 0;
+    size_t col_off = 0, jc_off = 0, jp_off = 0;
+    double e[3] = {0, 0, 0};
+  };
+  std::vector<TermJ> tj_;
+  std::vector<int> cols_;    // flat reduced column lists (sorted within a term)
+  std::vector<double> jc_;   // flat row-major rows x k
+  std::vector<double> jp_;   // flat row-major rows x 3
+  // Per eliminated point.
+  std::vector<std::vector<int>> point_terms_;
+  std::vector<std::vector<int>> point_cols_;     // sorted union of the reduced columns of its terms
+  std::vector<Eigen::Matrix3d> n22_inv_;
+  std::vector<Eigen::MatrixXd> w_;               // N22^-1 N21 (3 x k_j)
+  std::vector<bool> point_singular_;
+};
+
+}  // namespace cib::adjust
+
+#endif
