@@ -9,6 +9,7 @@ add_library(cib_refraction STATIC
   snell.cc
   flat_refraction.cc
   wave_refraction.cc
+  flat_port.cc
 )
 target_include_directories(cib_refraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
 target_link_libraries(cib_refraction PUBLIC Eigen3::Eigen Ceres::ceres)

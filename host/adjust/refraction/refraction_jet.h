@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "adjust/camera_model.h"
+#include "flat_port.h"
 #include "flat_refraction.h"
 #include "refraction_status.h"
 #include "wave_refraction.h"
@@ -128,6 +129,52 @@ bool ProjectThroughWave(const Pose<T>& pose, const T point_in_object[3], const T
   if (*status != RefractionStatus::kOk) return false;
   PointInCamera(pose, s, pc);
   return ProjectCollinear(c, pc, x, y);
+}
+
+// --- flat-port housing ---------------------------------------------------------------------------
+
+// Inner-glass crossing S1 (camera frame) of the ray to the point X (camera frame) through a flat port
+// whose normal is fixed; distance, thickness and the two indices come as scalars (estimable).
+inline RefractionStatus RefractionPointFlatPort(const double X[3], const double& distance, const double& thickness,
+                                                const double& n_glass, const double& n_water,
+                                                const Eigen::Vector3d& normal_cam, double S1[3]) {
+  const FlatPort port{normal_cam, distance, thickness, n_glass, n_water};
+  FlatPortRefraction r;
+  const RefractionStatus st = RefractFlatPort(Eigen::Vector3d(X[0], X[1], X[2]), port, &r, false);
+  if (st != RefractionStatus::kOk) return st;
+  for (int i = 0; i < 3; ++i) S1[i] = r.inner_point[i];
+  return st;
+}
+
+template <int N>
+RefractionStatus RefractionPointFlatPort(const ceres::Jet<double, N> X[3], const ceres::Jet<double, N>& distance,
+                                         const ceres::Jet<double, N>& thickness, const ceres::Jet<double, N>& n_glass,
+                                         const ceres::Jet<double, N>& n_water, const Eigen::Vector3d& normal_cam,
+                                         ceres::Jet<double, N> S1[3]) {
+  const FlatPort port{normal_cam, distance.a, thickness.a, n_glass.a, n_water.a};
+  FlatPortRefraction r;
+  const RefractionStatus st = RefractFlatPort(Eigen::Vector3d(X[0].a, X[1].a, X[2].a), port, &r, true);
+  if (st != RefractionStatus::kOk) return st;
+  for (int i = 0; i < 3; ++i) {
+    S1[i].a = r.inner_point[i];
+    S1[i].v = r.d_distance[i] * distance.v + r.d_thickness[i] * thickness.v + r.d_n_glass[i] * n_glass.v +
+              r.d_n_water[i] * n_water.v;
+    for (int j = 0; j < 3; ++j) S1[i].v += r.d_point(i, j) * X[j].v;
+  }
+  return st;
+}
+
+// Image coordinates (px, y up) of an object point seen by a camera in a flat-port housing: camera
+// coordinates R (P - C), the port's inner-glass point, collinearity.
+template <typename T>
+bool ProjectThroughFlatPort(const Pose<T>& pose, const T point_in_object[3], const T& distance, const T& thickness,
+                            const T& n_glass, const T& n_water, const Eigen::Vector3d& normal_cam, const T& c, T* x,
+                            T* y, RefractionStatus* status) {
+  T pc[3], s1[3];
+  PointInCamera(pose, point_in_object, pc);
+  *status = RefractionPointFlatPort(pc, distance, thickness, n_glass, n_water, normal_cam, s1);
+  if (*status != RefractionStatus::kOk) return false;
+  return ProjectCollinear(c, s1, x, y);
 }
 
 }  // namespace cib::adjust::refraction
