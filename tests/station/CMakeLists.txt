@@ -1,3 +1,7 @@
 add_executable(station_config_test station_config_test.cc)
 target_link_libraries(station_config_test PRIVATE cib_station GTest::gtest_main)
 gtest_discover_tests(station_config_test)
+
+add_executable(session_store_test session_store_test.cc)
+target_link_libraries(session_store_test PRIVATE cib_station GTest::gtest_main)
+gtest_discover_tests(session_store_test)
