@@ -122,7 +122,7 @@ SessionStore SessionStore::Create(const std::string& root, const std::string& id
   fs::create_directory(dir / "results");
   SessionStore s(dir.string());
   const auto now = std::chrono::system_clock::now().time_since_epoch();
-  s.manifest_ = {{"format", "cib-session/1"},
+  s.manifest_ = {{"format", "cib-acquisition/1"},
                  {"id", id},
                  {"created_unix_s", std::chrono::duration_cast<std::chrono::seconds>(now).count()},
                  {"plan", {{"stops", plan.stops}}},
@@ -149,10 +149,10 @@ SessionStore SessionStore::Open(const std::string& dir) {
   try {
     s.manifest_ = json::parse(ReadFile((fs::path(dir) / "manifest.json").string()));
   } catch (const json::exception& e) {
-    throw SessionError(dir + "/manifest.json: not a cib-session/1 manifest: " + e.what());
+    throw SessionError(dir + "/manifest.json: not a cib-acquisition/1 manifest: " + e.what());
   }
-  if (s.manifest_.value("format", "") != "cib-session/1")
-    throw SessionError(dir + "/manifest.json: format is not cib-session/1");
+  if (s.manifest_.value("format", "") != "cib-acquisition/1")
+    throw SessionError(dir + "/manifest.json: format is not cib-acquisition/1");
   return s;
 }
 

@@ -1,7 +1,7 @@
 // The session directory: everything an acquisition produces, written as it happens so that a crash
 // loses at most the frame in flight, and read back by `cib resume`.
 //
-//   SESSION/manifest.json     cib-session/1: id, creation time, plan, state (replaced atomically)
+//   SESSION/manifest.json     cib-acquisition/1: id, creation time, plan, state (replaced atomically)
 //   SESSION/station.toml      the configuration the session ran with
 //   SESSION/frames/           frame images (written to a temporary name, then renamed)
 //   SESSION/frames.jsonl      one JSON line per stored frame: block, stop, attempt, microsteps, alpha,
