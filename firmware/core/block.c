@@ -1,0 +1,209 @@
+/* Block program (see block.h). A state machine advanced by block_poll() in the main loop. */
+#include "block.h"
+
+#include "board/timer.h" /* timer_from_us */
+#include "cib/codes.h"   /* CIB_ERR_BLOCK_PLAN */
+#include "clock.h"       /* clock_now */
+#include "events.h"      /* events_push */
+#include "motion.h"      /* motion_move_to, motion_busy, motion_stop */
+#include "trigger.h"     /* trigger_start, trigger_busy */
+
+enum { B_IDLE = 0, B_MOVE, B_SETTLE, B_TRIGGER, B_PAUSED, B_STOPPING };
+/* block_event kinds (proto/block_event.lcm). */
+enum { K_STARTED = 1, K_STOP_REACHED = 2, K_PAUSED = 3, K_RESUMED = 4, K_FINISHED = 5, K_ABORTED = 6 };
+/* program_control actions (proto/program_control.lcm). */
+enum { A_PAUSE = 1, A_RESUME = 2, A_ABORT = 3 };
+
+static struct {
+  struct block_request req;
+  uint8_t state;
+  uint8_t single;            /* host-paced single stop: no block-level events */
+  uint8_t pause_requested;
+  int16_t stop;              /* current stop index */
+  int16_t end_stop;          /* one past the last stop */
+  int16_t abort_code;
+  uint64_t settle_end;       /* ticks */
+  uint32_t settle_ticks;     /* configured settle time */
+  int32_t rev;               /* microsteps per bar revolution */
+} bk;
+
+static void emit(int8_t kind, int16_t stop, int16_t status) {
+  if (bk.single) return;
+  struct core_event e;
+  e.kind = EV_BLOCK;
+  e.u.block.block = bk.req.block;
+  e.u.block.stop = stop;
+  e.u.block.kind = kind;
+  e.u.block.status = status;
+  events_push(&e);
+}
+
+void block_init(void) {
+  bk.state = B_IDLE;
+  bk.single = 0;
+  bk.pause_requested = 0;
+  bk.stop = -1;
+  bk.end_stop = 0;
+  bk.abort_code = CIB_OK;
+  bk.settle_ticks = 0;
+  bk.rev = 1;
+  bk.req.block = -1;
+}
+
+void block_configure(const struct fw_config *c) {
+  bk.settle_ticks = timer_from_us((uint32_t)c->settle_us);
+  bk.rev = config_rev_steps(c);
+}
+
+int32_t block_stop_position(const struct block_request *r, int32_t rev_steps, int16_t k) {
+  if (r->n_positions > 0) return r->positions[k];
+  if (r->spacing == 0)
+    /* Equal division of one revolution: round(k * rev / n), no accumulated rounding error. */
+    return r->first_position + r->direction * (int32_t)(((int64_t)k * rev_steps * 2 + r->n_stops) / (2 * r->n_stops));
+  return r->first_position + r->direction * (int32_t)((int64_t)k * r->spacing);
+}
+
+static void begin_stop(void) {
+  int32_t target = block_stop_position(&bk.req, bk.rev, bk.stop);
+  motion_move_to(target, 0, 1);
+  bk.state = B_MOVE;
+}
+
+int block_start(const struct block_request *r, int32_t *detail) {
+  *detail = 0;
+  if (bk.state != B_IDLE || motion_busy()) return CIB_ERR_BUSY;
+  int n = r->n_positions > 0 ? r->n_positions : r->n_stops;
+  if (r->n_positions < 0 || r->n_positions > BLOCK_MAX_POSITIONS) { *detail = r->n_positions; return CIB_ERR_BLOCK_PLAN; }
+  if (n < 1 || n > BLOCK_MAX_STOPS) { *detail = n; return CIB_ERR_BLOCK_PLAN; }
+  if (r->first_stop < 0 || r->first_stop >= n) { *detail = r->first_stop; return CIB_ERR_BLOCK_PLAN; }
+  if (r->direction != 1 && r->direction != -1) { *detail = r->direction; return CIB_ERR_BLOCK_PLAN; }
+  if (r->spacing < 0 || (int64_t)r->spacing * n > 100LL * bk.rev) { *detail = r->spacing; return CIB_ERR_BLOCK_PLAN; }
+  if (r->settle_us < -1 || r->settle_us > CFG_MAX_US) { *detail = r->settle_us; return CIB_ERR_BLOCK_PLAN; }
+  bk.req = *r;
+  if (bk.req.n_positions > 0) bk.req.n_stops = bk.req.n_positions;
+  bk.single = 0;
+  bk.pause_requested = 0;
+  bk.abort_code = CIB_OK;
+  bk.stop = r->first_stop;
+  bk.end_stop = (int16_t)n;
+  emit(K_STARTED, -1, CIB_OK);
+  begin_stop();
+  return CIB_OK;
+}
+
+int block_shoot(int16_t block, int16_t stop, int move, int32_t position) {
+  if (bk.state != B_IDLE || motion_busy()) return CIB_ERR_BUSY;
+  bk.req.block = block;
+  bk.req.n_positions = 1;
+  bk.req.n_stops = 1;
+  bk.req.positions[0] = position;
+  bk.req.settle_us = move ? -1 : 0;
+  bk.req.trigger = 1;
+  bk.single = 1;
+  bk.pause_requested = 0;
+  bk.stop = 0;
+  bk.end_stop = 1;
+  if (move) {
+    begin_stop();
+  } else {
+    bk.settle_end = clock_now();
+    bk.state = B_SETTLE;
+  }
+  /* Report the caller's stop index in the trigger event. */
+  bk.stop = 0;
+  bk.req.first_stop = stop; /* reused as the reported index for single stops */
+  return CIB_OK;
+}
+
+/* Stop index to report (single stops report the host's index). */
+static int16_t reported_stop(void) { return bk.single ? bk.req.first_stop : bk.stop; }
+
+int block_control(int action) {
+  if (bk.state == B_IDLE || bk.single || bk.state == B_STOPPING) return CIB_ERR_NOT_RUNNING;
+  switch (action) {
+  case A_PAUSE:
+    bk.pause_requested = 1;
+    return CIB_OK;
+  case A_RESUME:
+    bk.pause_requested = 0;
+    if (bk.state == B_PAUSED) {
+      emit(K_RESUMED, bk.stop, CIB_OK);
+      begin_stop();
+    }
+    return CIB_OK;
+  case A_ABORT:
+    block_abort(CIB_OK);
+    return CIB_OK;
+  default:
+    return CIB_ERR_BAD_ARGUMENT;
+  }
+}
+
+void block_abort(int code) {
+  if (bk.state == B_IDLE) return;
+  motion_stop();
+  trigger_abort();
+  bk.abort_code = (int16_t)code;
+  bk.state = B_STOPPING;
+}
+
+int block_active(int *paused) {
+  if (paused) *paused = bk.state == B_PAUSED;
+  return bk.state != B_IDLE;
+}
+
+int16_t block_current(int16_t *stop) {
+  if (bk.state == B_IDLE) {
+    *stop = -1;
+    return -1;
+  }
+  *stop = reported_stop();
+  return bk.req.block;
+}
+
+void block_poll(void) {
+  switch (bk.state) {
+  case B_IDLE:
+  case B_PAUSED:
+    break;
+  case B_MOVE:
+    if (!motion_busy()) {
+      uint32_t settle = bk.req.settle_us >= 0 ? timer_from_us((uint32_t)bk.req.settle_us) : bk.settle_ticks;
+      bk.settle_end = clock_now() + settle;
+      bk.state = B_SETTLE;
+    }
+    break;
+  case B_SETTLE:
+    if (clock_now() >= bk.settle_end) {
+      emit(K_STOP_REACHED, bk.stop, CIB_OK);
+      if (bk.req.trigger) {
+        trigger_start(bk.req.block, reported_stop());
+        bk.state = B_TRIGGER;
+      } else {
+        bk.state = B_TRIGGER; /* nothing to wait for */
+      }
+    }
+    break;
+  case B_TRIGGER:
+    if (trigger_busy()) break;
+    bk.stop++;
+    if (bk.stop >= bk.end_stop) {
+      emit(K_FINISHED, -1, CIB_OK);
+      bk.state = B_IDLE;
+      bk.single = 0;
+    } else if (bk.pause_requested) {
+      emit(K_PAUSED, bk.stop, CIB_OK);
+      bk.state = B_PAUSED;
+    } else {
+      begin_stop();
+    }
+    break;
+  case B_STOPPING:
+    if (!motion_busy()) {
+      emit(K_ABORTED, reported_stop(), bk.abort_code);
+      bk.state = B_IDLE;
+      bk.single = 0;
+    }
+    break;
+  }
+}

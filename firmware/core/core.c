@@ -1,0 +1,106 @@
+/* Main loop and interrupt glue (see core.h). */
+#include "core.h"
+
+#include "block.h"       /* block_poll */
+#include "board/gpio.h"  /* gpio_edge_event */
+#include "board/irq.h"   /* irq_wait, board_entropy */
+#include "board/timer.h" /* timer_dispatch */
+#include "cib/codes.h"   /* CIB_OK */
+#include "clock.h"       /* clock_init */
+#include "events.h"      /* events_init */
+#include "homing.h"      /* homing_poll */
+#include "link.h"        /* link_init, link_poll */
+#include "motion.h"      /* motion_poll */
+#include "safety.h"      /* safety_poll */
+#include "stepper.h"     /* stepper_event */
+#include "trigger.h"     /* trigger_poll */
+
+#ifdef CIB_HAVE_SCURVE
+#define SCURVE_OK 1
+#else
+#define SCURVE_OK 0
+#endif
+
+static struct {
+  struct fw_config cfg;
+  uint8_t configured;
+  int64_t boot_id;
+} core;
+
+void core_init(void) {
+  clock_init();
+  events_init();
+  motion_init();
+  trigger_init();
+  homing_init();
+  block_init();
+  core.configured = 0;
+  config_defaults(&core.cfg);
+  core.boot_id = (int64_t)(board_entropy() & 0x7fffffffffffffffULL);
+  safety_init();
+  link_init();
+}
+
+int core_configure(const struct fw_config *c, int32_t *detail) {
+  int r = config_validate(c, SCURVE_OK, detail);
+  if (r != CIB_OK) return r;
+  core.cfg = *c;
+  motion_configure(c);
+  homing_configure(c);
+  trigger_configure(c);
+  block_configure(c);
+  safety_configure(c);
+  core.configured = 1;
+  return CIB_OK;
+}
+
+int core_configured(void) { return core.configured; }
+const struct fw_config *core_config(void) { return &core.cfg; }
+int64_t core_boot_id(void) { return core.boot_id; }
+
+int core_state(void) {
+  int paused;
+  if (safety_faulted() && !motion_busy()) return CORE_FAULT;
+  if (homing_active()) return CORE_HOMING;
+  if (block_active(&paused)) return paused ? CORE_PAUSED : CORE_BLOCK;
+  if (motion_busy()) return safety_faulted() ? CORE_STOPPING : CORE_MOVING;
+  return CORE_IDLE;
+}
+
+void core_poll(void) {
+  clock_now(); /* keeps the 64-bit extension current */
+  link_poll();
+  homing_poll();
+  block_poll();
+  trigger_poll();
+  int r = motion_poll();
+  if (r != CIB_OK) safety_shutdown(r, motion_position());
+  safety_poll();
+  link_flush_events();
+}
+
+void core_run(void) {
+  for (;;) {
+    core_poll();
+    irq_wait();
+  }
+}
+
+/* ---- interrupt glue: the port calls these ---- */
+
+int timer_dispatch(uint8_t ch, uint32_t *next) {
+  switch (ch) {
+  case CIB_TIMER_STEP: return stepper_event(next);
+  case CIB_TIMER_TRIGGER: return trigger_event(next);
+  default: return 0;
+  }
+}
+
+void gpio_edge_event(uint8_t pin, uint8_t level, uint32_t t) {
+  switch (pin) {
+  case CIB_PIN_HOME: homing_switch_edge(level, t); break;
+  case CIB_PIN_FLASH_SYNC: trigger_flash_edge(level, t); break;
+  case CIB_PIN_ESTOP: if (level) safety_estop_isr(); break;
+  default: break;
+  }
+}
