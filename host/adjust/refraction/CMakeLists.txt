@@ -4,6 +4,9 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
 
+# The repository root, found from this folder (so the part also builds inside a small wrapper project).
+get_filename_component(CIB_REFRACTION_REPO ${CMAKE_CURRENT_SOURCE_DIR}/../../.. ABSOLUTE)
+
 add_library(cib_refraction STATIC
   surfaces.cc
   snell.cc
@@ -11,10 +14,10 @@ add_library(cib_refraction STATIC
   wave_refraction.cc
   flat_port.cc
 )
-target_include_directories(cib_refraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
+target_include_directories(cib_refraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CIB_REFRACTION_REPO}/host)
 target_link_libraries(cib_refraction PUBLIC Eigen3::Eigen Ceres::ceres)
 
 # Speed benchmark (tools/bench/refraction, docs/bench/refraction.md).
-if(EXISTS ${PROJECT_SOURCE_DIR}/tools/bench/refraction/CMakeLists.txt)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/tools/bench/refraction ${CMAKE_BINARY_DIR}/tools/bench/refraction)
+if(EXISTS ${CIB_REFRACTION_REPO}/tools/bench/refraction/CMakeLists.txt)
+  add_subdirectory(${CIB_REFRACTION_REPO}/tools/bench/refraction ${CMAKE_BINARY_DIR}/tools/bench/refraction)
 endif()
