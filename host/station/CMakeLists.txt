@@ -2,5 +2,5 @@
 find_package(tomlplusplus CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 add_library(cib_station STATIC station_config.cc session_store.cc)
-target_include_directories(cib_station PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(cib_station PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
 target_link_libraries(cib_station PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

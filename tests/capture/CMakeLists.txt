@@ -1,3 +1,10 @@
 add_executable(frame_pairer_test frame_pairer_test.cc)
 target_link_libraries(frame_pairer_test PRIVATE cib_capture GTest::gtest_main)
 gtest_discover_tests(frame_pairer_test)
+
+add_executable(camera_source_test camera_source_test.cc)
+target_link_libraries(camera_source_test PRIVATE cib_capture GTest::gtest_main)
+if(TARGET cib_render)
+  target_compile_definitions(camera_source_test PRIVATE CIB_HAVE_RENDER=1)
+endif()
+gtest_discover_tests(camera_source_test)
