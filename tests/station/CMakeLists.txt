@@ -5,3 +5,7 @@ gtest_discover_tests(station_config_test)
 add_executable(session_store_test session_store_test.cc)
 target_link_libraries(session_store_test PRIVATE cib_station GTest::gtest_main)
 gtest_discover_tests(session_store_test)
+
+add_executable(host_lines_test host_lines_test.cc)
+target_link_libraries(host_lines_test PRIVATE cib_station GTest::gtest_main)
+gtest_discover_tests(host_lines_test)
