@@ -3,6 +3,7 @@
 # Ceres target linked as a usage requirement.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 # The repository root, found from this folder (so the part also builds inside a small wrapper project).
 get_filename_component(CIB_REFRACTION_REPO ${CMAKE_CURRENT_SOURCE_DIR}/../../.. ABSOLUTE)
@@ -13,9 +14,10 @@ add_library(cib_refraction STATIC
   flat_refraction.cc
   wave_refraction.cc
   flat_port.cc
+  interface_io.cc
 )
 target_include_directories(cib_refraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CIB_REFRACTION_REPO}/host)
-target_link_libraries(cib_refraction PUBLIC Eigen3::Eigen Ceres::ceres)
+target_link_libraries(cib_refraction PUBLIC Eigen3::Eigen Ceres::ceres nlohmann_json::nlohmann_json)
 
 # Speed benchmark (tools/bench/refraction, docs/bench/refraction.md).
 if(EXISTS ${CIB_REFRACTION_REPO}/tools/bench/refraction/CMakeLists.txt)
