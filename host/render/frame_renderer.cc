@@ -6,6 +6,8 @@
 #include <array>
 #include <cmath>
 
+#include "render/coded_marker.h"
+
 namespace cib::render {
 namespace {
 
@@ -256,10 +258,12 @@ std::vector<TargetTruth> FrameRenderer::Truth(const Pose<double>& pose) const {
     double to_cam[3] = {pose.center[0] - target.center[0], pose.center[1] - target.center[1],
                         pose.center[2] - target.center[2]};
     const double dist = std::sqrt(Dot(to_cam, to_cam));
-    // The part that must be seen whole: the board of a coded target (its code), the circle with a
+    // The part that must be seen whole: the marker of a coded target (its code), the circle with a
     // margin of a quarter diameter otherwise.
     std::vector<std::array<double, 2>> samples;
-    const double extent = target.kind == TargetKind::kCoded ? patterns_[i].half_extent_m() : 1.25 * radius;
+    const double extent = target.kind == TargetKind::kCoded
+                              ? patterns_[i].half_extent_m() * kMarkerCells / kBoardCells
+                              : 1.25 * radius;
     for (int a = -2; a <= 2; ++a)
       for (int b = -2; b <= 2; ++b) samples.push_back({extent * a / 2.0, extent * b / 2.0});
     for (int k = 0; k < kOutline; ++k) {

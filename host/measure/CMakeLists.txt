@@ -1,0 +1,17 @@
+# cib_measure: image measurement. Coded targets (ArUco identity + ellipse-fit circle centre),
+# per-frame quality and bad-frame detection, the incremental session measurer and its
+# cib-project/1 output.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs aruco)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(nlohmann_json REQUIRED)
+
+add_library(cib_measure
+  circle_fit.cc
+  coded_detector.cc
+  triangulate.cc
+  session_meta.cc
+  session_measurer.cc
+  session_folder.cc)
+target_include_directories(cib_measure PUBLIC ${PROJECT_SOURCE_DIR}/host)
+# cib_render only for the coded-target design (coded_marker.h: dictionary and geometry).
+target_link_libraries(cib_measure PUBLIC cib_render ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -1,0 +1,273 @@
+#include "measure/session_measurer.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <set>
+
+#include "measure/triangulate.h"
+
+namespace cib::measure {
+
+using nlohmann::json;
+
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  return v[m];
+}
+
+}  // namespace
+
+bool FrameQuality::usable() const {
+  for (const auto& f : flags)
+    if (f != "no_targets") return false;
+  return true;
+}
+
+SessionMeasurer::SessionMeasurer(SessionMeta meta, MeasureOptions options) : meta_(std::move(meta)), opt_(options) {}
+
+FrameQuality SessionMeasurer::AddFrame(const std::string& image_id, const cv::Mat& grey) {
+  FrameState st;
+  if (!meta_.Find(image_id, &st.block, &st.image)) throw MeasureError(image_id, "image id not in the session metadata");
+  FrameQuality& q = st.quality;
+  q.image = image_id;
+  if (grey.empty() || grey.type() != CV_8UC1) throw MeasureError(image_id, "frame must be 8-bit grey");
+  if (grey.cols != meta_.camera.width || grey.rows != meta_.camera.height) {
+    q.flags.push_back("wrong_size");
+  } else {
+    // Exposure: histogram tails.
+    const int hist_size = 256;
+    float range[] = {0, 256};
+    const float* ranges = range;
+    cv::Mat hist;
+    const int channels = 0;
+    cv::calcHist(&grey, 1, &channels, cv::Mat(), hist, 1, &hist_size, &ranges);
+    const double n = static_cast<double>(grey.total());
+    double dark = 0;
+    for (int i = 0; i < static_cast<int>(opt_.black_grey); ++i) dark += hist.at<float>(i);
+    q.saturated_fraction = (hist.at<float>(254) + hist.at<float>(255)) / n;
+    q.mean_grey = cv::mean(grey)[0];
+    if (dark / n > 0.95) q.flags.push_back("black");
+    if (q.saturated_fraction > opt_.saturated_fraction) q.flags.push_back("saturated");
+
+    const CodedResult coded = DetectCoded(grey, opt_.coded);
+    q.codes_read = static_cast<int>(coded.found.size() + coded.failed.size());
+    std::vector<double> blur, sigma;
+    std::set<int> seen;
+    for (const auto& d : coded.found) {
+      const auto it = meta_.target_of_code.find(d.code);
+      if (it == meta_.target_of_code.end()) {
+        ++q.targets_rejected;
+        q.notes.push_back("code " + std::to_string(d.code) + ": not a target of this session");
+        continue;
+      }
+      const std::string& point = meta_.targets[it->second].point;
+      if (!seen.insert(d.code).second) {
+        ++q.targets_rejected;
+        q.notes.push_back(point + ": code read twice");
+        continue;
+      }
+      if (d.circle.outer_grey >= opt_.clipped_grey) {
+        ++q.targets_rejected;
+        q.notes.push_back(point + ": clipped");
+        continue;
+      }
+      Observation o;
+      o.image = image_id;
+      o.point = point;
+      o.u = d.circle.u, o.v = d.circle.v;
+      o.sigma_px = std::max(opt_.min_sigma_px, std::sqrt(0.5 * (d.circle.sigma_u * d.circle.sigma_u +
+                                                                 d.circle.sigma_v * d.circle.sigma_v)));
+      o.diameter_px = d.circle.semi_major_px + d.circle.semi_minor_px;
+      st.obs.push_back(o);
+      blur.push_back(d.circle.blur_sigma_px);
+      sigma.push_back(o.sigma_px);
+    }
+    for (const auto& d : coded.failed) {
+      ++q.targets_rejected;
+      const auto it = meta_.target_of_code.find(d.code);
+      q.notes.push_back((it == meta_.target_of_code.end() ? "code " + std::to_string(d.code) : meta_.targets[it->second].point) +
+                        ": " + d.circle.why);
+      if (d.circle.blur_sigma_px > 0) blur.push_back(d.circle.blur_sigma_px);
+    }
+    q.targets_found = static_cast<int>(st.obs.size());
+    q.blur_sigma_px = Median(blur);
+    double s = 0;
+    for (double x : sigma) s += x;
+    q.mean_sigma_px = sigma.empty() ? 0 : s / sigma.size();
+    if (!blur.empty() && q.blur_sigma_px > opt_.max_blur_sigma_px) q.flags.push_back("blurred");
+    if (st.obs.empty() && q.flags.empty()) q.flags.push_back("no_targets");
+  }
+  if (frames_.count(image_id) == 0) order_.push_back(image_id);
+  frames_[image_id] = st;
+  const int block = st.block;
+  if (BlockComplete(meta_.blocks[block].id)) CheckStops(block);
+  return frames_[image_id].quality;
+}
+
+bool SessionMeasurer::BlockComplete(const std::string& block_id) const {
+  for (const auto& b : meta_.blocks) {
+    if (b.id != block_id) continue;
+    for (const auto& im : b.images)
+      if (!frames_.count(im.id)) return false;
+    return true;
+  }
+  return false;
+}
+
+double SessionMeasurer::StopResidual(const FrameState& f, int block, double alpha_deg,
+                                     const std::vector<const FrameState*>& others) const {
+  const BlockMeta& bm = meta_.blocks[block];
+  const adjust::Pose<double> pose = NominalPose(bm, alpha_deg);
+  std::vector<double> res;
+  for (const Observation& o : f.obs) {
+    std::vector<Ray> rays;
+    for (const FrameState* g : others)
+      for (const Observation& p : g->obs)
+        if (p.point == o.point)
+          rays.push_back(PixelRay(meta_.camera, NominalPose(bm, bm.images[g->image].alpha_deg), p.u, p.v));
+    double x[3], u, v;
+    if (rays.size() < 2 || !Triangulate(rays, x, 0.02)) continue;
+    if (!adjust::ProjectToPixel(meta_.camera, pose, x, &u, &v)) {
+      res.push_back(1e4);
+      continue;
+    }
+    res.push_back(std::hypot(u - o.u, v - o.v));
+  }
+  return res.empty() ? -1.0 : Median(res);
+}
+
+void SessionMeasurer::CheckStops(int block) {
+  const BlockMeta& bm = meta_.blocks[block];
+  // One stop's image shift, from the nominal step.
+  std::vector<double> steps;
+  for (size_t i = 1; i < bm.images.size(); ++i) steps.push_back(std::abs(bm.images[i].alpha_deg - bm.images[i - 1].alpha_deg));
+  const double step_deg = steps.empty() ? 12.0 : std::max(0.5, Median(steps));
+  const double limit_px = std::max(10.0, opt_.stop_check_fraction * meta_.camera.c * std::tan(adjust::DegToRad(step_deg)));
+  std::set<std::string> excluded;
+  for (int round = 0; round < static_cast<int>(bm.images.size()); ++round) {
+    std::vector<FrameState*> candidates;
+    for (const auto& im : bm.images) {
+      FrameState& f = frames_.at(im.id);
+      if (!f.quality.usable() || excluded.count(im.id)) continue;
+      candidates.push_back(&f);
+    }
+    double worst = -1;
+    FrameState* worst_frame = nullptr;
+    for (FrameState* f : candidates) {
+      std::vector<const FrameState*> others;
+      for (FrameState* g : candidates)
+        if (g != f) others.push_back(g);
+      const double r = StopResidual(*f, block, bm.images[f->image].alpha_deg, others);
+      f->quality.stop_check_px = r;
+      if (r > worst) worst = r, worst_frame = f;
+    }
+    if (!worst_frame || worst <= limit_px) break;
+    // Set it aside, and say which alpha it fits best.
+    std::vector<const FrameState*> others;
+    for (FrameState* g : candidates)
+      if (g != worst_frame) others.push_back(g);
+    const double nominal = bm.images[worst_frame->image].alpha_deg;
+    double best = 1e30, best_off = 0;
+    for (double off = -2.5 * step_deg; off <= 2.5 * step_deg; off += 0.25) {
+      const double r = StopResidual(*worst_frame, block, nominal + off, others);
+      if (r >= 0 && r < best) best = r, best_off = off;
+    }
+    worst_frame->quality.alpha_offset_deg = best_off;
+    worst_frame->quality.flags.push_back("wrong_stop");
+    excluded.insert(bm.images[worst_frame->image].id);
+  }
+}
+
+std::vector<FrameQuality> SessionMeasurer::Qualities() const {
+  std::vector<FrameQuality> out;
+  for (const auto& id : order_) out.push_back(frames_.at(id).quality);
+  return out;
+}
+
+std::vector<Observation> SessionMeasurer::Observations() const {
+  std::vector<Observation> out;
+  for (const auto& id : order_) {
+    const FrameState& f = frames_.at(id);
+    if (!f.quality.usable()) continue;
+    out.insert(out.end(), f.obs.begin(), f.obs.end());
+  }
+  return out;
+}
+
+json SessionMeasurer::Project() const {
+  const std::vector<Observation> all = Observations();
+  // Points need two observations to be determined; the first triangulation gives their initial values.
+  std::map<std::string, std::vector<const Observation*>> by_point;
+  for (const auto& o : all) by_point[o.point].push_back(&o);
+  std::map<std::string, std::array<double, 3>> xyz;
+  for (const auto& [point, obs] : by_point) {
+    std::vector<Ray> rays;
+    for (const Observation* o : obs) {
+      int b, i;
+      meta_.Find(o->image, &b, &i);
+      rays.push_back(PixelRay(meta_.camera, NominalPose(meta_.blocks[b], meta_.blocks[b].images[i].alpha_deg), o->u, o->v));
+    }
+    std::array<double, 3> x;
+    // Within one block the base is mostly along the line of sight (the camera moves tangentially,
+    // looking tangentially), so intersection angles are small: accept down to 0.02 deg and let the
+    // adjustment weigh the point.
+    if (Triangulate(rays, x.data(), 0.02)) xyz[point] = x;
+  }
+  json doc;
+  doc["format"] = "cib-project/1";
+  const auto& c = meta_.camera;
+  doc["camera"] = {{"width", c.width}, {"height", c.height}, {"c", c.c},   {"cx", c.cx}, {"cy", c.cy},
+                   {"a", c.a},         {"b", c.b},           {"k1", c.k1}, {"k2", c.k2}, {"k3", c.k3},
+                   {"p1", c.p1},       {"p2", c.p2}};
+  doc["model"] = "basic";
+  doc["blocks"] = json::array();
+  std::set<std::string> images_used;
+  for (const auto& o : all)
+    if (xyz.count(o.point)) images_used.insert(o.image);
+  for (size_t b = 0; b < meta_.blocks.size(); ++b) {
+    const BlockMeta& bm = meta_.blocks[b];
+    json jb = {{"id", bm.id},         {"type", "circular"}, {"omega", bm.omega_deg}, {"phi", bm.phi_deg},
+               {"kappa", bm.kappa_deg}, {"radius", bm.radius_m}, {"height", bm.height_m}, {"images", json::array()}};
+    if (b > 0) jb["estimate"] = json::array({"height"});
+    for (const auto& im : bm.images)
+      if (images_used.count(im.id)) jb["images"].push_back({{"id", im.id}, {"alpha", im.alpha_deg}});
+    if (!jb["images"].empty()) doc["blocks"].push_back(jb);
+  }
+  doc["points"] = json::array();
+  for (const auto& [point, x] : xyz) doc["points"].push_back({{"id", point}, {"X", x[0]}, {"Y", x[1]}, {"Z", x[2]}});
+  doc["observations"] = json::array();
+  for (const auto& o : all)
+    if (xyz.count(o.point))
+      doc["observations"].push_back({{"image", o.image}, {"point", o.point}, {"u", o.u}, {"v", o.v}, {"sigma", o.sigma_px}});
+  doc["distances"] = json::array();
+  for (const auto& d : meta_.distances)
+    if (xyz.count(d.from) && xyz.count(d.to))
+      doc["distances"].push_back({{"from", d.from}, {"to", d.to}, {"d", d.d_m}, {"sigma", d.sigma_m}});
+  json frames = json::array();
+  for (const FrameQuality& q : Qualities()) {
+    frames.push_back({{"image", q.image},
+                      {"usable", q.usable()},
+                      {"flags", q.flags},
+                      {"targets_found", q.targets_found},
+                      {"targets_rejected", q.targets_rejected},
+                      {"codes_read", q.codes_read},
+                      {"mean_sigma_px", q.mean_sigma_px},
+                      {"blur_sigma_px", q.blur_sigma_px},
+                      {"mean_grey", q.mean_grey},
+                      {"saturated_fraction", q.saturated_fraction},
+                      {"stop_check_px", q.stop_check_px},
+                      {"alpha_offset_deg", q.alpha_offset_deg},
+                      {"notes", q.notes}});
+  }
+  doc["measurement"] = {{"frames", frames}};
+  return doc;
+}
+
+}  // namespace cib::measure

@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""Compare a measured cib-project/1 (cib measure) with the truth of a rendered session (cib render).
+
+Reports: visible targets found, wrong identities, extra observations, centre error RMS (all and
+for circles >= 15 px), the ratio of the actual error to the reported sigma, and the frames set
+aside. Standard library only.
+
+    compare.py SESSION_DIR/truth.json PROJECT.json [--json OUT]
+"""
+import argparse
+import json
+import math
+import sys
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("truth")
+    ap.add_argument("project")
+    ap.add_argument("--json", help="write the numbers as JSON here")
+    ap.add_argument("--min-diameter", type=float, default=15.0)
+    a = ap.parse_args()
+    truth = json.load(open(a.truth))
+    proj = json.load(open(a.project))
+    bad_frames = {f["image"] for f in proj.get("measurement", {}).get("frames", []) if not f["usable"]}
+    tobs = {(o["image"], o["point"]): o for o in truth["observations"]}
+    # Truth of every projected target (visible or not) to catch wrong identities.
+    where = {}
+    for o in truth["observations"]:
+        where.setdefault(o["image"], []).append((o["point"], o["u"], o["v"]))
+    for f in truth.get("frames", []):
+        for h in f["not_visible"]:
+            where.setdefault(f["image"], []).append((h["point"], h["u"], h["v"]))
+    found = wrong = extra = 0
+    errs, errs_big, ratios = [], [], []
+    for o in proj["observations"]:
+        key = (o["image"], o["point"])
+        t = tobs.get(key)
+        if t is None:
+            # Is another target there? Then the identity is wrong; otherwise an unexpected extra.
+            near = [p for p, u, v in where.get(o["image"], []) if math.hypot(u - o["u"], v - o["v"]) < 5]
+            if near and o["point"] not in near:
+                wrong += 1
+            else:
+                extra += 1
+            continue
+        dx, dy = o["u"] - t["u"], o["v"] - t["v"]
+        e2 = dx * dx + dy * dy
+        if e2 > 25:
+            wrong += 1
+            continue
+        found += 1
+        errs.append(e2)
+        if t["diameter_px"] >= a.min_diameter:
+            errs_big.append(e2)
+        if o.get("sigma", 0) > 0:
+            ratios.append((dx / o["sigma"]) ** 2 + (dy / o["sigma"]) ** 2)
+    visible = sum(1 for k in tobs if k[0] not in bad_frames)
+    rms = lambda v: math.sqrt(sum(v) / (2 * len(v))) if v else float("nan")  # per coordinate
+    res = {
+        "visible": visible,
+        "found": found,
+        "found_fraction": found / visible if visible else float("nan"),
+        "wrong_identities": wrong,
+        "extra": extra,
+        "rms_px": rms(errs),
+        "rms_px_ge_min_diameter": rms(errs_big),
+        "n_ge_min_diameter": len(errs_big),
+        "error_over_sigma_rms": math.sqrt(sum(ratios) / (2 * len(ratios))) if ratios else float("nan"),
+        "frames_set_aside": sorted(bad_frames),
+    }
+    for k, v in res.items():
+        print(f"{k:28s} {v}")
+    if a.json:
+        json.dump(res, open(a.json, "w"), indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
