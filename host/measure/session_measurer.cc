@@ -127,18 +127,22 @@ double SessionMeasurer::StopResidual(const FrameState& f, int block, double alph
   const adjust::Pose<double> pose = NominalPose(bm, alpha_deg);
   std::vector<double> res;
   for (const Observation& o : f.obs) {
+    // The point from every pair of other frames that see it; the pair that fits best speaks for
+    // the point, so one wrong frame among the others does not condemn an honest one.
     std::vector<Ray> rays;
     for (const FrameState* g : others)
       for (const Observation& p : g->obs)
         if (p.point == o.point)
           rays.push_back(PixelRay(meta_.camera, NominalPose(bm, bm.images[g->image].alpha_deg), p.u, p.v));
-    double x[3], u, v;
-    if (rays.size() < 2 || !Triangulate(rays, x, 0.02)) continue;
-    if (!adjust::ProjectToPixel(meta_.camera, pose, x, &u, &v)) {
-      res.push_back(1e4);
-      continue;
-    }
-    res.push_back(std::hypot(u - o.u, v - o.v));
+    double best = -1;
+    for (size_t i = 0; i < rays.size(); ++i)
+      for (size_t j = i + 1; j < rays.size(); ++j) {
+        double x[3], u, v;
+        if (!Triangulate({rays[i], rays[j]}, x, 0.02)) continue;
+        const double r = adjust::ProjectToPixel(meta_.camera, pose, x, &u, &v) ? std::hypot(u - o.u, v - o.v) : 1e4;
+        if (best < 0 || r < best) best = r;
+      }
+    if (best >= 0) res.push_back(best);
   }
   return res.empty() ? -1.0 : Median(res);
 }
