@@ -1,0 +1,17 @@
+# Tests of the host link: port selection, clock sync, the link against a fake firmware on a pty,
+# and (when it is built) against the emulator cibfw-sim.
+add_library(cib_fake_firmware STATIC fake_firmware.cc)
+target_include_directories(cib_fake_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cib_fake_firmware PUBLIC cib_link cib_frame cib_proto_c util)
+
+add_executable(link_port_test port_test.cc)
+target_link_libraries(link_port_test PRIVATE cib_link util GTest::gtest_main)
+gtest_discover_tests(link_port_test)
+
+add_executable(link_clock_sync_test clock_sync_test.cc)
+target_link_libraries(link_clock_sync_test PRIVATE cib_link GTest::gtest_main)
+gtest_discover_tests(link_clock_sync_test)
+
+add_executable(link_test link_test.cc)
+target_link_libraries(link_test PRIVATE cib_fake_firmware GTest::gtest_main)
+gtest_discover_tests(link_test PROPERTIES TIMEOUT 120)
