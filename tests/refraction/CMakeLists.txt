@@ -1,6 +1,11 @@
 # Tests of the ray models (host/adjust/refraction).
-foreach(t surfaces_test flat_refraction_test wave_refraction_test flat_port_test interface_io_test)
+foreach(t surfaces_test flat_refraction_test wave_refraction_test flat_port_test interface_io_test okamoto_scenario_test)
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE cib_refraction GTest::gtest_main)
   gtest_discover_tests(${t})
 endforeach()
+# The Okamoto project must also be readable by the engine's parser, when the engine is built.
+if(TARGET cib_adjust)
+  target_link_libraries(okamoto_scenario_test PRIVATE cib_adjust)
+  target_compile_definitions(okamoto_scenario_test PRIVATE CIB_HAVE_ADJUST=1)
+endif()
