@@ -150,6 +150,24 @@ void Adjustment::Build(const bool* release_block) {
   bool first_circular = true;
   for (size_t b = 0; b < p.blocks.size(); ++b) {
     const BlockSpec& bs = p.blocks[b];
+    // Tilt-roll: with theta_i and nu_i free every image's rotation is free and the projection
+    // centres lie on a sphere of radius r, so the scene may turn about the X axis (through the first
+    // image's centre) without changing any residual. The spec's datum (theta = nu = 0 on the first
+    // image of every block) leaves that turn, and the numeric rank check finds a second defect in
+    // the omega0 / nu_i / kappa0 group (docs/adjust.md, "Datum"). Holding theta and nu also on the
+    // image of the first block nearest alpha = 90 deg removes both: the plane of rotation is then
+    // the plane of the centre, the first image and that quarter-turn image.
+    int quarter_image = -1;
+    if (bs.circular && first_circular && p.model == BlockModel::kTiltRoll) {
+      double best = 1e9;
+      for (size_t i = 1; i < bs.images.size(); ++i) {
+        const double d = std::abs(std::remainder(bs.images[i].alpha_deg - 90.0, 360.0));
+        if (d < best && d < 45.0) {
+          best = d;
+          quarter_image = static_cast<int>(i);
+        }
+      }
+    }
     if (bs.circular) {
       std::vector<int> free_block;
       for (int k = 0; k < 4; ++k)
@@ -163,8 +181,10 @@ void Adjustment::Build(const bool* release_block) {
       if (bs.circular) {
         std::vector<int> free_local;
         if (!(first_circular && i == 0)) free_local.push_back(0);                           // alpha
-        if (p.model != BlockModel::kBasic && i > 0) free_local.push_back(1);                // theta
-        if (p.model == BlockModel::kTiltRoll && i > 0) free_local.push_back(2);             // nu
+        if (p.model != BlockModel::kBasic && i > 0 && !(first_circular && static_cast<int>(i) == quarter_image))
+          free_local.push_back(1);  // theta
+        if (p.model == BlockModel::kTiltRoll && i > 0 && !(first_circular && static_cast<int>(i) == quarter_image))
+          free_local.push_back(2);  // nu
         add_param(bs.images[i].id + ".image", data, 3, free_local, {"alpha", "theta", "nu"}, -1);
       } else {
         add_param(bs.images[i].id + ".image", data, 6, {0, 1, 2, 3, 4, 5}, {"omega", "phi", "kappa", "X0", "Y0", "Z0"},

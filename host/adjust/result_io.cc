@@ -147,11 +147,16 @@ void Adjustment::ApplyWarmStart(Project* project, const std::string& result_json
   }
   if (doc.value("format", "") != "cib-result/1") throw InputError("warm-start.format", "must be \"cib-result/1\"");
   std::unordered_map<std::string, const json*> blocks, images, points;
-  for (const json& b : doc.value("blocks", json::array())) {
+  // Pointers into doc itself (doc.value() would return copies).
+  static const json kEmpty = json::array();
+  const json& jblocks = doc.contains("blocks") && doc["blocks"].is_array() ? doc["blocks"] : kEmpty;
+  for (const json& b : jblocks) {
     blocks[b.value("id", "")] = &b;
-    for (const json& im : b.value("images", json::array())) images[im.value("id", "")] = &im;
+    if (b.contains("images") && b["images"].is_array())
+      for (const json& im : b["images"]) images[im.value("id", "")] = &im;
   }
-  for (const json& pt : doc.value("points", json::array())) points[pt.value("id", "")] = &pt;
+  const json& jpoints = doc.contains("points") && doc["points"].is_array() ? doc["points"] : kEmpty;
+  for (const json& pt : jpoints) points[pt.value("id", "")] = &pt;
   auto num = [](const json& j, const char* key, double* out) {
     if (j.contains(key) && j.at(key).is_number()) *out = j.at(key).get<double>();
   };

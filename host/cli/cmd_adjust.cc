@@ -11,7 +11,7 @@
 namespace {
 
 int RunAdjust(const std::string& project_path, const std::string& out_path, const std::string& warm_start,
-              bool snoop, bool no_stats, bool verbose, bool quiet) {
+              bool snoop, bool no_stats, bool verbose, bool quiet, int max_iterations, bool no_staged) {
   using namespace cib::adjust;
   try {
     Project project = LoadProject(project_path);
@@ -27,6 +27,8 @@ int RunAdjust(const std::string& project_path, const std::string& out_path, cons
     options.snooping = snoop;
     options.statistics = !no_stats;
     options.verbose = verbose;
+    options.max_iterations = max_iterations;
+    options.staged_fallback = !no_staged;
     Adjustment adj(std::move(project), options);
     SolveReport rep = adj.Solve();
     int rejected = 0;
@@ -57,6 +59,10 @@ cib::cli::CommandRegistrar reg("adjust", [](CLI::App& app) {
   auto no_stats = std::make_shared<bool>(false);
   auto verbose = std::make_shared<bool>(false);
   auto quiet = std::make_shared<bool>(false);
+  auto max_it = std::make_shared<int>(100);
+  auto no_staged = std::make_shared<bool>(false);
+  cmd->add_option("--max-iterations", *max_it, "iteration limit of the solver")->capture_default_str();
+  cmd->add_flag("--no-staged", *no_staged, "no staged fallback (thesis 6.1) when the direct solve fails");
   cmd->add_option("project", *project, "cib-project/1 JSON file")->required();
   cmd->add_option("--out", *out, "cib-result/1 JSON file to write")->required();
   cmd->add_option("--warm-start", *warm, "previous cib-result/1: initial values by id");
@@ -64,7 +70,7 @@ cib::cli::CommandRegistrar reg("adjust", [](CLI::App& app) {
   cmd->add_flag("--no-stats", *no_stats, "skip covariances and reliability");
   cmd->add_flag("--verbose", *verbose, "print the solver's iterations");
   cmd->add_flag("--quiet", *quiet, "no summary line");
-  return [=]() { return RunAdjust(*project, *out, *warm, *snoop, *no_stats, *verbose, *quiet); };
+  return [=]() { return RunAdjust(*project, *out, *warm, *snoop, *no_stats, *verbose, *quiet, *max_it, *no_staged); };
 });
 
 }  // namespace
