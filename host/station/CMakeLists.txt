@@ -6,3 +6,9 @@ pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 add_library(cib_station STATIC station_config.cc session_store.cc host_lines.cc)
 target_include_directories(cib_station PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
 target_link_libraries(cib_station PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PRIVATE PkgConfig::GPIOD)
+
+# The acquisition flow and the online adjustment need every part of the station.
+if(TARGET cib_link AND TARGET cib_capture AND TARGET cib_measure AND TARGET cib_adjust AND TARGET cib_render)
+  target_sources(cib_station PRIVATE session_plan.cc block_adjuster.cc acquisition.cc)
+  target_link_libraries(cib_station PUBLIC cib_link cib_capture cib_measure cib_adjust cib_render cib_codes)
+endif()

@@ -1,0 +1,88 @@
+#include "block_adjuster.h"
+
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "adjust/adjustment.h"
+
+namespace cib::station {
+using nlohmann::json;
+
+namespace {
+
+// The project restricted to some blocks: their images, the observations of those images, the
+// points those observations see, and the distances between such points.
+json Restrict(const json& project, const std::vector<std::string>& block_ids) {
+  json out = project;
+  const std::set<std::string> keep(block_ids.begin(), block_ids.end());
+  std::set<std::string> images;
+  out["blocks"] = json::array();
+  for (const json& b : project.at("blocks")) {
+    if (!keep.count(b.at("id").get<std::string>())) continue;
+    if (b.value("images", json::array()).empty()) continue;
+    for (const json& im : b.at("images")) images.insert(im.at("id").get<std::string>());
+    out["blocks"].push_back(b);
+  }
+  out["observations"] = json::array();
+  std::set<std::string> points;
+  for (const json& o : project.value("observations", json::array()))
+    if (images.count(o.at("image").get<std::string>())) {
+      out["observations"].push_back(o);
+      points.insert(o.at("point").get<std::string>());
+    }
+  out["points"] = json::array();
+  for (const json& p : project.value("points", json::array()))
+    if (points.count(p.at("id").get<std::string>()) || p.contains("sigma")) out["points"].push_back(p);
+  out["distances"] = json::array();
+  for (const json& d : project.value("distances", json::array()))
+    if (points.count(d.at("from").get<std::string>()) && points.count(d.at("to").get<std::string>()))
+      out["distances"].push_back(d);
+  out.erase("measurement");  // per-frame quality records are not part of the adjustment's input
+  return out;
+}
+
+}  // namespace
+
+BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& block_ids, const json* warm_start) {
+  using namespace cib::adjust;
+  const auto t0 = std::chrono::steady_clock::now();
+  BlockSolution s;
+  for (const std::string& b : block_ids) s.blocks += (s.blocks.empty() ? "" : "+") + b;
+  Project p = ParseProject(Restrict(project, block_ids).dump());
+  if (warm_start) Adjustment::ApplyWarmStart(&p, warm_start->dump());
+  AdjustOptions options;
+  options.snooping = true;
+  Adjustment adj(std::move(p), options);
+  SolveReport rep = adj.Solve();
+  if (rep.converged) adj.Snoop();
+  s.result = json::parse(adj.ResultJson(rep));
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.converged = s.result.value("converged", false);
+  s.iterations = s.result.value("iterations", 0);
+  s.sigma0 = s.result.value("sigma0", 0.0);
+  s.redundancy = s.result.value("redundancy", 0);
+  double sum = 0;
+  for (const json& pt : s.result.value("points", json::array())) {
+    ++s.n_points;
+    if (pt.contains("sigma") && pt["sigma"].is_array() && pt["sigma"].size() == 3) {
+      double q = 0;
+      for (const json& v : pt["sigma"]) q += v.get<double>() * v.get<double>();
+      sum += std::sqrt(q);
+    }
+  }
+  if (s.n_points) s.mean_point_sigma_m = sum / s.n_points;
+  for (const json& o : s.result.value("observations", json::array())) {
+    ++s.n_observations;
+    if (o.value("rejected", false)) ++s.n_rejected;
+  }
+  std::ostringstream m;
+  m << s.blocks << ": " << (s.converged ? "converged" : "NOT converged") << " in " << s.iterations << " iterations, sigma0 "
+    << s.sigma0 << ", " << s.n_points << " points, " << s.n_observations << " observations, " << s.n_rejected
+    << " rejected, mean point sigma " << s.mean_point_sigma_m * 1000.0 << " mm";
+  s.message = m.str();
+  return s;
+}
+
+}  // namespace cib::station

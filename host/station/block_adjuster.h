@@ -1,0 +1,35 @@
+// The online adjustment of a session: as soon as a block is complete its observations are adjusted
+// (block I alone), and after block II both together, warm-started from block I's solution.
+#ifndef CIB_STATION_BLOCK_ADJUSTER_H
+#define CIB_STATION_BLOCK_ADJUSTER_H
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace cib::station {
+
+struct BlockSolution {
+  std::string blocks;          // "I" or "I+II"
+  nlohmann::json result;       // cib-result/1
+  bool converged = false;
+  int iterations = 0;
+  double sigma0 = 0.0;
+  int redundancy = 0;
+  int n_points = 0, n_observations = 0, n_rejected = 0;
+  double mean_point_sigma_m = 0.0;  // mean of sqrt(sx^2 + sy^2 + sz^2)
+  double seconds = 0.0;             // solve and statistics (wall time)
+  std::string message;              // one line: "I+II: converged, sigma0 0.231, 1644 obs, 3 rejected"
+};
+
+// Adjust the blocks `block_ids` of a cib-project/1 document (other blocks and their observations
+// are left out; points seen only there too). warm_start, if not null, is a cib-result/1 whose values
+// become the initial values. Data snooping rejects gross errors. Throws adjust::InputError for a
+// project the engine refuses (e.g. no scale), with the engine's one-line message.
+BlockSolution AdjustBlocks(const nlohmann::json& project, const std::vector<std::string>& block_ids,
+                           const nlohmann::json* warm_start);
+
+}  // namespace cib::station
+
+#endif

@@ -1,0 +1,68 @@
+#include "session_plan.h"
+
+#include <cstdio>
+
+namespace cib::station {
+using nlohmann::json;
+
+SessionPlan PlanFromConfig(const StationConfig& config) {
+  SessionPlan plan;
+  for (int b = 0; b < config.blocks; ++b) {
+    std::vector<int32_t> stops;
+    if (!config.positions_deg.empty()) {
+      for (double deg : config.positions_deg) stops.push_back(static_cast<int32_t>(config.drive.Microsteps(deg)));
+    } else {
+      const int64_t rev = config.drive.MicrostepsPerBarRev();
+      for (int k = 0; k < config.stops_per_block; ++k)
+        stops.push_back(static_cast<int32_t>(config.block_direction * (rev * k) / config.stops_per_block));
+    }
+    plan.stops.push_back(stops);
+  }
+  return plan;
+}
+
+std::string StationImageId(int block, int stop) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%s-%02d", block == 0 ? "I" : block == 1 ? "II" : "III", stop);
+  return buf;
+}
+
+nlohmann::json SessionDescription(const render::Scene& scene, const SessionPlan& plan, const Drive& drive) {
+  const adjust::CameraIntrinsics& c = scene.camera;
+  json meta = {{"format", "cib-session/1"},
+               {"scene", scene.name},
+               {"camera",
+                {{"width", c.width}, {"height", c.height}, {"c", c.c}, {"cx", c.cx}, {"cy", c.cy}, {"a", c.a},
+                 {"b", c.b}, {"k1", c.k1}, {"k2", c.k2}, {"k3", c.k3}, {"p1", c.p1}, {"p2", c.p2}}},
+               {"blocks", json::array()},
+               {"targets", json::array()},
+               {"distances", json::array()}};
+  for (size_t b = 0; b < plan.stops.size(); ++b) {
+    const render::NominalBlock nominal =
+        b < scene.blocks.size() ? scene.blocks[b].nominal : render::NominalBlock{};
+    json jb = {{"id", b == 0 ? "I" : b == 1 ? "II" : "III"},
+               {"omega", nominal.omega_deg},
+               {"phi", nominal.phi_deg},
+               {"kappa", nominal.kappa_deg},
+               {"radius", nominal.radius_m},
+               {"images", json::array()}};
+    for (size_t k = 0; k < plan.stops[b].size(); ++k) {
+      const std::string id = StationImageId(static_cast<int>(b), static_cast<int>(k));
+      jb["images"].push_back({{"id", id},
+                              {"stop", k},
+                              {"alpha", drive.Degrees(plan.stops[b][k])},
+                              {"file", "frames/" + id + ".png"}});
+    }
+    meta["blocks"].push_back(jb);
+  }
+  for (const render::Target& t : scene.targets) {
+    json mt = {{"point", t.id}, {"kind", render::TargetKindName(t.kind)}, {"diameter", t.diameter_m}};
+    if (t.kind == render::TargetKind::kCoded) mt["code"] = t.code;
+    meta["targets"].push_back(mt);
+  }
+  for (const render::Distance& d : scene.distances)
+    meta["distances"].push_back({{"from", d.from}, {"to", d.to}, {"d", d.d_m}, {"sigma", d.sigma_m}});
+  return meta;
+}
+
+}  // namespace cib::station

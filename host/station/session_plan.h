@@ -1,0 +1,31 @@
+// What a session will shoot, worked out before it starts: the stop positions of every block (in
+// microsteps, from the station configuration) and the session description that the measurement
+// reads ("cib-session/1": camera, nominal block geometry, the images with their planned alpha, the
+// targets with their codes, the calibrated distances; docs/measure.md).
+#ifndef CIB_STATION_SESSION_PLAN_H
+#define CIB_STATION_SESSION_PLAN_H
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+#include "render/scene.h"
+#include "station/session_store.h"
+#include "station/station_config.h"
+
+namespace cib::station {
+
+// Stop positions (microsteps) of every block: the explicit list of the configuration, or
+// stops_per_block equal steps over one bar revolution in the block direction.
+SessionPlan PlanFromConfig(const StationConfig& config);
+
+// Image id of stop k of block b ("I-00", "II-29"): the same ids as the renderer and the measurement.
+std::string StationImageId(int block, int stop);
+
+// The session description for the measurement, for a session shot by the synthetic camera of
+// `scene` (its camera, nominal block values, targets and distances) with the stops of `plan`.
+nlohmann::json SessionDescription(const render::Scene& scene, const SessionPlan& plan, const Drive& drive);
+
+}  // namespace cib::station
+
+#endif
