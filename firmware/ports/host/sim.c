@@ -233,15 +233,31 @@ uint64_t sim_now(void) { return sim.now; }
 uint64_t sim_now_us(void) { return sim.now / CIB_TICKS_PER_US; }
 uint32_t sim_resets(void) { return sim.resets; }
 
-uint64_t sim_next_event(void) {
+/* Next timer or plant event (ticks). */
+static uint64_t next_isr(void) {
   uint64_t t = UINT64_MAX;
   int i;
   for (i = 0; i < CIB_N_TIMERS; i++)
     if (sim.armed[i] && sim.wake[i] < t) t = sim.wake[i];
   for (i = 0; i < sim.n_ev; i++)
     if (sim.ev[i].t < t) t = sim.ev[i].t;
-  if (sim.rx_tail != sim.rx_head && sim.rx_t[sim.rx_tail % SIM_RX] < t) t = sim.rx_t[sim.rx_tail % SIM_RX];
   return t;
+}
+
+/* Arrival of the next byte not yet arrived (ticks): a UART interrupt wakes the main loop. */
+static uint64_t next_rx_arrival(void) {
+  uint32_t i;
+  for (i = sim.rx_tail; i != sim.rx_head; i++)
+    if (sim.rx_t[i % SIM_RX] > sim.now) return sim.rx_t[i % SIM_RX];
+  return UINT64_MAX;
+}
+
+/* A byte has arrived and waits to be read. */
+static int rx_waiting(void) { return sim.rx_tail != sim.rx_head && sim.rx_t[sim.rx_tail % SIM_RX] <= sim.now; }
+
+uint64_t sim_next_event(void) {
+  uint64_t t = next_isr(), r = next_rx_arrival();
+  return r < t ? r : t;
 }
 
 /* Run every interrupt and plant event due at or before now; returns the number run. */
@@ -282,7 +298,7 @@ static int run_due(void) {
 /* Advance to time t, running what falls due on the way in time order. */
 static void advance_to(uint64_t t) {
   for (;;) {
-    uint64_t n = sim_next_event();
+    uint64_t n = next_isr();
     if (n > t) break;
     if (n > sim.now) sim.now = n;
     run_due();
@@ -293,6 +309,7 @@ static void advance_to(uint64_t t) {
 void irq_wait(void) {
   /* WFI: sleep until something happens, at most one quantum. */
   uint64_t limit = sim.now + (uint64_t)SIM_WAIT_QUANTUM_US * CIB_TICKS_PER_US;
+  if (rx_waiting()) return; /* the UART interrupt is pending */
   uint64_t n = sim_next_event();
   if (n <= sim.now) {
     run_due();
