@@ -96,3 +96,44 @@ TEST(OkamotoScenario, RefractionIsLargeEnoughToMatter) {
 
 }  // namespace
 }  // namespace cib::adjust::refraction
+
+#include "okamoto_reference.h"
+
+namespace cib::adjust::refraction {
+namespace {
+
+TEST(OkamotoReference, NoiseFreeAdjustmentRecoversTheTruth) {
+  // From perturbed initial values (1 m, 0.2 deg, wave coefficients of the left image for both), the
+  // bundle through the wave surface converges onto the truth: the IFT derivatives drive a real
+  // adjustment. Non-simultaneous: per-image a_j, b_j with the amplitude constraint.
+  for (bool simultaneous : {true, false}) {
+    OkamotoOptions o;
+    o.noise_um = 0.0;
+    o.simultaneous = simultaneous;
+    const OkamotoScenario sc = MakeOkamotoScenario(o);
+    const OkamotoAdjustmentResult r = AdjustOkamotoReference(sc);
+    EXPECT_TRUE(r.converged);
+    EXPECT_EQ(r.check_points, 221);
+    for (int k = 0; k < 3; ++k) EXPECT_LT(r.check_rms_m[k], 1e-6) << "coordinate " << k;
+    const WaveSurface& right = sc.images[1].wave;
+    EXPECT_NEAR(r.ab_estimate[1][2], right.waves[0].b_m, 1e-6);  // b of the long wave, right image
+  }
+}
+
+TEST(OkamotoReference, NoisyAdjustmentHasUnitSigma0AndPaperLikeAccuracy) {
+  // One run at 10 m depth: sigma0 ~ 1 (10 um = 1 px given), check points at the paper's level
+  // (Table 3: 0.037, 0.046, 0.135 m; the Monte Carlo over 20 runs is in docs/bench/refraction.md).
+  OkamotoOptions o;
+  o.seed = 3;
+  const OkamotoAdjustmentResult r = AdjustOkamotoReference(MakeOkamotoScenario(o));
+  EXPECT_TRUE(r.converged);
+  EXPECT_NEAR(r.sigma0, 1.0, 0.1);
+  EXPECT_GT(r.check_rms_m[0], 0.02);
+  EXPECT_LT(r.check_rms_m[0], 0.05);
+  EXPECT_GT(r.check_rms_m[2], 0.08);
+  EXPECT_LT(r.check_rms_m[2], 0.18);
+  EXPECT_GT(r.check_rms_m[2], 3.0 * r.check_rms_m[0]);  // "height errors about four times planimetric"
+}
+
+}  // namespace
+}  // namespace cib::adjust::refraction

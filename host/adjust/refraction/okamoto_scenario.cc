@@ -47,18 +47,23 @@ OkamotoScenario MakeOkamotoScenario(const OkamotoOptions& o) {
       {"L", -4.0, 3.0, -7.0, 30.0, -30.0, 500.0 - h - 25.0, SurfaceAt(o, 0.0)},
       {"R", 5.0, -6.0, 6.0, 310.0, 15.0, 500.0 - h + 10.0, SurfaceAt(o, o.simultaneous ? 0.0 : o.delay_s)},
   };
-  // Grid 21 (X) x 11 (Y); control: corners, edge midpoints, two beside the centre.
-  for (int iy = 0; iy < 11; ++iy) {
-    for (int ix = 0; ix < 21; ++ix) {
-      const bool edge_x = ix == 0 || ix == 20, edge_y = iy == 0 || iy == 10;
-      const bool control = (edge_x && edge_y) || (edge_x && iy == 5) || (edge_y && ix == 10) ||
-                           (iy == 5 && (ix == 7 || ix == 13));
-      char id[16];
+  // Grid nx (X, along the base) x ny (Y); control: corners, edge midpoints, two beside the centre.
+  const int nx = o.grid_nx, ny = o.grid_ny;
+  if (nx < 3 || ny < 3 || nx % 2 == 0 || ny % 2 == 0) throw std::invalid_argument("grid: odd sizes >= 3 expected");
+  for (int iy = 0; iy < ny; ++iy) {
+    for (int ix = 0; ix < nx; ++ix) {
+      const bool edge_x = ix == 0 || ix == nx - 1, edge_y = iy == 0 || iy == ny - 1;
+      const bool mid_x = ix == nx / 2, mid_y = iy == ny / 2;
+      // The two inner control points beside the centre, across the base (Y), a third of the way out.
+      const bool inner = mid_x && (iy == ny / 2 - (ny / 2) / 3 - 1 || iy == ny / 2 + (ny / 2) / 3 + 1);
+      const bool control = (edge_x && edge_y) || (edge_x && mid_y) || (edge_y && mid_x) || inner;
+      char id[32];
       std::snprintf(id, sizeof id, "%s%02d%02d", control ? "C" : "K", iy, ix);
-      sc.points.push_back({id, {185.0 - 140.0 + 14.0 * ix, -7.5 - 180.0 + 36.0 * iy, -h}, control});
+      const double x = o.grid_center_m[0] + o.grid_half_m[0] * (2.0 * ix / (nx - 1) - 1.0);
+      const double y = o.grid_center_m[1] + o.grid_half_m[1] * (2.0 * iy / (ny - 1) - 1.0);
+      sc.points.push_back({id, {x, y, -h}, control});
     }
   }
-
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   const double noise_px = o.noise_um / kOkamotoPixelUm;

@@ -17,8 +17,10 @@
 //    T = 4 s: 25.0 m); amplitude A = Hw (the tables' adjusted sqrt(a^2 + b^2) scatter about Hw, not
 //    about Hw / 2 as eq. 3 would give), phase a = 0, b = A (the tables' a ~ 0, b ~ A), direction
 //    kappa~ = 30 deg from X (known, as in the paper);
-//  * grid: 21 x 11 points, X = 185 +- 140 m (14 m spacing), Y = -7.5 +- 180 m (36 m spacing), in
-//    the overlap; control points the 4 corners, the 4 edge midpoints and 2 points beside the centre;
+//  * grid: 11 x 21 points, X = 185 +- 130 m along the base (26 m spacing), Y = -40 +- 230 m across
+//    it (23 m spacing), filling the overlap of the two photographs (a stereo model is longer across
+//    the base than along it); control points the 4 corners, the 4 edge midpoints and 2 inner points
+//    on the centre line across the base;
 //  * non-simultaneous photography: the right photograph 5 s after the left, each harmonic advanced
 //    by its phase 2 pi dt / T (per-image a_j, b_j).
 #ifndef CIB_ADJUST_REFRACTION_OKAMOTO_SCENARIO_H
@@ -45,6 +47,10 @@ struct OkamotoOptions {
   double wave_direction_deg = 30.0;   // kappa~ (from X towards Y)
   double delay_s = 5.0;               // non-simultaneous: right photograph after the left
   double index = 1.333;               // refractive index of the water
+  // Point grid on the sea floor (object frame, m): nx along the base (X) times ny across (Y).
+  int grid_nx = 11, grid_ny = 21;
+  double grid_center_m[2] = {185.0, -40.0};
+  double grid_half_m[2] = {130.0, 230.0};
 };
 
 struct OkamotoImageTruth {
