@@ -34,6 +34,28 @@ struct WaveObservationCost {
   }
 };
 
+// The same observation through a flat surface at H, or along a straight line (the wrong models).
+struct SimpleObservationCost {
+  PlaneSurface plane;
+  bool refract;
+  double x_obs, y_obs, c_px, inv_sigma;
+  template <typename T>
+  bool operator()(const T* pose6, const T* point, T* residual) const {
+    const Pose<T> pose = FreePose(pose6[0], pose6[1], pose6[2], pose6[3], pose6[4], pose6[5]);
+    T x, y;
+    if (refract) {
+      if (!PlaneRay{plane}(pose, point, T(c_px), &x, &y)) return false;
+    } else {
+      T pc[3];
+      PointInCamera(pose, point, pc);
+      if (!ProjectCollinear(T(c_px), pc, &x, &y)) return false;
+    }
+    residual[0] = (x - x_obs) * inv_sigma;
+    residual[1] = (y - y_obs) * inv_sigma;
+    return true;
+  }
+};
+
 // Okamoto's constraint for non-simultaneous photography: the amplitudes of harmonic j are equal in
 // both photographs (the waves propagate with their form unchanged), as a weighted observation.
 struct AmplitudeConstraintCost {
@@ -51,7 +73,8 @@ struct AmplitudeConstraintCost {
 
 }  // namespace
 
-OkamotoAdjustmentResult AdjustOkamotoReference(const OkamotoScenario& sc, double amplitude_sigma_m) {
+OkamotoAdjustmentResult AdjustOkamotoReference(const OkamotoScenario& sc, double amplitude_sigma_m,
+                                               OkamotoRayModel model) {
   const auto t0 = std::chrono::steady_clock::now();
   const nlohmann::json& doc = sc.project;
   const InterfaceModel iface = ParseInterface(doc["interface"]);
@@ -80,15 +103,23 @@ OkamotoAdjustmentResult AdjustOkamotoReference(const OkamotoScenario& sc, double
 
   for (const auto& ob : doc["observations"]) {
     const std::string image = ob["image"], point = ob["point"];
+    if (model != OkamotoRayModel::kWave) {
+      const PlaneSurface plane{iface.wave.normal, iface.wave.offset_m, iface.wave.n};
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SimpleObservationCost, 2, 6, 3>(new SimpleObservationCost{
+                                   plane, model == OkamotoRayModel::kFlat, ob["u"].get<double>() - cx,
+                                   cy - ob["v"].get<double>(), c, 1.0 / sigma_px}),
+                               nullptr, poses[image].data(), points[point].data());
+      continue;
+    }
     auto* cost = new ceres::AutoDiffCostFunction<WaveObservationCost, 2, 6, 3, 2, 2 * kWaves>(new WaveObservationCost{
         WaveRay{iface.wave, {}}, ob["u"].get<double>() - cx, cy - ob["v"].get<double>(), c, 1.0 / sigma_px});
     std::vector<double>& block = ab[iface.per_image ? image : std::string("common")];
     problem.AddResidualBlock(cost, nullptr, {poses[image].data(), points[point].data(), h_n.data(), block.data()});
   }
-  problem.SetParameterBlockConstant(h_n.data());
+  if (model == OkamotoRayModel::kWave) problem.SetParameterBlockConstant(h_n.data());
   for (auto& [id, xyz] : points)
     if (control[id]) problem.SetParameterBlockConstant(xyz.data());
-  if (iface.per_image && ab.size() == 2) {
+  if (model == OkamotoRayModel::kWave && iface.per_image && ab.size() == 2) {
     auto first = ab.begin(), second = std::next(ab.begin());
     for (int j = 0; j < m; ++j) {
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AmplitudeConstraintCost, 1, 2 * kWaves, 2 * kWaves>(
@@ -111,14 +142,17 @@ OkamotoAdjustmentResult AdjustOkamotoReference(const OkamotoScenario& sc, double
   r.iterations = static_cast<int>(summary.iterations.size()) - 1;
   const int redundancy = summary.num_residuals_reduced - summary.num_effective_parameters_reduced;
   r.sigma0 = redundancy > 0 ? std::sqrt(2.0 * summary.final_cost / redundancy) : 0.0;
-  double sum[3] = {0, 0, 0};
+  double sum[3] = {0, 0, 0}, sum1[3] = {0, 0, 0};
   for (const OkamotoPointTruth& t : sc.points) {
     if (t.control) continue;
     const auto& e = points[t.id];
-    for (int k = 0; k < 3; ++k) sum[k] += (e[k] - t.xyz_m[k]) * (e[k] - t.xyz_m[k]);
+    for (int k = 0; k < 3; ++k) sum[k] += (e[k] - t.xyz_m[k]) * (e[k] - t.xyz_m[k]), sum1[k] += e[k] - t.xyz_m[k];
     ++r.check_points;
   }
-  for (int k = 0; k < 3; ++k) r.check_rms_m[k] = r.check_points ? std::sqrt(sum[k] / r.check_points) : 0.0;
+  for (int k = 0; k < 3; ++k) {
+    r.check_rms_m[k] = r.check_points ? std::sqrt(sum[k] / r.check_points) : 0.0;
+    r.check_mean_m[k] = r.check_points ? sum1[k] / r.check_points : 0.0;
+  }
   int i = 0;
   for (const auto& [id, block] : ab) {
     for (int k = 0; k < 2 * m; ++k) r.ab_estimate[i][k] = block[k];

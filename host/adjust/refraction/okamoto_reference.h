@@ -13,11 +13,19 @@
 
 namespace cib::adjust::refraction {
 
+// Ray model the reference adjustment uses (the data always come through the true wave surface).
+enum class OkamotoRayModel {
+  kWave,      // the superposed wave, a_j, b_j estimated (Okamoto's method)
+  kFlat,      // a flat surface at the mean height (the usual approximation the paper corrects)
+  kStraight,  // no refraction at all
+};
+
 struct OkamotoAdjustmentResult {
   bool converged = false;
   int iterations = 0;
   double sigma0 = 0.0;              // a-posteriori sigma of unit weight (px with sigma_px = 1)
   double check_rms_m[3] = {0, 0, 0};  // RMS over the check points of (estimate - truth), X Y Z (m)
+  double check_mean_m[3] = {0, 0, 0}; // mean of (estimate - truth): the bias a wrong model leaves
   int check_points = 0;
   double ab_estimate[2][2 * kMaxWaves] = {};  // per image [a_1..a_m, b_1..b_m] (image 1 = image 0 if common)
   double seconds = 0.0;
@@ -25,7 +33,8 @@ struct OkamotoAdjustmentResult {
 
 // Adjusts the scenario's project. amplitude_sigma_m: sigma of the observation
 // sqrt(a_1j^2 + b_1j^2) - sqrt(a_2j^2 + b_2j^2) = 0 (non-simultaneous only).
-OkamotoAdjustmentResult AdjustOkamotoReference(const OkamotoScenario& scenario, double amplitude_sigma_m = 0.001);
+OkamotoAdjustmentResult AdjustOkamotoReference(const OkamotoScenario& scenario, double amplitude_sigma_m = 0.001,
+                                               OkamotoRayModel model = OkamotoRayModel::kWave);
 
 }  // namespace cib::adjust::refraction
 
