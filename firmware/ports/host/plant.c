@@ -1,10 +1,12 @@
 /* The simulated station (see plant.h). */
 #include "plant.h"
 
-#include <math.h>   /* sin, sqrt, log, fmod */
+#include <math.h>   /* sin, sqrt, log, floor */
 #include <stddef.h> /* NULL */
 
 #include "board/gpio.h" /* CIB_PIN_* */
+
+#define SIN_TABLE 1024
 
 static struct {
   struct plant_settings s;
@@ -24,6 +26,8 @@ static struct {
   uint32_t rec_cap;
   uint32_t *rec_n;
   uint64_t step_rise;        /* time of the last STEP rising edge (ticks) */
+  double wrap;               /* multiple of rev subtracted from the bar position for the switch */
+  double sin_table[SIN_TABLE + 1]; /* one period of the gear error, for cheap steps on the M3 port */
 } pl;
 
 void plant_defaults(struct plant_settings *s) {
@@ -70,14 +74,23 @@ static void set_input(uint8_t pin, uint8_t level, uint64_t t) {
 /* Bar position: the gear follows the motor through the backlash dead band; the wheel has a
  * sinusoidal error once per worm (motor) revolution. */
 static double bar_of_gear(double g) {
-  return g + pl.s.periodic_error * sin(6.283185307179586 * g / pl.s.microsteps_per_rev);
+  if (pl.s.periodic_error == 0) return g;
+  /* Table lookup with linear interpolation: the M3 port runs this in its step interrupt. */
+  double u = g / pl.s.microsteps_per_rev;
+  u -= floor(u);
+  double x = u * SIN_TABLE;
+  int k = (int)x;
+  double f = x - k;
+  return g + pl.s.periodic_error * (pl.sin_table[k] + f * (pl.sin_table[k + 1] - pl.sin_table[k]));
 }
 
 /* Is bar position b (microsteps) inside the closed region, given the current state? */
 static int switch_wants(double b) {
-  double rel = fmod(b - pl.s.switch_position, pl.rev);
-  if (rel < 0) rel += pl.rev;
-  if (rel > pl.rev / 2) rel -= pl.rev; /* (-rev/2, rev/2] */
+  /* rel = b - switch_position reduced to (-rev/2, rev/2]; the bar moves a microstep at a time, so
+   * the multiple of rev to subtract changes rarely (no fmod per step). */
+  double rel = b - pl.s.switch_position - pl.wrap;
+  while (rel > pl.rev / 2) { pl.wrap += pl.rev; rel -= pl.rev; }
+  while (rel <= -pl.rev / 2) { pl.wrap -= pl.rev; rel += pl.rev; }
   if (!pl.contact) return rel >= pl.edge_noise && rel < pl.s.switch_width;
   return rel >= -pl.s.switch_hysteresis && rel < pl.s.switch_width + pl.s.switch_hysteresis;
 }
@@ -120,6 +133,9 @@ void plant_init(const struct plant_settings *s, uint32_t tpu, plant_input_fn inp
   struct plant_state z = {0};
   pl.st = z;
   pl.st.min_pulse_ticks = 0xffffffffu;
+  int k;
+  for (k = 0; k <= SIN_TABLE; k++) pl.sin_table[k] = sin(6.283185307179586 * k / SIN_TABLE);
+  pl.wrap = 0;
   pl.gear_pos = s->start_position;
   pl.st.motor = (int64_t)s->start_position;
   pl.st.bar = bar_of_gear(pl.gear_pos);

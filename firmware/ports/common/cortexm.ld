@@ -1,0 +1,14 @@
+/* Linker script shared by the Cortex-M3 ports; the port's script defines FLASH and RAM first. */
+ENTRY(Reset_Handler)
+SECTIONS
+{
+  .isr_vector : { KEEP(*(.isr_vector)) } > FLASH
+  .text : { *(.text*) *(.rodata*) . = ALIGN(4); } > FLASH
+  .ARM.exidx : { *(.ARM.exidx*) } > FLASH
+  _sidata = LOADADDR(.data);
+  .data : { _sdata = .; *(.data*) . = ALIGN(4); _edata = .; } > RAM AT > FLASH
+  .bss (NOLOAD) : { _sbss = .; *(.bss*) *(COMMON) . = ALIGN(4); _ebss = .; } > RAM
+  .noinit (NOLOAD) : { *(.noinit*) } > RAM
+  _end = .; end = .;
+  _estack = ORIGIN(RAM) + LENGTH(RAM);
+}
