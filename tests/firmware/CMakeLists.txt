@@ -7,10 +7,33 @@ target_link_libraries(fw_unit_tests PRIVATE cibfw_sim GTest::gtest_main)
 cib_sanitize(fw_unit_tests)
 gtest_discover_tests(fw_unit_tests TEST_PREFIX "fw." DISCOVERY_TIMEOUT 30)
 
-# Scenario tests against the emulator binary behind a pty.
-add_executable(fw_scenario_sim_tests scenario_sim_test.cc link_client.cc)
-target_link_libraries(fw_scenario_sim_tests PRIVATE cib_frame cib_proto_c GTest::gtest_main)
-target_compile_definitions(fw_scenario_sim_tests PRIVATE CIBFW_SIM_PATH="$<TARGET_FILE:cibfw-sim>")
-add_dependencies(fw_scenario_sim_tests cibfw-sim)
-cib_sanitize(fw_scenario_sim_tests)
-gtest_discover_tests(fw_scenario_sim_tests TEST_PREFIX "fw.sim." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+# The Cortex-M images for the hardware-in-the-loop tests: the cross build (preset "arm" settings)
+# as a sub-build of this one, so that ctest runs the QEMU scenarios too.
+find_program(CIB_QEMU_ARM qemu-system-arm)
+find_program(CIB_ARM_GCC arm-none-eabi-gcc)
+set(mps2_elf "")
+if(CIB_QEMU_ARM AND CIB_ARM_GCC)
+  include(ExternalProject)
+  ExternalProject_Add(fw_arm_images
+    SOURCE_DIR ${CMAKE_SOURCE_DIR}
+    BINARY_DIR ${CMAKE_BINARY_DIR}/fw-arm
+    CMAKE_ARGS -G Ninja -DCMAKE_TOOLCHAIN_FILE=${CMAKE_SOURCE_DIR}/cmake/arm-none-eabi.cmake
+               -DCMAKE_BUILD_TYPE=MinSizeRel -DCIB_WERROR=ON
+    BUILD_COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR}/fw-arm
+    INSTALL_COMMAND ""
+    BUILD_ALWAYS ON
+    USES_TERMINAL_BUILD ON)
+  set(mps2_elf ${CMAKE_BINARY_DIR}/fw-arm/firmware/ports/mps2-an385/cibfw-mps2.elf)
+endif()
+
+# Scenario tests against the emulator behind a pty and the mps2-an385 image under QEMU.
+add_executable(fw_scenario_tests scenario_test.cc link_client.cc)
+target_link_libraries(fw_scenario_tests PRIVATE cib_frame cib_proto_c GTest::gtest_main)
+target_compile_definitions(fw_scenario_tests PRIVATE CIBFW_SIM_PATH="$<TARGET_FILE:cibfw-sim>"
+                                                     CIBFW_MPS2_ELF="${mps2_elf}")
+add_dependencies(fw_scenario_tests cibfw-sim)
+if(TARGET fw_arm_images)
+  add_dependencies(fw_scenario_tests fw_arm_images)
+endif()
+cib_sanitize(fw_scenario_tests)
+gtest_discover_tests(fw_scenario_tests TEST_PREFIX "fw." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 90)

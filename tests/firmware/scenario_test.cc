@@ -1,8 +1,14 @@
-// Scenario tests: cibfw-sim behind a pty, driven through the link like the station host does.
-// Virtual time runs 20x faster than the wall clock (--speed 20).
+// Scenario tests, the same on both targets, driven through the link like the station host does:
+//  - sim:  cibfw-sim behind a pty, virtual time 20x faster than the wall clock (--speed 20);
+//  - qemu: the mps2-an385 image under qemu-system-arm (-icount shift=0,sleep=off: deterministic
+//          time that skips idle periods), serial on a unix socket, settings by semihosting.
+// The settings (--switch-stuck=1 ...) have the same names on both: the image embeds the emulator's
+// plant and settings table.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "link_client.h"
 
@@ -13,17 +19,48 @@ namespace {
 const std::vector<std::string> kPlant = {"--microsteps-per-rev=3200", "--gear-ratio=10", "--start-position=12000",
                                          "--switch-width=8000"};
 
-class SimScenario : public ::testing::Test {
+#ifndef CIBFW_MPS2_ELF
+#define CIBFW_MPS2_ELF ""
+#endif
+
+enum class Target { kSim, kQemu };
+struct HomingFaultCase { const char* flag; int code; };
+
+std::string TargetName(const ::testing::TestParamInfo<Target>& i) { return i.param == Target::kSim ? "sim" : "qemu"; }
+
+class Scenario : public ::testing::TestWithParam<Target> {
  protected:
+  bool qemu() const { return GetParam() == Target::kQemu; }
+  void Launch(const std::vector<std::string>& extra, double speed) {
+    std::vector<std::string> settings = kPlant;
+    settings.insert(settings.end(), extra.begin(), extra.end());
+    if (!qemu()) {
+      std::vector<std::string> argv = {SimBinary(), "--speed=" + std::to_string(speed)};
+      argv.insert(argv.end(), settings.begin(), settings.end());
+      ASSERT_TRUE(sim_.Start(argv));
+      std::string path;
+      ASSERT_TRUE(sim_.WaitLine("pty: ", &path, 5000));
+      ASSERT_TRUE(link_.OpenTty(path));
+      return;
+    }
+    const std::string elf = CIBFW_MPS2_ELF;
+    if (elf.empty() || !std::ifstream(elf).good()) GTEST_SKIP() << "mps2-an385 image not built: " << elf;
+    sock_ = "/tmp/cibfw-qemu-" + std::to_string(getpid()) + "-" + std::to_string(counter_++) + ".sock";
+    unlink(sock_.c_str());
+    std::string semi = "enable=on,target=native,arg=cibfw";
+    for (const auto& a : settings) semi += ",arg=" + a;
+    ASSERT_TRUE(sim_.Start({"/usr/bin/qemu-system-arm", "-M", "mps2-an385", "-display", "none", "-monitor", "none",
+                            "-serial", "unix:" + sock_ + ",server=on,wait=on", "-semihosting-config", semi,
+                            "-icount", "shift=0,sleep=off", "-kernel", elf}));
+    ASSERT_TRUE(link_.OpenUnix(sock_, 10000)) << "cannot connect to QEMU's serial socket";
+  }
+  void TearDown() override {
+    sim_.Kill();
+    if (!sock_.empty()) unlink(sock_.c_str());
+  }
   void Start(std::vector<std::string> extra, double speed = 20) {
-    std::vector<std::string> argv = {SimBinary(), "--speed=" + std::to_string(speed)};
-    argv.insert(argv.end(), kPlant.begin(), kPlant.end());
-    argv.insert(argv.end(), extra.begin(), extra.end());
-    ASSERT_TRUE(sim_.Start(argv));
-    std::string path;
-    ASSERT_TRUE(sim_.WaitLine("pty: ", &path, 5000));
-    ASSERT_TRUE(::testing::Test::HasFatalFailure() == false);
-    ASSERT_TRUE(link_.OpenTty(path));
+    Launch(extra, speed);
+    if (IsSkipped() || HasFatalFailure()) return;
     cib_identify_request q{};
     q.protocol_version = 1;
     // Plain frames are not retransmitted by the link: ask again until a reply gets through.
@@ -64,30 +101,47 @@ class SimScenario : public ::testing::Test {
       if (f.code == code) return &f;
     return nullptr;
   }
+  void HomingFault(const HomingFaultCase& c);
   Child sim_;
   LinkClient link_;
+  std::string sock_;
+  static int counter_;
 };
+int Scenario::counter_ = 0;
 
-TEST_F(SimScenario, IdentifyAndHome) {
-  Start({});
+#define START(...)                         \
+  do {                                     \
+    Start(__VA_ARGS__);                    \
+    if (IsSkipped() || HasFatalFailure()) return; \
+  } while (0)
+
+TEST_P(Scenario, IdentifyAndHome) {
+  START({});
   const cib_identify_reply& id = link_.rx.identities[0];
   EXPECT_EQ(id.protocol_version, 1);
-  EXPECT_EQ(id.port, CIB_IDENTIFY_REPLY_PORT_HOST);
+  EXPECT_EQ(id.port, qemu() ? CIB_IDENTIFY_REPLY_PORT_MPS2_AN385 : CIB_IDENTIFY_REPLY_PORT_HOST);
   EXPECT_EQ(id.n_types, 21);
   Home();
   EXPECT_EQ(link_.rx.homings.back().position, 0);
   ASSERT_TRUE(link_.WaitFor([&] { return !link_.rx.statuses.empty() && link_.rx.statuses.back().homed; }, 3000));
 }
 
-struct HomingFaultCase { const char* flag; int code; };
-class SimHomingFault : public SimScenario, public ::testing::WithParamInterface<HomingFaultCase> {};
+const HomingFaultCase kHomingFaults[] = {{"--switch-stuck=1", CIB_FAULT_HOME_NOT_FOUND},
+                                         {"--switch-stuck=2", CIB_FAULT_HOME_NO_RELEASE},
+                                         {"--switch-stuck=3", CIB_FAULT_HOME_CHATTER}};
 
-TEST_P(SimHomingFault, ReportsItsCode) {
-  Start({GetParam().flag});
+TEST_P(Scenario, HomingFaultNotFound) { HomingFault(kHomingFaults[0]); }
+TEST_P(Scenario, HomingFaultNoRelease) { HomingFault(kHomingFaults[1]); }
+TEST_P(Scenario, HomingFaultChatter) { HomingFault(kHomingFaults[2]); }
+
+void Scenario::HomingFault(const HomingFaultCase& hf) {
+  START({hf.flag});
   ASSERT_EQ(link_.Call(Encode(cib_home{})), CIB_OK);
   ASSERT_TRUE(link_.WaitFor([&] { return !link_.rx.homings.empty(); }, 15000));
-  EXPECT_EQ(link_.rx.homings.back().status, GetParam().code);
-  ASSERT_TRUE(link_.WaitFor([&] { return HasFault(GetParam().code); }, 3000));
+  EXPECT_EQ(link_.rx.homings.back().status, hf.code);
+  ASSERT_TRUE(link_.WaitFor([&] { return HasFault(hf.code); }, 3000));
+  // The controlled stop ends before the fault can be cleared.
+  ASSERT_TRUE(link_.WaitFor([&] { return link_.rx.statuses.back().state == CIB_STATUS_STATE_FAULT; }, 5000));
   // Latched: motion refused until cleared.
   cib_move m{};
   m.target = 100;
@@ -98,13 +152,9 @@ TEST_P(SimHomingFault, ReportsItsCode) {
   EXPECT_EQ(link_.Call(Encode(m)), CIB_OK);
 }
 
-INSTANTIATE_TEST_SUITE_P(Faults, SimHomingFault,
-                         ::testing::Values(HomingFaultCase{"--switch-stuck=1", CIB_FAULT_HOME_NOT_FOUND},
-                                           HomingFaultCase{"--switch-stuck=2", CIB_FAULT_HOME_NO_RELEASE},
-                                           HomingFaultCase{"--switch-stuck=3", CIB_FAULT_HOME_CHATTER}));
 
-TEST_F(SimScenario, ThirtyStopBlock) {
-  Start({});
+TEST_P(Scenario, ThirtyStopBlock) {
+  START({});
   Home();
   ASSERT_EQ(link_.Call(Encode(Block(30))), CIB_OK);
   ASSERT_TRUE(link_.WaitFor([&] { return Finished(); }, 30000));
@@ -118,8 +168,8 @@ TEST_F(SimScenario, ThirtyStopBlock) {
   EXPECT_EQ(link_.rx.blocks.back().kind, CIB_BLOCK_EVENT_FINISHED);
 }
 
-TEST_F(SimScenario, MissedExposureRetried) {
-  Start({"--miss-first=1"});
+TEST_P(Scenario, MissedExposureRetried) {
+  START({"--miss-first=1"});
   Home();
   ASSERT_EQ(link_.Call(Encode(Block(2))), CIB_OK);
   ASSERT_TRUE(link_.WaitFor([&] { return Finished(); }, 20000));
@@ -131,8 +181,8 @@ TEST_F(SimScenario, MissedExposureRetried) {
   EXPECT_EQ(link_.rx.triggers[2].stop, 1);
 }
 
-TEST_F(SimScenario, EmergencyStopCommandMidMove) {
-  Start({});
+TEST_P(Scenario, EmergencyStopCommandMidMove) {
+  START({});
   cib_move m{};
   m.target = 30000;
   ASSERT_EQ(link_.Call(Encode(m)), CIB_OK);
@@ -146,8 +196,8 @@ TEST_F(SimScenario, EmergencyStopCommandMidMove) {
   EXPECT_LT(link_.rx.statuses.back().position, 30000);
 }
 
-TEST_F(SimScenario, EmergencyStopInput) {
-  Start({"--estop-at-us=3000000"});
+TEST_P(Scenario, EmergencyStopInput) {
+  START({"--estop-at-us=3000000"});
   cib_move m{};
   m.target = 200000;
   ASSERT_EQ(link_.Call(Encode(m)), CIB_OK);
@@ -158,8 +208,8 @@ TEST_F(SimScenario, EmergencyStopInput) {
   }, 3000));
 }
 
-TEST_F(SimScenario, LostStepsDetected) {
-  Start({"--lose-steps-at=60000", "--lose-steps=100"});  // after homing (~40000 pulses)
+TEST_P(Scenario, LostStepsDetected) {
+  START({"--lose-steps-at=60000", "--lose-steps=100"});  // after homing (~40000 pulses)
   Home();
   cib_move m{};
   m.target = 2 * 32000 + 4000;
@@ -168,8 +218,8 @@ TEST_F(SimScenario, LostStepsDetected) {
   EXPECT_NEAR(Fault(CIB_FAULT_LOST_STEPS)->detail, 100, 3);
 }
 
-TEST_F(SimScenario, HeartbeatLoss) {
-  Start({}, 10);
+TEST_P(Scenario, HeartbeatLoss) {
+  START({}, 10);
   cib_configure c = TestConfigure();
   c.heartbeat_timeout_us = 2000000;
   link_.SetHeartbeat(20);  // every 200 ms of virtual time
@@ -177,7 +227,9 @@ TEST_F(SimScenario, HeartbeatLoss) {
   Home();
   ASSERT_EQ(link_.Call(Encode(Block(30))), CIB_OK);
   link_.Pump(300);
-  EXPECT_FALSE(HasFault(CIB_FAULT_HEARTBEAT));
+  // Under QEMU idle time is skipped (sleep=off), so host heartbeats cannot keep pace with it: the
+  // keep-alive half is checked on the paced emulator only.
+  if (!qemu()) EXPECT_FALSE(HasFault(CIB_FAULT_HEARTBEAT));
   link_.SetHeartbeat(0);  // the host dies
   ASSERT_TRUE(link_.WaitFor([&] { return HasFault(CIB_FAULT_HEARTBEAT); }, 5000));
   ASSERT_TRUE(link_.WaitFor([&] { return Finished(); }, 5000));
@@ -186,8 +238,8 @@ TEST_F(SimScenario, HeartbeatLoss) {
   EXPECT_LT(link_.rx.triggers.size(), 30u);
 }
 
-TEST_F(SimScenario, LinkCorruptionBlockStillComplete) {
-  Start({"--rx-corrupt=0.003", "--tx-corrupt=0.003", "--rx-drop=0.002", "--tx-drop=0.002", "--seed=7"});
+TEST_P(Scenario, LinkCorruptionBlockStillComplete) {
+  START({"--rx-corrupt=0.003", "--tx-corrupt=0.003", "--rx-drop=0.002", "--tx-drop=0.002", "--seed=7"});
   Home();
   ASSERT_EQ(link_.Call(Encode(Block(10)), 10000), CIB_OK);
   ASSERT_TRUE(link_.WaitFor([&] { return Finished() && link_.rx.triggers.size() >= 10; }, 30000));
@@ -198,8 +250,8 @@ TEST_F(SimScenario, LinkCorruptionBlockStillComplete) {
   EXPECT_GT(link_.rx.statuses.back().link_errors, 0);
 }
 
-TEST_F(SimScenario, ResetMidBlockChangesBootId) {
-  Start({"--reset-at-us=8000000"});
+TEST_P(Scenario, ResetMidBlockChangesBootId) {
+  START({"--reset-at-us=8000000"});
   Home();
   ASSERT_EQ(link_.Call(Encode(Block(30))), CIB_OK);
   ASSERT_TRUE(link_.WaitFor([&] { return link_.boot_ids.size() >= 2; }, 20000));
@@ -213,6 +265,8 @@ TEST_F(SimScenario, ResetMidBlockChangesBootId) {
   link_.rx.homings.clear();
   Home();
 }
+
+INSTANTIATE_TEST_SUITE_P(Target, Scenario, ::testing::Values(Target::kSim, Target::kQemu), TargetName);
 
 }  // namespace
 }  // namespace cibtest
