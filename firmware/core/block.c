@@ -9,6 +9,8 @@
 #include "trigger.h"     /* trigger_start, trigger_busy */
 
 enum { B_IDLE = 0, B_MOVE, B_SETTLE, B_TRIGGER, B_PAUSED, B_STOPPING };
+/* B_SETTLE: the trigger (if any) is already armed for the end of settling; the main loop only
+ * reports STOP_REACHED when it sees that time pass. */
 /* block_event kinds (proto/block_event.lcm). */
 enum { K_STARTED = 1, K_STOP_REACHED = 2, K_PAUSED = 3, K_RESUMED = 4, K_FINISHED = 5, K_ABORTED = 6 };
 /* program_control actions (proto/program_control.lcm). */
@@ -23,6 +25,7 @@ static struct {
   int16_t end_stop;          /* one past the last stop */
   int16_t abort_code;
   uint64_t settle_end;       /* ticks */
+  uint8_t armed;             /* trigger armed for settle_end */
   uint32_t settle_ticks;     /* configured settle time */
   int32_t rev;               /* microsteps per bar revolution */
 } bk;
@@ -61,6 +64,15 @@ int32_t block_stop_position(const struct block_request *r, int32_t rev_steps, in
     /* Equal division of one revolution: round(k * rev / n), no accumulated rounding error. */
     return r->first_position + r->direction * (int32_t)(((int64_t)k * rev_steps * 2 + r->n_stops) / (2 * r->n_stops));
   return r->first_position + r->direction * (int32_t)((int64_t)k * r->spacing);
+}
+
+static int16_t reported_stop(void);
+
+/* Arm the camera for the end of settling (timer-exact: no main-loop latency on the shutter). */
+static void arm_trigger(void) {
+  bk.armed = 0;
+  if (bk.req.trigger && trigger_start_at(bk.req.block, reported_stop(), (uint32_t)bk.settle_end) == CIB_OK)
+    bk.armed = 1;
 }
 
 static void begin_stop(void) {
@@ -105,13 +117,15 @@ int block_shoot(int16_t block, int16_t stop, int move, int32_t position) {
   bk.end_stop = 1;
   if (move) {
     begin_stop();
-  } else {
-    bk.settle_end = clock_now();
-    bk.state = B_SETTLE;
   }
   /* Report the caller's stop index in the trigger event. */
   bk.stop = 0;
   bk.req.first_stop = stop; /* reused as the reported index for single stops */
+  if (!move) {
+    bk.settle_end = clock_now();
+    bk.state = B_SETTLE;
+    arm_trigger();
+  }
   return CIB_OK;
 }
 
@@ -171,17 +185,13 @@ void block_poll(void) {
       uint32_t settle = bk.req.settle_us >= 0 ? timer_from_us((uint32_t)bk.req.settle_us) : bk.settle_ticks;
       bk.settle_end = clock_now() + settle;
       bk.state = B_SETTLE;
+      arm_trigger();
     }
     break;
   case B_SETTLE:
     if (clock_now() >= bk.settle_end) {
       emit(K_STOP_REACHED, bk.stop, CIB_OK);
-      if (bk.req.trigger) {
-        trigger_start(bk.req.block, reported_stop());
-        bk.state = B_TRIGGER;
-      } else {
-        bk.state = B_TRIGGER; /* nothing to wait for */
-      }
+      bk.state = B_TRIGGER; /* wait for the armed trigger (nothing to wait for without one) */
     }
     break;
   case B_TRIGGER:

@@ -39,6 +39,9 @@ void core_init(void) {
   core.boot_id = (int64_t)(board_entropy() & 0x7fffffffffffffffULL);
   safety_init();
   link_init();
+  /* The main loop sleeps in irq_wait(): this tick bounds how long, so timeouts, settling and
+   * status reports never wait for an unrelated interrupt. */
+  timer_arm(CIB_TIMER_TICK, timer_read_time() + timer_from_us(CORE_TICK_US));
 }
 
 int core_configure(const struct fw_config *c, int32_t *detail) {
@@ -92,6 +95,9 @@ int timer_dispatch(uint8_t ch, uint32_t *next) {
   switch (ch) {
   case CIB_TIMER_STEP: return stepper_event(next);
   case CIB_TIMER_TRIGGER: return trigger_event(next);
+  case CIB_TIMER_TICK:
+    *next = timer_read_time() + timer_from_us(CORE_TICK_US);
+    return 1;
   default: return 0;
   }
 }

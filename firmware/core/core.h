@@ -11,6 +11,9 @@
 extern "C" {
 #endif
 
+/* Period of the housekeeping tick: the longest the main loop sleeps (us). */
+#define CORE_TICK_US 1000
+
 /* Reset every module (boot). The boot id is drawn from board_entropy(). */
 void core_init(void);
 /* One main-loop iteration: link, commands, homing, block, trigger, motion, safety. */

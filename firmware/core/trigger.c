@@ -71,11 +71,12 @@ void trigger_configure(const struct fw_config *c) {
   tg.retries = (uint8_t)c->trigger_retries;
 }
 
-/* Schedule the lines of one attempt. */
-static void fire(void) {
+/* Schedule the lines of one attempt, the first edge not before at. */
+static void fire_at(uint32_t at) {
   uint32_t now = timer_read_time();
-  tg.start_time = now;
   uint32_t t0 = now + timer_from_us(TRIGGER_ARM_LEAD_US);
+  if (timer_is_before(t0, at)) t0 = at;
+  tg.start_time = t0;
   uint32_t on = t0 + tg.lead;
   if (tg.have_last && timer_is_before(on, tg.last_shutter + tg.min_interval)) {
     on = tg.last_shutter + tg.min_interval;
@@ -96,6 +97,8 @@ static void fire(void) {
   irq_restore(f);
   tg.state = S_PULSE;
 }
+
+static void fire(void) { fire_at(timer_read_time()); }
 
 int trigger_event(uint32_t *next) {
   switch (tg.line) {
@@ -133,14 +136,16 @@ void trigger_flash_edge(uint8_t level, uint32_t t) {
   }
 }
 
-int trigger_start(int16_t block, int16_t stop) {
+int trigger_start_at(int16_t block, int16_t stop, uint32_t t0) {
   if (tg.state != S_IDLE) return CIB_ERR_BUSY;
   tg.block = block;
   tg.stop = stop;
   tg.attempt = 0;
-  fire();
+  fire_at(t0);
   return CIB_OK;
 }
+
+int trigger_start(int16_t block, int16_t stop) { return trigger_start_at(block, stop, timer_read_time()); }
 
 int trigger_busy(void) { return tg.state != S_IDLE; }
 int trigger_last_result(void) { return tg.result; }

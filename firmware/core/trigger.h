@@ -27,6 +27,10 @@ void trigger_init(void);
 void trigger_configure(const struct fw_config *c);
 /* Start triggering stop (block, stop) now; returns CIB_OK or CIB_ERR_BUSY. */
 int trigger_start(int16_t block, int16_t stop);
+/* Same, with the first line edge (focus, or the shutter without focus) at timer time t0 (ticks):
+ * the block program passes the end of settling, so the shutter edge does not wait for the main
+ * loop. A t0 already past (or too close) means as soon as possible. */
+int trigger_start_at(int16_t block, int16_t stop, uint32_t t0);
 /* 1 while a stop's triggering (including retries) is in progress. */
 int trigger_busy(void);
 /* Result of the last finished stop: CIB_OK or CIB_FAULT_EXPOSURE_FAILED. */
@@ -39,7 +43,7 @@ void trigger_flash_edge(uint8_t level, uint32_t t);
 int trigger_event(uint32_t *next);
 /* Main loop: feedback timeouts, retries, events. */
 void trigger_poll(void);
-/* Time of the last shutter edge (ticks) and when trigger_start was called for it (ticks): for
+/* Time of the last shutter edge (ticks) and the first-edge time requested for it (ticks): for
  * latency measurements. */
 uint32_t trigger_last_shutter_time(void);
 uint32_t trigger_last_start_time(void);

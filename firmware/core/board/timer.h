@@ -21,6 +21,7 @@ extern "C" {
 enum cib_timer_channel {
   CIB_TIMER_STEP = 0, /* stepper.c: step and unstep edges */
   CIB_TIMER_TRIGGER,  /* trigger.c: focus and shutter edges */
+  CIB_TIMER_TICK,     /* core.c: housekeeping tick that wakes the main loop (CORE_TICK_US) */
   CIB_N_TIMERS
 };
 
