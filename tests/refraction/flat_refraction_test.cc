@@ -125,6 +125,14 @@ void ExpectDerivativesMatch(const Eigen::Vector3d& C, const Eigen::Vector3d& P, 
     pl.n += d;
     return solve(C, P, pl);
   }, h);
+  for (int j = 0; j < 3; ++j) {  // any direction: S depends on normal / |normal|
+    const Eigen::Vector3d fd_nrm = CentralDiff([&](double d) {
+      PlaneSurface pl = plane;
+      pl.normal = (pl.normal + d * Eigen::Vector3d::Unit(j)).normalized();
+      return solve(C, P, pl);
+    }, h);
+    EXPECT_LT((fd_nrm - r.d_normal.col(j)).norm(), 1e-7 * scale) << "dS/dnormal col " << j;
+  }
   EXPECT_LT((fd_h - r.d_offset).norm(), 1e-7);
   EXPECT_LT((fd_n - r.d_index).norm(), 1e-7 * scale);
 }

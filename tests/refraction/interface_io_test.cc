@@ -116,5 +116,38 @@ TEST(InterfaceIo, RayPoliciesAgreeWithTheModels) {
   EXPECT_EQ(CheckWaveObservation(m.wave, C, above), RefractionStatus::kPointNotInWater);
 }
 
+struct TiltResidual {
+  PlaneRay ray;
+  template <typename T>
+  bool operator()(const T* pose6, const T* point, const T* iface, const T* normal, T* r) const {
+    const Pose<T> pose = FreePose(pose6[0], pose6[1], pose6[2], pose6[3], pose6[4], pose6[5]);
+    return ray(pose, point, iface, normal, T(1400.0), &r[0], &r[1]);
+  }
+};
+
+TEST(InterfaceIo, EstimatedTiltOfAPlane) {
+  const InterfaceModel m = ParseInterface(
+      json::parse(R"({"type": "plane", "normal": [0.01, 1, -0.02], "offset": -0.3, "estimate": ["normal"]})"));
+  EXPECT_TRUE(m.estimate_normal);
+  EXPECT_TRUE(ParseInterface(InterfaceToJson(m)).estimate_normal);
+  const PlaneRay ray{m.plane};
+  double pose6[6] = {DegToRad(-85.0), DegToRad(4.0), DegToRad(20.0), 0.3, 2.1, -0.2};
+  double point[3] = {0.5, -1.5, 0.7};
+  std::vector<double> iface = InterfaceBlock(m);
+  double normal[3] = {m.plane.normal.x(), m.plane.normal.y(), m.plane.normal.z()};
+  ceres::AutoDiffCostFunction<TiltResidual, 2, 6, 3, 2, 3> ad(new TiltResidual{ray});
+  ceres::NumericDiffCostFunction<TiltResidual, ceres::CENTRAL, 2, 6, 3, 2, 3> nd(new TiltResidual{ray});
+  const double* params[4] = {pose6, point, iface.data(), normal};
+  double r1[2], r2[2], j1[4][18], j2[4][18];
+  double* jac1[4] = {j1[0], j1[1], j1[2], j1[3]};
+  double* jac2[4] = {j2[0], j2[1], j2[2], j2[3]};
+  ASSERT_TRUE(ad.Evaluate(params, r1, jac1));
+  ASSERT_TRUE(nd.Evaluate(params, r2, jac2));
+  const int sizes[4] = {6, 3, 2, 3};
+  for (int b = 0; b < 4; ++b)
+    for (int k = 0; k < 2 * sizes[b]; ++k)
+      EXPECT_NEAR(j1[b][k], j2[b][k], 1e-5 * (1.0 + std::abs(j2[b][k]))) << b << " " << k;
+}
+
 }  // namespace
 }  // namespace cib::adjust::refraction

@@ -75,6 +75,13 @@ RefractionStatus RefractFlat(const Eigen::Vector3d& C, const Eigen::Vector3d& P,
   out->d_point = t * Pi + D * dt_dP;
   out->d_offset = N + D * dt_dH;
   out->d_index = D * dt_dn;
+  // Normal: with Delta = P - C and w = N.Delta, d^2 = |Delta|^2 - w^2, hC = N.C - H, dP = H - N.P,
+  // S = C - hC N + t (Delta - w N). Then project onto the tangent plane: S depends on N / |N|.
+  const double w = N.dot(PC);
+  const Eigen::RowVector3d dt_dN = -(g_d2 * (-2.0 * w) * PC.transpose() + g_hC * C.transpose() - g_dP * P.transpose()) / g_t;
+  const Eigen::Matrix3d dS_dN = -N * C.transpose() - hC * Eigen::Matrix3d::Identity() + D * dt_dN -
+                                t * (N * PC.transpose() + w * Eigen::Matrix3d::Identity());
+  out->d_normal = dS_dN * Pi;
   return RefractionStatus::kOk;
 }
 

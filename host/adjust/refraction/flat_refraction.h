@@ -13,7 +13,7 @@
 // root t0 = n hC / (dP + n hC), which is exact for n = 1 (the straight line).
 //
 // Derivatives come from the implicit function theorem at the converged root, dt/dθ = -g_θ / g_t, not
-// from differentiating the iteration. Their agreement with eq. (1.6) of the seed and with a ray traced
+// from differentiating the iteration. The normal's derivative (d_normal) is offered too. Their agreement with eq. (1.6) of the seed and with a ray traced
 // by the vector Snell law is tested in tests/refraction/flat_refraction_test.cc.
 #ifndef CIB_ADJUST_REFRACTION_FLAT_REFRACTION_H
 #define CIB_ADJUST_REFRACTION_FLAT_REFRACTION_H
@@ -32,6 +32,10 @@ struct FlatRefraction {
   Eigen::Matrix3d d_point = Eigen::Matrix3d::Zero();   // dS/dP
   Eigen::Vector3d d_offset = Eigen::Vector3d::Zero();  // dS/dH (m/m)
   Eigen::Vector3d d_index = Eigen::Vector3d::Zero();   // dS/dn (m)
+  // dS/dnormal: derivative of S(normal / |normal|) at the unit normal, i.e. zero along the normal
+  // itself; use it with a sphere manifold (or two tilt angles) when the surface's tilt is estimated
+  // (e.g. a station whose rotation axis is not quite along gravity, over a tank).
+  Eigen::Matrix3d d_normal = Eigen::Matrix3d::Zero();
   double t = 0.0;                                      // S = C0 + t (P0 - C0), in [0, 1]
   int iterations = 0;                                  // Newton steps taken
 };

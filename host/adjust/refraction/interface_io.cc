@@ -78,9 +78,10 @@ InterfaceModel ParseInterface(const json& j, std::vector<std::string>* warnings)
       const std::string s = name.is_string() ? name.get<std::string>() : "";
       if (s == "offset") m.estimate_offset = true;
       else if (s == "n") m.estimate_n = true;
+      else if (s == "normal" && m.type == InterfaceType::kPlane) m.estimate_normal = true;
       else if (s == "a" && m.type == InterfaceType::kWave) m.estimate_a = true;
       else if (s == "b" && m.type == InterfaceType::kWave) m.estimate_b = true;
-      else Fail("estimate", "unknown parameter " + name.dump() + (m.type == InterfaceType::kWave ? " (offset, n, a, b)" : " (offset, n)"));
+      else Fail("estimate", "unknown parameter " + name.dump() + (m.type == InterfaceType::kWave ? " (offset, n, a, b)" : " (offset, n, normal)"));
     }
   }
   if (warnings) {
@@ -100,6 +101,7 @@ json InterfaceToJson(const InterfaceModel& m) {
   if (m.estimate_offset) estimate.push_back("offset");
   if (m.estimate_n) estimate.push_back("n");
   if (m.type == InterfaceType::kPlane) {
+    if (m.estimate_normal) estimate.push_back("normal");
     j["type"] = "plane";
     j["normal"] = {m.plane.normal.x(), m.plane.normal.y(), m.plane.normal.z()};
     j["offset"] = m.plane.offset_m;

@@ -23,6 +23,9 @@ struct InterfaceModel {
   WaveSurface wave;
   bool per_image = false;  // wave only: a_j, b_j per image (non-simultaneous photography)
   bool estimate_offset = false, estimate_n = false, estimate_a = false, estimate_b = false;
+  // Extension (plane only): "normal" in `estimate` adjusts the surface's tilt, a separate 3-vector
+  // block on a sphere manifold (PlaneRay's four-block call).
+  bool estimate_normal = false;
 };
 
 // Parses `interface` (null -> kNone). Throws std::invalid_argument("interface.<field>: <problem>").

@@ -30,6 +30,12 @@ struct PlaneRay {
     RefractionStatus st;
     return ProjectThroughPlane(pose, point, iface[0], iface[1], plane.normal, c, x, y, &st);
   }
+  // Estimated tilt: normal[3] is its own block on a ceres::SphereManifold<3> (estimate "normal").
+  template <typename T>
+  bool operator()(const Pose<T>& pose, const T* point, const T* iface, const T* normal, const T& c, T* x, T* y) const {
+    RefractionStatus st;
+    return ProjectThroughTiltedPlane(pose, point, iface[0], iface[1], normal, c, x, y, &st);
+  }
 };
 
 // Through a wave surface.

@@ -57,6 +57,33 @@ RefractionStatus RefractionPointFlat(const ceres::Jet<double, N> C[3], const cer
   return st;
 }
 
+// The same with the normal as a parameter (a 3-vector kept unit by a ceres::SphereManifold<3>, for a
+// surface whose tilt is estimated): S depends on normal / |normal|.
+inline RefractionStatus RefractionPointFlatNormal(const double C[3], const double P[3], const double& H,
+                                                  const double& n, const double normal[3], double S[3]) {
+  return RefractionPointFlat(C, P, H, n, Eigen::Vector3d(normal[0], normal[1], normal[2]).normalized(), S);
+}
+
+template <int N>
+RefractionStatus RefractionPointFlatNormal(const ceres::Jet<double, N> C[3], const ceres::Jet<double, N> P[3],
+                                           const ceres::Jet<double, N>& H, const ceres::Jet<double, N>& n,
+                                           const ceres::Jet<double, N> normal[3], ceres::Jet<double, N> S[3]) {
+  const Eigen::Vector3d raw(normal[0].a, normal[1].a, normal[2].a);
+  const double len = raw.norm();
+  const PlaneSurface plane{raw / len, H.a, n.a};
+  FlatRefraction r;
+  const RefractionStatus st = RefractFlat(Eigen::Vector3d(C[0].a, C[1].a, C[2].a),
+                                          Eigen::Vector3d(P[0].a, P[1].a, P[2].a), plane, &r, true);
+  if (st != RefractionStatus::kOk) return st;
+  const Eigen::Matrix3d d_raw = r.d_normal / len;  // d(N/|N|)/dN = (I - N N^T) / |N|; d_normal has it
+  for (int i = 0; i < 3; ++i) {
+    S[i].a = r.point[i];
+    S[i].v = r.d_offset[i] * H.v + r.d_index[i] * n.v;
+    for (int j = 0; j < 3; ++j) S[i].v += r.d_center(i, j) * C[j].v + r.d_point(i, j) * P[j].v + d_raw(i, j) * normal[j].v;
+  }
+  return st;
+}
+
 // Image coordinates (pixels, y up; camera constant c in px) of a point in water seen through a flat
 // surface: refraction point, then the collinearity of eq. (15). False (with *status) when the ray
 // model has no answer or S is behind the camera (then *status stays kOk).
@@ -65,6 +92,17 @@ bool ProjectThroughPlane(const Pose<T>& pose, const T point_in_object[3], const 
                          const Eigen::Vector3d& normal, const T& c, T* x, T* y, RefractionStatus* status) {
   T s[3], pc[3];
   *status = RefractionPointFlat(pose.center, point_in_object, H, n, normal, s);
+  if (*status != RefractionStatus::kOk) return false;
+  PointInCamera(pose, s, pc);
+  return ProjectCollinear(c, pc, x, y);
+}
+
+// ProjectThroughPlane with the normal as a parameter (see RefractionPointFlatNormal).
+template <typename T>
+bool ProjectThroughTiltedPlane(const Pose<T>& pose, const T point_in_object[3], const T& H, const T& n,
+                               const T normal[3], const T& c, T* x, T* y, RefractionStatus* status) {
+  T s[3], pc[3];
+  *status = RefractionPointFlatNormal(pose.center, point_in_object, H, n, normal, s);
   if (*status != RefractionStatus::kOk) return false;
   PointInCamera(pose, s, pc);
   return ProjectCollinear(c, pc, x, y);
