@@ -12,7 +12,8 @@ add_library(cib_link STATIC
   link_messages.cc       # the host's table of link types and fingerprints
   clock_sync.cc          # MCU time -> host time
   link.cc)               # the reliable channel and its I/O thread
-target_include_directories(cib_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Both "link.h" and "link/link.h" (as the other host parts write it).
+target_include_directories(cib_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(cib_link PUBLIC cib_frame cib_codes cib_proto_cpp Threads::Threads
                                PRIVATE PkgConfig::LIBSERIALPORT)
 # proto/include/cib/protocol.h has "proto/*.lcm" in a comment (-Wcomment under -Werror): included as a

@@ -106,6 +106,7 @@ void Link::SendRaw(int64_t fingerprint, const char* type, std::vector<uint8_t> p
     } else {
       const bool urgent = fingerprint == cib::emergency_stop::getHash();
       Command c{fingerprint, type, std::move(payload), std::move(done), urgent};
+      c.queued_us = HostNowUs();
       if (urgent) {
         // Ahead of everything not yet in the window, behind earlier emergency stops.
         auto it = queue_.begin();
@@ -219,9 +220,9 @@ void Link::Run() {
             if (cib_deframer_push(&deframer_, buf[i], &f)) HandleFrame(f, t);
           }
         }
-      } else if (fds[0].revents & (POLLHUP | POLLERR | POLLNVAL)) {
-        throw PortError(CIB_LINK_CLOSED, "port " + port_->path() + " hung up");
       }
+      if (port_ && (fds[0].revents & (POLLHUP | POLLERR | POLLNVAL)))
+        throw PortError(CIB_LINK_CLOSED, "port " + port_->path() + " hung up");
       if (port_) Service(HostNowUs());
     } catch (const PortError& e) {
       ClosePort(e.what());
@@ -299,6 +300,21 @@ void Link::FailAll(int status, const std::string& why, bool by_reset, std::vecto
   FailQueued(status, why);
 }
 
+void Link::ExpireQueued(int64_t now) {
+  // While the firmware is not identified (booting, silent, wrong port) nothing leaves the queue; a
+  // caller must not wait for ever.
+  std::deque<Command> expired;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    while (!queue_.empty() && now - queue_.front().queued_us > opt_.not_ready_timeout_ms * 1000LL) {
+      expired.push_back(std::move(queue_.front()));
+      queue_.pop_front();
+    }
+  }
+  for (Command& c : expired)
+    Finish(c, Result(CIB_LINK_TIMEOUT, c.type, 0, "firmware not identified within " + std::to_string(opt_.not_ready_timeout_ms) + " ms"));
+}
+
 void Link::FailQueued(int status, const std::string& why) {
   std::deque<Command> queued;
   {
@@ -347,7 +363,10 @@ void Link::Service(int64_t now) {
     FailAll(identify_.status >= 0 ? identify_.status : CIB_LINK_TYPES_MISMATCH, identify_.message, false, nullptr);
     return;
   }
-  if (io_state_ != LinkState::kReady) return;
+  if (io_state_ != LinkState::kReady) {
+    ExpireQueued(now);
+    return;
+  }
 
   // Queue -> window. The window (tx_) belongs to this thread; the queue is shared.
   for (;;) {

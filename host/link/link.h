@@ -128,6 +128,8 @@ struct LinkOptions {
   int reopen_period_ms = 300;        // retry period of a closed port
   int resend_min_interval_ms = 20;   // at most one resend_request per this interval (and per 2 round trips)
   size_t max_queued = 1024;          // commands waiting for the window before Send refuses
+  int not_ready_timeout_ms = 10000;  // a command queued while the firmware is not identified fails
+                                     // with CIB_LINK_TIMEOUT after this long
   ClockSync::Options clock;
 };
 
@@ -190,6 +192,7 @@ class Link {
     Done done;
     bool urgent;           // emergency_stop
     bool copy_sent = false;
+    int64_t queued_us = 0; // host time when Send queued it (us)
   };
   void Run();
   void OpenPort(int64_t now);
@@ -205,6 +208,7 @@ class Link {
   void Finish(Command& c, CommandResult r);
   void FailAll(int status, const std::string& why, bool in_flight_dropped_by_reset, std::vector<std::string>* names);
   void FailQueued(int status, const std::string& why);
+  void ExpireQueued(int64_t now);
   int TimeoutMs(int64_t now) const;
   void PublishStats();
 

@@ -74,11 +74,15 @@ size_t TermiosPort::ReadSome(uint8_t* buf, size_t cap) {
     const ssize_t n = ::read(fd_, buf, cap);
     if (n > 0) return static_cast<size_t>(n);
     if (n < 0 && errno == EINTR) continue;
-    // With VMIN = VTIME = 0 a tty read returns 0 when nothing is waiting: not an end of file. A hang-up
-    // shows as POLLHUP in the link's poll and as EIO here (a pty slave whose master was closed).
-    if (n == 0 || errno == EAGAIN || errno == EWOULDBLOCK) return 0;
-    throw PortError(CIB_LINK_CLOSED, "port " + path_ + " closed: " + std::strerror(errno));
+    if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) break;  // EIO: a pty whose master was closed
+    // With VMIN = VTIME = 0 a tty read returns 0 both when nothing is waiting and after a hang-up:
+    // poll tells them apart.
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, 0) > 0 && (p.revents & (POLLHUP | POLLERR | POLLNVAL)))
+      throw PortError(CIB_LINK_CLOSED, "port " + path_ + " hung up");
+    return 0;
   }
+  throw PortError(CIB_LINK_CLOSED, "port " + path_ + " closed: " + std::strerror(errno));
 }
 
 void TermiosPort::WriteAll(const uint8_t* data, size_t n, int timeout_ms) {

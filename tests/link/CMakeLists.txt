@@ -15,3 +15,12 @@ gtest_discover_tests(link_clock_sync_test)
 add_executable(link_test link_test.cc)
 target_link_libraries(link_test PRIVATE cib_fake_firmware GTest::gtest_main)
 gtest_discover_tests(link_test PROPERTIES TIMEOUT 120)
+
+# Against the emulator, when it is part of this build (the test skips itself otherwise).
+add_executable(link_sim_test sim_test.cc)
+target_link_libraries(link_sim_test PRIVATE cib_link GTest::gtest_main)
+if(TARGET cibfw-sim)
+  target_compile_definitions(link_sim_test PRIVATE CIB_FW_SIM="$<TARGET_FILE:cibfw-sim>")
+  add_dependencies(link_sim_test cibfw-sim)
+endif()
+gtest_discover_tests(link_sim_test PROPERTIES TIMEOUT 120)
