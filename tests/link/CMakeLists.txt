@@ -24,3 +24,10 @@ if(TARGET cibfw-sim)
   add_dependencies(link_sim_test cibfw-sim)
 endif()
 gtest_discover_tests(link_sim_test PROPERTIES TIMEOUT 120)
+
+# Benchmark (measures, not a test; results in docs/bench/link.md).
+add_executable(bench_link_rtt bench_link_rtt.cc)
+target_link_libraries(bench_link_rtt PRIVATE cib_fake_firmware)
+if(TARGET cibfw-sim)
+  target_compile_definitions(bench_link_rtt PRIVATE CIB_FW_SIM="$<TARGET_FILE:cibfw-sim>")
+endif()
