@@ -17,6 +17,7 @@ add_library(cib_refraction STATIC
   interface_io.cc
   okamoto_scenario.cc
   okamoto_reference.cc
+  okamoto_simulation.cc
 )
 target_include_directories(cib_refraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CIB_REFRACTION_REPO}/host)
 target_link_libraries(cib_refraction PUBLIC Eigen3::Eigen Ceres::ceres nlohmann_json::nlohmann_json)

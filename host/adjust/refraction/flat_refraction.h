@@ -49,6 +49,9 @@ RefractionStatus RefractFlat(const Eigen::Vector3d& center, const Eigen::Vector3
 // point of an image ray with object-frame direction q (any length) and the foot of the point at
 // depth t below it: Delta = q_tangential t / sqrt(|q|^2 (n^2 - 1) + w^2), w = q.normal. The vector
 // form of the seed's Delta X', Delta Y' (they are its components along the surface axes).
+// OCR fix: the seed prints the root as sqrt(|q'| 2(n^2 - 1) + w'^2); the "2" is the exponent of |q'|
+// (F(w) of eq. 1.7 has |q|^2, and only |q|^2 (n^2 - 1) + w^2 = n^2 |q|^2 - |q_t|^2 makes
+// t |q_t| / F the underwater run t tan(r) of Snell's law).
 Eigen::Vector3d ShmutterBonfiglioliDisplacement(const Eigen::Vector3d& q, const Eigen::Vector3d& normal, double n,
                                                 double depth_m);
 
