@@ -73,13 +73,14 @@ int main(int argc, char** argv) {
   // The paper's motivation: the flat-surface approximation (and no refraction at all) leave errors
   // far above the noise. Same data (through the true wave), other ray models; one case per depth.
   std::printf("\nwrong ray models, simultaneous photography, %d runs: check-point RMS (mean) in m\n", runs);
-  std::printf("%5s | %-32s | %-32s | %-32s\n", "depth", "wave (Okamoto)", "flat surface at H", "straight rays");
+  std::printf("%5s | %-40s | %-40s | %-40s\n", "depth", "wave (Okamoto)  [s/run]", "flat surface at H  [s/run]",
+              "straight rays  [s/run]");
   for (const PaperCase& pc : kCases) {
     if (!pc.simultaneous) continue;
     std::printf("%5.0f", pc.depth_m);
     for (OkamotoRayModel model : {OkamotoRayModel::kWave, OkamotoRayModel::kFlat, OkamotoRayModel::kStraight}) {
-      double sum[3] = {0, 0, 0}, mean[3] = {0, 0, 0};
-      int n = 0;
+      double sum[3] = {0, 0, 0}, mean[3] = {0, 0, 0}, secs = 0.0;
+      int n = 0, iterations = 0;
       for (int run = 0; run < runs; ++run) {
         OkamotoOptions o;
         o.depth_m = pc.depth_m;
@@ -87,14 +88,16 @@ int main(int argc, char** argv) {
         o.short_height_m = pc.short_hw_m;
         o.seed = seed * 1000u + static_cast<unsigned>(run);
         const OkamotoAdjustmentResult r = AdjustOkamotoReference(MakeOkamotoScenario(o), 0.001, model);
+        secs += r.seconds;
+        iterations += r.iterations;
         for (int k = 0; k < 3; ++k) {
           sum[k] += r.check_rms_m[k] * r.check_rms_m[k] * r.check_points;
           mean[k] += r.check_mean_m[k] * r.check_points;
         }
         n += r.check_points;
       }
-      std::printf(" | %5.3f %5.3f %5.3f (%+6.3f)", std::sqrt(sum[0] / n), std::sqrt(sum[1] / n), std::sqrt(sum[2] / n),
-                  mean[2] / n);
+      std::printf(" | %5.3f %5.3f %5.3f (%+6.3f) [%5.3f, %4.1f it]", std::sqrt(sum[0] / n), std::sqrt(sum[1] / n),
+                  std::sqrt(sum[2] / n), mean[2] / n, secs / runs, static_cast<double>(iterations) / runs);
     }
     std::printf("\n");
   }
