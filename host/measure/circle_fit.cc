@@ -116,17 +116,26 @@ CircleFit FitCircle(const cv::Mat& grey, const CircleGuide& g) {
     return out;
   }
   const double inner_level = Median(inner);
-  std::vector<double> outer_all, blur;
+  std::vector<double> outer_all, outer_ray(profiles.size(), -1.0), blur;
   std::vector<cv::Point2d> edges;
-  for (const Profile& p : profiles) {
-    if (p.pts.empty()) continue;
+  for (size_t k = 0; k < profiles.size(); ++k) {
+    const Profile& p = profiles[k];
     double so = 0;
     int no = 0;
     for (size_t i = 0; i < p.val.size(); ++i)
       if (p.r[i] >= g.r_outer_level) so += p.val[i], ++no;
     if (no == 0) continue;
-    const double outer_level = so / no;
-    outer_all.push_back(outer_level);
+    outer_ray[k] = so / no;
+    outer_all.push_back(outer_ray[k]);
+  }
+  // The outer plateau: near a coded target's circle some rays run towards black marker cells whose
+  // blur darkens their outer samples; one robust level for all rays keeps the mid level the same
+  // around the circle, so that darkening does not pull the edge points unevenly.
+  const double outer_global = Median(outer_all);
+  for (size_t k = 0; k < profiles.size(); ++k) {
+    const Profile& p = profiles[k];
+    if (p.pts.empty() || outer_ray[k] < 0) continue;
+    const double outer_level = g.global_outer ? outer_global : outer_ray[k];
     const double contrast = outer_level - inner_level;
     if (std::abs(contrast) < 15.0) continue;
     const double mid = 0.5 * (inner_level + outer_level);
@@ -146,6 +155,33 @@ CircleFit FitCircle(const cv::Mat& grey, const CircleGuide& g) {
       }
     }
     if (best > 0.5 * g.radius) continue;
+    if (g.gradient_peak) {
+      // Refine to the steepest point of the profile (the inflection of a blurred step): unlike the
+      // mid-level crossing it does not depend on plateau levels, which the blur of neighbouring
+      // marker cells pulls down unevenly around the circle. Central differences smoothed over
+      // +-2 samples, parabola through the peak.
+      const int m = static_cast<int>(p.val.size());
+      std::vector<double> d(m, 0.0);
+      for (int i = 3; i + 3 < m; ++i) {
+        double acc = 0;
+        for (int k = -2; k <= 2; ++k) acc += (3 - std::abs(k)) * (p.val[i + k + 1] - p.val[i + k - 1]);
+        d[i] = acc;
+      }
+      const double step = cv::norm(p.pts[1] - p.pts[0]);
+      const int span = std::max(2, static_cast<int>(std::ceil(1.5 / std::max(step, 1e-6))));
+      int peak = -1;
+      double best_d = 0;
+      for (int i = std::max(3, static_cast<int>(at) - span); i <= std::min(m - 4, static_cast<int>(at) + span); ++i)
+        if (std::abs(d[i]) > best_d) best_d = std::abs(d[i]), peak = i;
+      if (peak <= 3 || peak >= m - 4) continue;
+      const double y0 = std::abs(d[peak - 1]), y1 = std::abs(d[peak]), y2 = std::abs(d[peak + 1]);
+      const double den = y0 - 2 * y1 + y2;
+      const double off = den < 0 ? std::clamp(0.5 * (y0 - y2) / den, -0.5, 0.5) : 0.0;
+      // Profile index peak corresponds to the crossing between samples; pts are at integer indices.
+      const double fi = peak + off;
+      const int i0 = static_cast<int>(std::floor(fi));
+      edge = p.pts[i0] + (fi - i0) * (p.pts[i0 + 1] - p.pts[i0]);
+    }
     edges.push_back(edge);
     // Edge spread: steepest slope near the crossing; a Gaussian-blurred step of height D has
     // slope D / (sigma sqrt(2 pi)) at its middle.

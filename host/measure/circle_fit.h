@@ -36,6 +36,8 @@ struct CircleGuide {
   double r_outer = 1.5;        // profiles end here; outer level taken near it
   double r_outer_level = 1.3;  // outer level from samples between r_outer_level and r_outer
   int rays = 64;
+  bool gradient_peak = false;  // edge at the steepest point (bilinear profiles: grid-biased) or mid-level
+  bool global_outer = true;    // one outer level for all rays (median) rather than per ray
 };
 
 struct CircleFit {

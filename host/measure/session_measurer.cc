@@ -211,18 +211,40 @@ json SessionMeasurer::Project() const {
   std::map<std::string, std::vector<const Observation*>> by_point;
   for (const auto& o : all) by_point[o.point].push_back(&o);
   std::map<std::string, std::array<double, 3>> xyz;
+  json dropped = json::array();
   for (const auto& [point, obs] : by_point) {
     std::vector<Ray> rays;
+    std::vector<adjust::Pose<double>> poses;
     for (const Observation* o : obs) {
       int b, i;
       meta_.Find(o->image, &b, &i);
-      rays.push_back(PixelRay(meta_.camera, NominalPose(meta_.blocks[b], meta_.blocks[b].images[i].alpha_deg), o->u, o->v));
+      poses.push_back(NominalPose(meta_.blocks[b], meta_.blocks[b].images[i].alpha_deg));
+      rays.push_back(PixelRay(meta_.camera, poses.back(), o->u, o->v));
     }
+    // Within one block the base is mostly along the line of sight (the camera moves tangentially
+    // and looks tangentially), so the rays of a far point seen in one block only meet at a few
+    // tenths of a degree, comparable with the errors of the nominal angles: such an intersection can
+    // land anywhere, even behind the cameras. Points need 1 deg of intersection (block I with block
+    // II gives 2.5 deg even at 22 m) and must project near their observations.
     std::array<double, 3> x;
-    // Within one block the base is mostly along the line of sight (the camera moves tangentially,
-    // looking tangentially), so intersection angles are small: accept down to 0.02 deg and let the
-    // adjustment weigh the point.
-    if (Triangulate(rays, x.data(), 0.02)) xyz[point] = x;
+    std::string why;
+    if (obs.size() < 2) {
+      why = "seen once";
+    } else if (!Triangulate(rays, x.data(), opt_.min_intersection_deg)) {
+      why = "rays meet at less than " + std::to_string(opt_.min_intersection_deg) + " deg";
+    } else {
+      for (size_t k = 0; k < obs.size() && why.empty(); ++k) {
+        double u, v;
+        if (!adjust::ProjectToPixel(meta_.camera, poses[k], x.data(), &u, &v))
+          why = "behind a camera";
+        else if (std::hypot(u - obs[k]->u, v - obs[k]->v) > opt_.max_first_residual_px)
+          why = "inconsistent rays (" + obs[k]->image + ")";
+      }
+    }
+    if (why.empty())
+      xyz[point] = x;
+    else
+      dropped.push_back({{"point", point}, {"observations", obs.size()}, {"why", why}});
   }
   json doc;
   doc["format"] = "cib-project/1";
@@ -254,6 +276,11 @@ json SessionMeasurer::Project() const {
   for (const auto& d : meta_.distances)
     if (xyz.count(d.from) && xyz.count(d.to))
       doc["distances"].push_back({{"from", d.from}, {"to", d.to}, {"d", d.d_m}, {"sigma", d.sigma_m}});
+  // Observations of points left out (too weak to intersect): measured all the same, so kept in the record.
+  json left_out_obs = json::array();
+  for (const auto& o : all)
+    if (!xyz.count(o.point))
+      left_out_obs.push_back({{"image", o.image}, {"point", o.point}, {"u", o.u}, {"v", o.v}, {"sigma", o.sigma_px}});
   json frames = json::array();
   for (const FrameQuality& q : Qualities()) {
     frames.push_back({{"image", q.image},
@@ -270,7 +297,7 @@ json SessionMeasurer::Project() const {
                       {"alpha_offset_deg", q.alpha_offset_deg},
                       {"notes", q.notes}});
   }
-  doc["measurement"] = {{"frames", frames}};
+  doc["measurement"] = {{"frames", frames}, {"points_left_out", dropped}, {"observations_left_out", left_out_obs}};
   return doc;
 }
 

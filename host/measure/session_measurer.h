@@ -36,6 +36,8 @@ struct MeasureOptions {
   double max_blur_sigma_px = 1.6;    // frame is "blurred" if its median edge sigma exceeds this (px)
   double stop_check_fraction = 0.3;  // wrong stop: median back-projection error > this x one stop's shift
   double min_sigma_px = 0.005;       // floor for an observation's sigma (px)
+  double min_intersection_deg = 1.0; // first triangulation: rays of a point must meet at this angle
+  double max_first_residual_px = 40; // ... and the point must project this near its observations
 };
 
 // One image observation.

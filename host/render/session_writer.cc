@@ -96,9 +96,10 @@ nlohmann::json RenderSession(const Scene& scene, const SessionOptions& options,
   truth["distances"] = json::array();
   meta["distances"] = json::array();
   for (const Distance& d : scene.distances) {
-    const json jd = {{"from", d.from}, {"to", d.to}, {"d", d.d_m}, {"sigma", d.sigma_m}};
-    truth["distances"].push_back(jd);
-    meta["distances"].push_back(jd);
+    // The truth holds the true distance; the station knows it from a calibration with error sigma.
+    truth["distances"].push_back({{"from", d.from}, {"to", d.to}, {"d", d.d_m}, {"sigma", d.sigma_m}});
+    const double calibrated = d.d_m + d.sigma_m * normal(rng);
+    meta["distances"].push_back({{"from", d.from}, {"to", d.to}, {"d", calibrated}, {"sigma", d.sigma_m}});
   }
   if (session_meta) *session_meta = meta;
   return truth;

@@ -2,7 +2,8 @@
 //   DIR/session.json  "cib-session/1": camera, per block the station's nominal initial values
 //                     (omega, phi, kappa, radius) and per image its id, stop, nominal alpha and
 //                     file; the target list (point id, kind, ArUco code) without coordinates;
-//                     the calibrated distances (scale bar)
+//                     the calibrated distances (scale bar: true length plus a calibration error
+//                     drawn with the distance's sigma)
 //   DIR/<image>.png   8-bit grey frames, <image> = "<block>-<stop>" ("I-00" ... "II-29")
 //   DIR/truth.json    "cib-project/1" with the true block values, true alphas, true point
 //                     coordinates and, as observations, the exact noise-free centres of every

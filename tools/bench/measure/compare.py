@@ -1,6 +1,9 @@
 #!/usr/bin/env python3
 """Compare a measured cib-project/1 (cib measure) with the truth of a rendered session (cib render).
 
+Observations the measurement left out of the adjustment (points whose rays meet too narrowly,
+listed under measurement.observations_left_out) count as found and are checked like the others.
+
 Reports: visible targets found, wrong identities, extra observations, centre error RMS (all and
 for circles >= 15 px), the ratio of the actual error to the reported sigma, and the frames set
 aside. Standard library only.
@@ -33,7 +36,8 @@ def main():
             where.setdefault(f["image"], []).append((h["point"], h["u"], h["v"]))
     found = wrong = extra = 0
     errs, errs_big, ratios = [], [], []
-    for o in proj["observations"]:
+    measured = proj["observations"] + proj.get("measurement", {}).get("observations_left_out", [])
+    for o in measured:
         key = (o["image"], o["point"])
         t = tobs.get(key)
         if t is None:
