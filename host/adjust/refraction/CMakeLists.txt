@@ -18,6 +18,7 @@ add_library(cib_refraction STATIC
   okamoto_scenario.cc
   okamoto_reference.cc
   okamoto_simulation.cc
+  tank_reference.cc
 )
 target_include_directories(cib_refraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CIB_REFRACTION_REPO}/host)
 target_link_libraries(cib_refraction PUBLIC Eigen3::Eigen Ceres::ceres nlohmann_json::nlohmann_json)

@@ -10,6 +10,7 @@
 #include <cstdlib>
 
 #include "okamoto_reference.h"
+#include "tank_reference.h"
 
 using namespace cib::adjust::refraction;
 
@@ -100,6 +101,26 @@ int main(int argc, char** argv) {
                   std::sqrt(sum[2] / n), mean[2] / n, secs / runs, static_cast<double>(iterations) / runs);
     }
     std::printf("\n");
+  }
+
+  // The station's own case: a circular block over a tank (tank_reference.h), 0.2 px noise.
+  std::printf("\ncircular block over a tank, %d runs: check points (m), sigma0, bar radius error (mm)\n", runs);
+  for (bool refract : {true, false}) {
+    double s2[3] = {0, 0, 0}, mean[3] = {0, 0, 0}, s0 = 0.0, dr = 0.0;
+    int n = 0;
+    for (int run = 0; run < runs; ++run) {
+      const TankAdjustmentResult r = AdjustTankReference(refract, seed * 1000u + static_cast<unsigned>(run));
+      for (int k = 0; k < 3; ++k) {
+        s2[k] += r.check_rms_m[k] * r.check_rms_m[k] * r.check_points;
+        mean[k] += r.check_mean_m[k] * r.check_points;
+      }
+      n += r.check_points;
+      s0 += r.sigma0;
+      dr += std::abs(r.radius_error_m);
+    }
+    std::printf("%-22s RMS %6.4f %6.4f %6.4f  mean %+7.4f %+7.4f %+7.4f  sigma0 %6.3f  |dr| %6.2f\n",
+                refract ? "flat refraction model" : "straight rays", std::sqrt(s2[0] / n), std::sqrt(s2[1] / n),
+                std::sqrt(s2[2] / n), mean[0] / n, mean[1] / n, mean[2] / n, s0 / runs, 1e3 * dr / runs);
   }
   return 0;
 }
