@@ -29,6 +29,8 @@ static struct {
   uint8_t head, n;          /* queue: index of the current move, number of moves */
   uint32_t done;            /* steps of the current move generated so far */
   uint64_t last_tick;       /* rounded time of the last generated step in the current move (ticks) */
+  struct plan_cruise cruise; /* accumulator of the cruise ... */
+  uint32_t cruise_i;        /* ... valid for this profile index (0 = not started) */
   int32_t planned_end;      /* position after every queued move */
   int8_t last_dir;          /* direction of the last queued move */
   uint32_t v_max, accel, jerk;
@@ -42,6 +44,7 @@ void motion_init(void) {
   mo.head = mo.n = 0;
   mo.done = 0;
   mo.last_tick = 0;
+  mo.cruise_i = 0;
   mo.planned_end = 0;
   mo.last_dir = 0;
   mo.v_max = 1000;
@@ -113,6 +116,16 @@ int motion_move_to(int32_t target, uint32_t speed, int approach) {
 
 /* Profile time of profile index i of move m (ticks, PLAN_FRAC fixed point). */
 static uint64_t move_time(struct mv *m, uint32_t i) {
+  if (m->kind == MV_TRAP && plan_trap_in_cruise(&m->trap, i)) {
+    /* Cruise: one addition per step (the same value as plan_trap_time). */
+    if (mo.cruise_i != 0 && mo.cruise_i + 1 == i) {
+      plan_cruise_next(&mo.cruise);
+    } else {
+      plan_cruise_start(&m->trap, i, &mo.cruise);
+    }
+    mo.cruise_i = i;
+    return plan_cruise_fp(&mo.cruise);
+  }
 #ifdef CIB_HAVE_SCURVE
   if (m->kind == MV_SCURVE) {
     m->t_last = plan_scurve_time(&m->sc, (double)i, m->t_last);
@@ -123,6 +136,7 @@ static uint64_t move_time(struct mv *m, uint32_t i) {
 }
 
 static void pop_move(void) {
+  mo.cruise_i = 0;
   mo.head = (uint8_t)((mo.head + 1) % MOTION_QUEUE);
   mo.n--;
   mo.done = 0;
@@ -157,6 +171,7 @@ int motion_poll(void) {
 }
 
 void motion_stop(void) {
+  mo.cruise_i = 0;
   if (!mo.n) return;
   /* Keep only the current move. */
   mo.n = 1;

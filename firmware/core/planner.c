@@ -35,7 +35,7 @@ static uint64_t times_c(const struct plan_trap *p, uint32_t i) {
   return (uint64_t)i * p->c_int + (((uint64_t)i * p->c_frac) >> 32);
 }
 
-/* i * P in ticks, PLAN_FRAC fixed point. */
+/* i * P in ticks, PLAN_FRAC fixed point (for the move's end time). */
 static uint64_t times_p_fp(const struct plan_trap *p, uint32_t i) {
   return (((uint64_t)i * p->p_int) << PLAN_FRAC) + (((uint64_t)i * p->p_frac) >> (32 - PLAN_FRAC));
 }
@@ -70,7 +70,19 @@ uint64_t plan_trap_time(const struct plan_trap *p, uint32_t i) {
   if (2 * (uint64_t)p->a * i <= v2) return plan_sqrt_fp(times_c(p, i)); /* i <= s_acc */
   if (2 * (uint64_t)p->a * (p->n - i) <= v2)                              /* n - i <= s_acc */
     return p->t_end_fp - plan_sqrt_fp(times_c(p, p->n - i));
-  return p->o_fp + times_p_fp(p, i);
+  struct plan_cruise c;
+  plan_cruise_start(p, i, &c);
+  return plan_cruise_fp(&c);
+}
+
+void plan_cruise_start(const struct plan_trap *p, uint32_t i, struct plan_cruise *c) {
+  /* O (PLAN_FRAC bits) + i * P (32 fraction bits), kept as integer ticks + 32-bit fraction. */
+  uint64_t ip_frac = (uint64_t)i * p->p_frac;
+  uint64_t frac = (ip_frac & 0xffffffffu) + ((p->o_fp & ((1u << PLAN_FRAC) - 1)) << (32 - PLAN_FRAC));
+  c->ticks = (p->o_fp >> PLAN_FRAC) + (uint64_t)i * p->p_int + (ip_frac >> 32) + (frac >> 32);
+  c->frac = (uint32_t)frac;
+  c->p_int = p->p_int;
+  c->p_frac = p->p_frac;
 }
 
 uint32_t plan_trap_speed(const struct plan_trap *p, uint32_t i) {

@@ -49,6 +49,31 @@ struct plan_trap {
   uint64_t t_end_fp;   /* T(n): duration of the move (ticks, PLAN_FRAC fixed point) */
 };
 
+/* The cruise of a trapezoid as an accumulator: T(i+1) = T(i) + P exactly, in 32-bit fixed point,
+ * so the step generator pays one addition per cruise step instead of a multiplication. */
+struct plan_cruise {
+  uint64_t ticks;   /* integer ticks of T(i) */
+  uint32_t frac;    /* 32-bit fraction of T(i) */
+  uint32_t p_int, p_frac;
+};
+/* Start the accumulator at cruise step i. */
+void plan_cruise_start(const struct plan_trap *p, uint32_t i, struct plan_cruise *c);
+/* Advance to the next step. */
+static inline void plan_cruise_next(struct plan_cruise *c) {
+  uint32_t f = c->frac + c->p_frac;
+  c->ticks += c->p_int + (f < c->frac);
+  c->frac = f;
+}
+/* T(i) in PLAN_FRAC fixed point (the same value plan_trap_time returns in the cruise). */
+static inline uint64_t plan_cruise_fp(const struct plan_cruise *c) {
+  return (c->ticks << PLAN_FRAC) + (c->frac >> (32 - PLAN_FRAC));
+}
+/* 1 if step i of p lies in the cruise (constant speed) part. */
+static inline int plan_trap_in_cruise(const struct plan_trap *p, uint32_t i) {
+  uint64_t v2 = (uint64_t)p->v * p->v;
+  return !p->triangle && i < p->n && 2 * (uint64_t)p->a * i > v2 && 2 * (uint64_t)p->a * (p->n - i) > v2;
+}
+
 /* Integer square root: floor(sqrt(x)). */
 uint32_t plan_isqrt64(uint64_t x);
 /* sqrt(x) with PLAN_FRAC fractional bits (error below 1/(2 sqrt(x)) + 2^-PLAN_FRAC). */

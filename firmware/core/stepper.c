@@ -6,6 +6,10 @@
 #include "board/irq.h"   /* irq_save */
 #include "board/timer.h" /* timer_arm, timer_read_time */
 
+#ifndef CIB_STEP_INLINE_TICKS
+#define CIB_STEP_INLINE_TICKS 0 /* ports on real timers set it: longest pulse done inside one interrupt (ticks) */
+#endif
+
 static struct {
   uint32_t ring[STEPPER_RING];
   volatile uint32_t head, tail;   /* head: next free (main loop), tail: next to run (ISR) */
@@ -73,18 +77,8 @@ void stepper_kick(void) {
   irq_restore(f);
 }
 
-int stepper_event(uint32_t *next) {
-  if (!st.pulse_high) {
-    /* Step edge. */
-    gpio_out_write(st.step, 1);
-    st.pulse_high = 1;
-    st.last = st.next;
-    st.position += st.dir_neg ? -1 : 1;
-    st.count++;
-    *next = st.last + st.pulse_ticks;
-    return 1;
-  }
-  /* Unstep edge, then the next step. */
+/* Unstep edge, then the next step. */
+static int unstep(uint32_t *next) {
   gpio_out_write(st.step, 0);
   st.pulse_high = 0;
   if (!load_next()) {
@@ -93,6 +87,27 @@ int stepper_event(uint32_t *next) {
   }
   if (timer_is_before(st.next, timer_read_time())) st.underrun = 1;
   *next = st.next;
+  return 1;
+}
+
+int stepper_event(uint32_t *next) {
+  if (st.pulse_high) return unstep(next);
+  /* Step edge. */
+  gpio_out_write(st.step, 1);
+  st.pulse_high = 1;
+  st.last = st.next;
+  st.position += st.dir_neg ? -1 : 1;
+  st.count++;
+#if CIB_STEP_INLINE_TICKS > 0
+  /* A pulse shorter than an interrupt's entry and exit: wait it out here and do the unstep edge
+   * in the same interrupt (one interrupt per step instead of two). */
+  if (st.pulse_ticks <= CIB_STEP_INLINE_TICKS) {
+    uint32_t end = st.last + st.pulse_ticks;
+    while (timer_is_before(timer_read_time(), end)) {}
+    return unstep(next);
+  }
+#endif
+  *next = st.last + st.pulse_ticks;
   return 1;
 }
 

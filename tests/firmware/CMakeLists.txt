@@ -12,7 +12,12 @@ gtest_discover_tests(fw_unit_tests TEST_PREFIX "fw." DISCOVERY_TIMEOUT 30)
 find_program(CIB_QEMU_ARM qemu-system-arm)
 find_program(CIB_ARM_GCC arm-none-eabi-gcc)
 set(mps2_elf "")
-if(CIB_QEMU_ARM AND CIB_ARM_GCC)
+if(CIB_ARM_IMAGE_DIR)
+  # CI builds the images first (preset arm) and passes their folder.
+  set(mps2_elf ${CIB_ARM_IMAGE_DIR}/firmware/ports/mps2-an385/cibfw-mps2.elf)
+elseif(CIB_SANITIZE)
+  # The sanitizer build checks the host code; the QEMU scenarios run in the normal build.
+elseif(CIB_QEMU_ARM AND CIB_ARM_GCC)
   include(ExternalProject)
   ExternalProject_Add(fw_arm_images
     SOURCE_DIR ${CMAKE_SOURCE_DIR}
@@ -37,3 +42,8 @@ if(TARGET fw_arm_images)
 endif()
 cib_sanitize(fw_scenario_tests)
 gtest_discover_tests(fw_scenario_tests TEST_PREFIX "fw." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 90)
+
+# Benchmarks (tools/bench/firmware): measure, not test; docs/bench/firmware.md has the numbers.
+add_executable(fw_bench ${CMAKE_SOURCE_DIR}/tools/bench/firmware/fw_bench.cc)
+target_link_libraries(fw_bench PRIVATE cibfw_sim)
+target_include_directories(fw_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -68,7 +68,6 @@ class LinkClient {
   cib_deframer df_{};
   cib_rel_tx tx_{};
   cib_event_rx erx_{};
-  bool tx_ready_ = false;
   int hb_period_ms_ = 0;
   int32_t hb_count_ = 0;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();

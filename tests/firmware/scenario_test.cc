@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -243,9 +244,12 @@ TEST_P(Scenario, LinkCorruptionBlockStillComplete) {
   Home();
   ASSERT_EQ(link_.Call(Encode(Block(10)), 10000), CIB_OK);
   ASSERT_TRUE(link_.WaitFor([&] { return Finished() && link_.rx.triggers.size() >= 10; }, 30000));
-  // Exactly once and complete, whatever the line did.
+  // Exactly once and complete, whatever the line did (resent events arrive late: compare as a set).
   ASSERT_EQ(link_.rx.triggers.size(), 10u);
-  for (int k = 0; k < 10; k++) EXPECT_EQ(link_.rx.triggers[k].stop, k);
+  std::vector<int> stops;
+  for (const auto& t : link_.rx.triggers) stops.push_back(t.stop);
+  std::sort(stops.begin(), stops.end());
+  for (int k = 0; k < 10; k++) EXPECT_EQ(stops[k], k);
   link_.Pump(500);
   EXPECT_GT(link_.rx.statuses.back().link_errors, 0);
 }

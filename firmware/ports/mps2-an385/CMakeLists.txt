@@ -2,6 +2,8 @@
 # the emulator's plant. Run: qemu-system-arm -M mps2-an385 -display none -monitor none
 #   -semihosting-config enable=on,target=native -serial unix:PATH,server=on,wait=on -kernel cibfw-mps2.elf
 cib_fw_core(cib_fw_core_mps2 25000000 ON)
+# STEP pulses up to 1 us are timed inside the step interrupt (one interrupt per step).
+target_compile_definitions(cib_fw_core_mps2 PRIVATE CIB_STEP_INLINE_TICKS=25)
 target_compile_options(cib_fw_core_mps2 PRIVATE ${CIB_M3_FLAGS})
 
 set(host_port ${CMAKE_CURRENT_SOURCE_DIR}/../host)

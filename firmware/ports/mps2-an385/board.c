@@ -168,7 +168,17 @@ struct gpio_out gpio_out_setup(uint8_t pin, uint8_t val) {
   gpio_out_write(g, val);
   return g;
 }
-void gpio_out_write(struct gpio_out g, uint8_t val) { plant_output(g.pin, val, board_now64()); }
+/* Benchmarks: outputs become a single store, as on real hardware (no plant). */
+int board_bench_no_plant;
+volatile uint32_t board_bench_sink;
+
+void gpio_out_write(struct gpio_out g, uint8_t val) {
+  if (board_bench_no_plant) {
+    board_bench_sink = ((uint32_t)g.pin << 8) | val;
+    return;
+  }
+  plant_output(g.pin, val, board_now64());
+}
 struct gpio_in gpio_in_setup(uint8_t pin) {
   struct gpio_in g = {pin};
   return g;

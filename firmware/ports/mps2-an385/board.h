@@ -12,6 +12,11 @@ void board_init(const struct sim_settings *s);
 uint64_t board_now64(void);
 /* 1 once the hang-at injection time has passed (main loop stops: the watchdog must fire). */
 int board_hung(void);
+/* Benchmarks: 1 = gpio_out_write is one store (no plant), as on a real board. */
+extern int board_bench_no_plant;
+/* The port's timer interrupt handler (benchmarks call it directly). */
+void IRQ9_Handler(void);
+
 /* Boots since power-on (survives resets). */
 uint32_t board_boots(void);
 

@@ -36,13 +36,102 @@ static void put_num(const char *label, long long v) {
   semihost_puts("\n");
 }
 
+/* --bench-isr=1: instruction counts of the step interrupt and of the planner per step, measured
+ * with the virtual clock of -icount shift=0 (one instruction = 1 ns = 1/40 tick of the 25 MHz timer).
+ * Prints the numbers and exits. */
+#define BENCH_N 20000u
+static uint64_t elapsed_instr(uint32_t t0, uint32_t t1) { return (uint64_t)(uint32_t)(t1 - t0) * 40u; }
+
+/* Instructions per step of the core step interrupt (stepper_event) for a STEP pulse of pulse_ns:
+ * 2000 ns takes two interrupts (step, unstep), 200 ns one (the pulse is timed inside). */
+static uint64_t bench_core(int32_t pulse_ns, uint32_t interval, uint64_t *base_out) {
+  struct fw_config c;
+  config_defaults(&c);
+  c.step_pulse_ns = pulse_ns;
+  int32_t detail;
+  core_configure(&c, &detail);
+  uint32_t i, next;
+  stepper_halt();
+  stepper_resume();
+  /* Baseline: the loop and the ring refill without the interrupt body. */
+  uint32_t t0 = timer_read_time();
+  for (i = 0; i < BENCH_N; i++) {
+    if (stepper_space() > 0) stepper_push(interval);
+    __asm__ volatile("" ::: "memory");
+  }
+  uint32_t t1 = timer_read_time();
+  uint64_t base = elapsed_instr(t0, t1);
+  stepper_halt();
+  stepper_resume();
+  for (i = 0; i < STEPPER_RING; i++) stepper_push(interval);
+  stepper_kick();
+  timer_disarm(CIB_TIMER_STEP);
+  uint32_t c0 = stepper_step_count();
+  t0 = timer_read_time();
+  for (i = 0; i < BENCH_N; i++) {
+    if (stepper_space() > 0) stepper_push(interval);
+    stepper_event(&next);
+    if (pulse_ns > 1000) stepper_event(&next); /* the unstep interrupt */
+  }
+  t1 = timer_read_time();
+  if (stepper_step_count() - c0 != BENCH_N) semihost_exit(9);
+  stepper_halt();
+  stepper_resume();
+  *base_out = base;
+  return elapsed_instr(t0, t1) - base;
+}
+
+static void bench_isr(void) {
+  board_bench_no_plant = 1;
+  uint64_t base;
+  /* Intervals shorter than the work: the pulse wait of the inline case ends at once, so only the
+   * interrupt's own instructions are counted (1 tick = 40 instructions here). */
+  uint64_t two = bench_core(2000, 1, &base);
+  uint64_t one = bench_core(200, 1, &base);
+  /* The port's handler around it (dispatch loop, TIMER1 re-programming), one call per edge. */
+  uint32_t i, t0, t1;
+  for (i = 0; i < STEPPER_RING; i++) stepper_push(1u);
+  stepper_kick();
+  t0 = timer_read_time();
+  for (i = 0; i < BENCH_N; i++) {
+    if (stepper_space() > 0) stepper_push(1u);
+    timer_arm(CIB_TIMER_STEP, timer_read_time() - 10);
+    IRQ9_Handler();
+  }
+  t1 = timer_read_time();
+  uint64_t port_one = elapsed_instr(t0, t1) - base;
+  stepper_halt();
+  stepper_resume();
+  timer_disarm(CIB_TIMER_STEP);
+  /* Planner: motion_poll() filling the ring from a long trapezoid, per generated step (cruise). */
+  motion_move_to(2000000, 0, 0);
+  uint32_t steps = 0;
+  uint64_t plan = 0;
+  while (steps < 20 * BENCH_N) {
+    stepper_halt(); /* drop what was generated, keep the move */
+    stepper_resume();
+    t0 = timer_read_time();
+    motion_poll();
+    t1 = timer_read_time();
+    timer_disarm(CIB_TIMER_STEP);
+    plan += elapsed_instr(t0, t1);
+    steps += STEPPER_RING;
+  }
+  put_num("bench-isr: iterations ", BENCH_N);
+  put_num("bench-isr: core, 2 us pulse (2 interrupts), instructions per step x100 ", (long long)(two * 100 / BENCH_N));
+  put_num("bench-isr: core, 0.2 us pulse (1 interrupt, pulse timed inside), instructions per step x100 ", (long long)(one * 100 / BENCH_N));
+  put_num("bench-isr: mps2 port handler + core, 0.2 us pulse, instructions per step x100 ", (long long)(port_one * 100 / BENCH_N));
+  put_num("bench-isr: planner (motion_poll), instructions per step x100 ", (long long)(plan * 100 / steps));
+  semihost_exit(0);
+}
+
 int main(void) {
   struct sim_settings s;
   struct sim_program p;
   sim_defaults(&s);
   memset(&p, 0, sizeof p);
   p.exit_after_us = -1;
-  int selftest = 0;
+  int selftest = 0, bench = 0;
   int n = semihost_cmdline(cmdline, sizeof cmdline - 1);
   if (n > 0) {
     cmdline[n] = '\0';
@@ -53,6 +142,7 @@ int main(void) {
         if (eq) {
           *eq = '\0';
           if (strcmp(tok + 2, "selftest") == 0) selftest = eq[1] == '1';
+          else if (strcmp(tok + 2, "bench-isr") == 0) bench = eq[1] == '1';
           else if (settings_set(&s, &p, tok + 2, eq + 1) != 0) {
             semihost_puts("cibfw-mps2: bad setting ");
             semihost_puts(tok + 2);
@@ -66,6 +156,7 @@ int main(void) {
   }
   board_init(&s);
   core_init();
+  if (bench) bench_isr();
   if (selftest) {
     /* Home and run a 30-stop block through the core's own API; exit with the result. */
     struct fw_config c;

@@ -171,20 +171,33 @@ void timer_disarm(uint8_t ch) {
 }
 
 void SysTick_Handler(void) {
-  int again = 1, i;
-  while (again) {
-    again = 0;
-    uint32_t now = DWT_CYCCNT;
+  /* One pass runs what is due and finds the next wake; a wake closer than an interrupt's entry and
+   * exit is run at once instead of being scheduled. */
+  for (;;) {
+    uint32_t now = DWT_CYCCNT, best = 0;
+    int i, have = 0;
     for (i = 0; i < CIB_N_TIMERS; i++) {
-      if (bd.armed[i] && !timer_is_before(now, bd.wake[i])) {
+      if (!bd.armed[i]) continue;
+      if (!timer_is_before(now, bd.wake[i])) {
         uint32_t next;
-        bd.armed[i] = 0;
-        if (timer_dispatch((uint8_t)i, &next)) { bd.armed[i] = 1; bd.wake[i] = next; }
-        again = 1;
+        if (!timer_dispatch((uint8_t)i, &next)) {
+          bd.armed[i] = 0;
+          continue;
+        }
+        bd.wake[i] = next;
       }
+      if (!have || timer_is_before(bd.wake[i], best)) { best = bd.wake[i]; have = 1; }
     }
+    SYST_CSR = 0;
+    if (!have) return;
+    int32_t d = (int32_t)(best - DWT_CYCCNT);
+    if (d < 64) continue;
+    if (d > 0xFFFFFF) d = 0xFFFFFF;
+    SYST_RVR = (uint32_t)d - 1u;
+    SYST_CVR = 0;
+    SYST_CSR = 7;
+    return;
   }
-  reprogram();
 }
 
 /* ---- uart ---- */
