@@ -211,3 +211,79 @@ TEST(LinkSim, AResetOfTheEmulatedMcuIsDetectedByItsBootId) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(LinkSim, DamagedLineToAndFromTheEmulatorLosesNoCommand) {
+  REQUIRE_SIM();
+  LinkOptions lo;
+  lo.max_tries = 30;
+  // Byte error rate 1e-3 each way, half flips, half drops, in the emulator's own line model.
+  Session s({"--rx-corrupt", "5e-4", "--rx-drop", "5e-4", "--tx-corrupt", "5e-4", "--tx-drop", "5e-4", "--seed", "7"}, lo);
+  ASSERT_EQ(s.link->WaitIdentified(20s).status, CIB_OK);
+  ASSERT_EQ(s.link->Send(TestConfigure()).get().status, CIB_OK);
+  int ok = 0;
+  std::vector<std::future<CommandResult>> f;
+  for (int i = 0; i < 200; ++i) {
+    cib::clear_fault c{};
+    c.mask = 0;
+    f.push_back(s.link->Send(c));
+  }
+  for (auto& x : f) ok += x.get().status == CIB_OK;
+  EXPECT_EQ(ok, 200);
+  EXPECT_TRUE(WaitFor([&] { return s.Count<cib::status>() > 5; }, 5s));
+  const LinkStats st = s.link->stats();
+  EXPECT_EQ(st.commands_acked, 201u) << "each command acknowledged once";
+  EXPECT_GT(st.crc_errors + st.cobs_errors + st.too_short + st.too_long + static_cast<uint32_t>(st.firmware_link_errors) + st.retransmits, 0u)
+      << "the line did damage frames";
+}
+
+}  // namespace
+
+namespace {
+
+TEST(LinkSim, EveryTriggerOfABlockArrivesOnceOverADamagedLine) {
+  REQUIRE_SIM();
+  LinkOptions lo;
+  lo.max_tries = 30;
+  Session s({"--gear-ratio", "10", "--start-position", "20000", "--rx-corrupt", "1e-3", "--tx-corrupt", "4e-3",
+             "--tx-drop", "4e-3", "--seed", "11"},
+            lo);
+  ASSERT_EQ(s.link->WaitIdentified(20s).status, CIB_OK);
+  ASSERT_EQ(s.link->Send(TestConfigure()).get().status, CIB_OK);
+  ASSERT_EQ(s.link->Send(cib::home{}).get().status, CIB_OK);
+  ASSERT_TRUE(WaitFor([&] { return s.Count<cib::homing_result>() == 1; }, 30s));
+  cib::run_block b{};
+  b.block = 0;
+  b.n_stops = 12;
+  b.direction = 1;
+  b.settle_us = -1;
+  b.trigger = 1;
+  const CommandResult r = s.link->Send(b).get();
+  ASSERT_EQ(r.status, CIB_OK) << r.message;
+  auto finished = [&] {
+    std::lock_guard<std::mutex> l(s.mu);
+    for (const Incoming& in : s.messages) {
+      cib::block_event e;
+      if (in.Decode(&e) && (e.kind == cib::block_event::FINISHED || e.kind == cib::block_event::ABORTED)) return true;
+    }
+    return false;
+  };
+  ASSERT_TRUE(WaitFor(finished, 60s));
+  std::this_thread::sleep_for(300ms);  // a trigger recovered by resend may come after the finish
+  std::vector<int> count(12, 0);
+  {
+    std::lock_guard<std::mutex> l(s.mu);
+    for (const Incoming& in : s.messages) {
+      cib::trigger_event e;
+      if (in.Decode(&e) && e.block == 0 && e.stop >= 0 && e.stop < 12 && e.attempt == 0) count[static_cast<size_t>(e.stop)]++;
+    }
+  }
+  for (int k = 0; k < 12; ++k) EXPECT_EQ(count[static_cast<size_t>(k)], 1) << "first trigger of stop " << k;
+  std::printf("line damage: host CRC %u COBS %u short %u, firmware drops %d, retransmits %u, gaps %u, resend requests %u\n",
+              s.link->stats().crc_errors, s.link->stats().cobs_errors, s.link->stats().too_short,
+              s.link->stats().firmware_link_errors, s.link->stats().retransmits, s.link->stats().gaps,
+              s.link->stats().resend_requests);
+}
+
+}  // namespace
