@@ -14,6 +14,17 @@ add_library(cib_adjust STATIC
   statistics.cc
   result_io.cc
   simulate_heikkinen.cc
+  report.cc
 )
 target_include_directories(cib_adjust PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cib_adjust PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json)
+if(OpenCV_FOUND)  # report plots (PNG); without OpenCV the report is text only
+  target_compile_definitions(cib_adjust PRIVATE CIB_HAVE_OPENCV)
+  target_include_directories(cib_adjust PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(cib_adjust PRIVATE ${OpenCV_LIBS})
+endif()
+
+# Speed benchmark (tools/bench/adjust, docs/bench/adjust.md).
+if(EXISTS ${PROJECT_SOURCE_DIR}/tools/bench/adjust/CMakeLists.txt)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tools/bench/adjust ${CMAKE_BINARY_DIR}/tools/bench/adjust)
+endif()

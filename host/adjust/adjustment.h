@@ -22,8 +22,8 @@ namespace cib::adjust {
 struct AdjustOptions {
   int max_iterations = 100;
   int num_threads = 1;
-  double function_tolerance = 1e-14;    // relative change of the cost (Ceres)
-  double parameter_tolerance = 1e-12;   // relative step size (Ceres)
+  double function_tolerance = 1e-10;    // relative change of the cost (Ceres)
+  double parameter_tolerance = 1e-10;   // relative step size (Ceres)
   bool staged_fallback = true;          // thesis 6.1: release parameter groups one by one if the direct solve fails
   bool numeric_rank_check = true;       // factor the reduced normal matrix at the initial values before solving
   bool statistics = true;               // covariances, redundancy numbers, standardized residuals

@@ -1,5 +1,6 @@
 #include "observation_costs.h"
 
+#include "circular_analytic_cost.h"
 #include "residuals.h"
 
 namespace cib::adjust {
@@ -24,7 +25,8 @@ ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx
   }
   double xc, yc;
   CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);
-  if (ctx.circular) return CircularObservationCost<Ray>::Create(xc, yc, cam.c, ctx.sigma_px, ctx.order);
+  // Straight rays, fixed camera: the analytic Jacobian (same values as the autodiff functor, faster).
+  if (ctx.circular) return new CircularObservationAnalyticCost(xc, yc, cam.c, ctx.sigma_px, ctx.order);
   return FreeObservationCost<Ray>::Create(xc, yc, cam.c, ctx.sigma_px);
 }
 

@@ -164,3 +164,32 @@ TEST(JacobianAppendixII, ImageParametersByCentralDifferences) {
 
 }  // namespace
 }  // namespace cib::adjust
+
+#include "circular_analytic_cost.h"
+
+namespace cib::adjust {
+namespace {
+
+// The analytic cost (hot path) against the autodiff functor, both rotation orders, refined angles.
+TEST(JacobianAnalytic, MatchesAutodiff) {
+  for (RotationOrder order : {RotationOrder::kBlockThenImage, RotationOrder::kImageThenBlock}) {
+    std::unique_ptr<ceres::CostFunction> ad(CircularObservationCost<>::Create(3.0, -2.0, 1400.0, 0.7, order));
+    CircularObservationAnalyticCost an(3.0, -2.0, 1400.0, 0.7, order);
+    const double block[4] = {0.1, 0.2, 0.3, 0.6}, height[1] = {0.05}, image[3] = {0.7, 0.04, -0.03},
+                 point[3] = {3.0, 1.0, -4.0};
+    const double* params[4] = {block, height, image, point};
+    double ja[4][6], jb[4][6], ra[2], rb[2];
+    double* pa[4] = {ja[0], ja[1], ja[2], ja[3]};
+    double* pb[4] = {jb[0], jb[1], jb[2], jb[3]};
+    ASSERT_TRUE(ad->Evaluate(params, ra, pa));
+    ASSERT_TRUE(an.Evaluate(params, rb, pb));
+    EXPECT_NEAR(ra[0], rb[0], 1e-10);
+    EXPECT_NEAR(ra[1], rb[1], 1e-10);
+    const int sizes[4] = {4, 1, 3, 3};
+    for (int b = 0; b < 4; ++b)
+      for (int k = 0; k < 2 * sizes[b]; ++k) EXPECT_NEAR(ja[b][k], jb[b][k], 1e-9 * (1 + std::abs(ja[b][k]))) << b << " " << k;
+  }
+}
+
+}  // namespace
+}  // namespace cib::adjust

@@ -83,7 +83,9 @@ TEST(StatisticsSchur, StandardizedResidualDefinition) {
   const Statistics& st = adj.statistics();
   for (size_t t = 0; t < adj.terms().size(); ++t)
     for (int row = 0; row < adj.terms()[t].rows; ++row)
-      if (adj.terms()[t].kind == TermKind::kImage) EXPECT_NEAR(st.w[t][row], -st.e[t][row] / std::sqrt(st.r[t][row]), 1e-12);  // eq. 52
+      if (adj.terms()[t].kind == TermKind::kImage) {
+        EXPECT_NEAR(st.w[t][row], -st.e[t][row] / std::sqrt(st.r[t][row]), 1e-12);  // eq. 52
+      }
   const Reliability rel = adj.RowReliability(0, 0);
   EXPECT_NEAR(rel.controllability, 4.13 / std::sqrt(st.r[0][0]), 1e-12);                       // eq. 58
   EXPECT_NEAR(rel.sensitivity, std::sqrt((1 - st.r[0][0]) / st.r[0][0]) * 4.13, 1e-12);        // eq. 63

@@ -1,0 +1,140 @@
+// Speed and precision of one adjustment, for the comparison with pycolmap (docs/bench/adjust.md).
+//   bench_adjust PROJECT.json TRUTH.json [--repeat N]
+// Prints one JSON object: timings of the circular adjustment (solve only; solve with the rank check and
+// all statistics), the same observations as free blocks, and the RMS point error of each after a
+// similarity transform to the truth (Umeyama).
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "adjustment.h"
+
+using namespace cib::adjust;
+using nlohmann::json;
+
+namespace {
+
+double Now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+double RmsAfterSimilarity(Adjustment& adj, const json& truth) {
+  std::unordered_map<std::string, Eigen::Vector3d> t;
+  for (const json& p : truth["points"])
+    t[p["id"].get<std::string>()] = Eigen::Vector3d(p["X"].get<double>(), p["Y"].get<double>(), p["Z"].get<double>());
+  const auto& pts = adj.project().points;
+  Eigen::Matrix3Xd src(3, pts.size()), dst(3, pts.size());
+  for (size_t k = 0; k < pts.size(); ++k) {
+    const double* x = adj.point_params(static_cast<int>(k));
+    src.col(k) = Eigen::Vector3d(x[0], x[1], x[2]);
+    dst.col(k) = t.at(pts[k].id);
+  }
+  const Eigen::Matrix4d s = Eigen::umeyama(src, dst, true);
+  const Eigen::Matrix3Xd moved = (s.topLeftCorner<3, 3>() * src).colwise() + s.topRightCorner<3, 1>();
+  return std::sqrt((moved - dst).squaredNorm() / (3.0 * pts.size()));
+}
+
+json Run(const Project& project, const json& truth, int repeat) {
+  json out;
+  double best_solve = 1e30, best_total = 1e30;
+  SolveReport rep;
+  double rms = 0.0, sigma0 = 0.0;
+  for (int k = 0; k < repeat; ++k) {
+    {  // Solve only: no rank check, no statistics.
+      AdjustOptions o;
+      o.statistics = false;
+      o.numeric_rank_check = false;
+      const double t0 = Now();
+      Adjustment adj(project, o);
+      rep = adj.Solve();
+      best_solve = std::min(best_solve, Now() - t0);
+    }
+    {  // Everything: datum/rank check, solve, covariances, redundancy numbers, w, reliability.
+      const double t0 = Now();
+      Adjustment adj(project);
+      rep = adj.Solve();
+      best_total = std::min(best_total, Now() - t0);
+      sigma0 = adj.statistics().sigma0;
+      rms = RmsAfterSimilarity(adj, truth);
+    }
+  }
+  out["converged"] = rep.converged;
+  out["iterations"] = rep.iterations;
+  out["solve_s"] = best_solve;
+  out["solve_with_statistics_s"] = best_total;
+  out["sigma0"] = sigma0;
+  out["point_rms_after_similarity_m"] = rms;
+  return out;
+}
+
+// The same observations with a full exterior orientation per image. The datum comes from three
+// points given as control points with a 1 cm sigma (weak, so the precision compares after the
+// similarity transform) plus the scale distance.
+Project AsFreeBlocks(const Project& p) {
+  Adjustment init(p, [] {
+    AdjustOptions o;
+    o.numeric_rank_check = false;
+    return o;
+  }());
+  Project f = p;
+  for (size_t b = 0; b < f.blocks.size(); ++b) {
+    if (!f.blocks[b].circular) continue;
+    f.blocks[b].circular = false;
+    for (size_t i = 0; i < f.blocks[b].images.size(); ++i) {
+      const Pose<double> pose = init.ImagePose(static_cast<int>(b), static_cast<int>(i));
+      // Recover omega, phi, kappa from R (eq. 16): r20 = sin(phi), r21 = -sin(omega) cos(phi), r10 = -cos(phi) sin(kappa).
+      const auto& r = pose.cam_from_object.m;
+      const double phi = std::asin(std::max(-1.0, std::min(1.0, r[2][0])));
+      const double omega = std::atan2(-r[2][1], r[2][2]);
+      const double kappa = std::atan2(-r[1][0], r[0][0]);
+      ImageSpec& im = f.blocks[b].images[i];
+      im.omega_deg = RadToDeg(omega);
+      im.phi_deg = RadToDeg(phi);
+      im.kappa_deg = RadToDeg(kappa);
+      im.x0_m = pose.center[0];
+      im.y0_m = pose.center[1];
+      im.z0_m = pose.center[2];
+    }
+  }
+  int added = 0;
+  for (size_t k = 0; k < f.points.size() && added < 3; k += f.points.size() / 3) {
+    f.points[k].control = true;
+    for (double& s : f.points[k].sigma_m) s = 0.01;
+    ++added;
+  }
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::cerr << "usage: bench_adjust PROJECT.json TRUTH.json [--repeat N] [--no-free]\n";
+    return 2;
+  }
+  int repeat = 3;
+  bool free_blocks = true;
+  for (int i = 3; i < argc; ++i) {
+    if (std::string(argv[i]) == "--repeat" && i + 1 < argc) repeat = std::stoi(argv[++i]);
+    if (std::string(argv[i]) == "--no-free") free_blocks = false;
+  }
+  try {
+    const Project project = LoadProject(argv[1]);
+    std::ifstream in(argv[2]);
+    const json truth = json::parse(in);
+    json out;
+    out["image_points"] = project.observations.size();
+    out["images"] = 0;
+    for (const BlockSpec& b : project.blocks) out["images"] = out["images"].get<int>() + static_cast<int>(b.images.size());
+    out["points"] = project.points.size();
+    out["circular"] = Run(project, truth, repeat);
+    if (free_blocks) out["free"] = Run(AsFreeBlocks(project), truth, repeat);
+    std::cout << out.dump() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "bench_adjust: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
