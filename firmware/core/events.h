@@ -10,7 +10,7 @@
 extern "C" {
 #endif
 
-#define EVENTS_QUEUE 16 /* events waiting for the link */
+#define EVENTS_QUEUE 8 /* events waiting for the link (flushed every main-loop iteration) */
 
 enum core_event_kind { EV_TRIGGER = 1, EV_HOMING, EV_FAULT, EV_BLOCK };
 

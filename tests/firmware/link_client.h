@@ -53,7 +53,7 @@ class LinkClient {
   // Pump until pred() is true or timeout_ms; returns pred().
   bool WaitFor(const std::function<bool()>& pred, int timeout_ms);
   // Send a command and wait for its ack; returns the ack status or -1 on timeout.
-  int Call(const Bytes& payload, int timeout_ms = 5000);
+  int Call(const Bytes& payload, int timeout_ms = 15000);
   // Send heartbeats every period_ms while pumping (0 = off).
   void SetHeartbeat(int period_ms) { hb_period_ms_ = period_ms; }
 

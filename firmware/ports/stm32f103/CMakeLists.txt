@@ -3,7 +3,7 @@
 cib_fw_core(cib_fw_core_stm32 72000000 OFF)
 # STEP pulses up to 1 us are timed inside the step interrupt (one interrupt per step).
 target_compile_definitions(cib_fw_core_stm32 PRIVATE CIB_STEP_INLINE_TICKS=72)
-target_compile_options(cib_fw_core_stm32 PRIVATE ${CIB_M3_FLAGS})
+target_compile_options(cib_fw_core_stm32 PRIVATE ${CIB_M3_FLAGS} -fstack-usage)
 
 add_executable(cibfw-stm32f103.elf board.c ../common/vectors.c)
 target_include_directories(cibfw-stm32f103.elf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
