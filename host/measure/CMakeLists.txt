@@ -11,7 +11,8 @@ add_library(cib_measure
   triangulate.cc
   session_meta.cc
   session_measurer.cc
-  session_folder.cc)
+  session_folder.cc
+  lsq_match.cc)
 target_include_directories(cib_measure PUBLIC ${PROJECT_SOURCE_DIR}/host)
 # cib_render only for the coded-target design (coded_marker.h: dictionary and geometry).
 target_link_libraries(cib_measure PUBLIC cib_render ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -1,5 +1,5 @@
 # Tests of the image measurement (host/measure), on frames from the synthetic camera.
-foreach(t circle_fit_test session_measurer_test)
+foreach(t circle_fit_test lsq_match_test session_measurer_test)
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE cib_measure cib_render GTest::gtest_main)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60)
