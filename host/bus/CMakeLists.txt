@@ -7,9 +7,10 @@ find_package(Threads REQUIRED)
 add_library(cib_bus STATIC
   channels.cc       # channel of every message
   command_check.cc  # ranges of station_command fields
-  bridge.cc)        # the LCM side: republish, publish, command channel
+  bridge.cc         # the LCM side: republish, publish, command channel
+  link_status.cc)   # the link's state as a bus message
 # Both "bridge.h" and "bus/bridge.h".
 target_include_directories(cib_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(cib_bus PUBLIC cib_proto_cpp cib_codes PkgConfig::LCM Threads::Threads)
+target_link_libraries(cib_bus PUBLIC cib_link cib_proto_cpp cib_codes PkgConfig::LCM Threads::Threads)
 # See host/link/CMakeLists.txt: protocol.h's comment trips -Wcomment under -Werror.
 target_include_directories(cib_bus SYSTEM PUBLIC ${PROJECT_SOURCE_DIR}/proto/include)

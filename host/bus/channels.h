@@ -6,6 +6,7 @@
 //   CIB_PONG      pong               CIB_BLOCK    block_event
 //   CIB_FRAME     frame_meta         CIB_SOLUTION block_solution  CIB_SESSION  session_state
 //   CIB_COMMAND   station_command (to cibd)      CIB_COMMAND_RESULT  command_result (from cibd)
+//   CIB_LINK      link_status (the serial link: state, clock sync, counters; link_status.h)
 #ifndef CIB_BUS_CHANNELS_H
 #define CIB_BUS_CHANNELS_H
 
