@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -20,7 +22,10 @@ struct CmdResult {
 };
 
 CmdResult Cib(const std::string& args) {
-  const std::string err_file = std::filesystem::temp_directory_path() / "cib_adjust_cli_err.txt";
+  // One stderr file per call: ctest runs the cases of this file in parallel processes.
+  static int calls = 0;
+  const std::string err_file = std::filesystem::temp_directory_path() /
+                               ("cib_adjust_cli_err_" + std::to_string(getpid()) + "_" + std::to_string(calls++) + ".txt");
   const int status = std::system((std::string(CIB_EXE) + " " + args + " >/dev/null 2>" + err_file).c_str());
   std::ifstream in(err_file);
   std::stringstream ss;
@@ -29,7 +34,7 @@ CmdResult Cib(const std::string& args) {
 }
 
 std::string Dir() {
-  const std::string d = std::filesystem::temp_directory_path() / "cib_adjust_cli";
+  const std::string d = std::filesystem::temp_directory_path() / ("cib_adjust_cli_" + std::to_string(getpid()));
   std::filesystem::create_directories(d);
   return d;
 }
