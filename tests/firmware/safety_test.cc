@@ -89,6 +89,36 @@ TEST_F(SafetyTest, IdleTimeoutDisablesDriver) {
   EXPECT_TRUE(plant_get()->enabled);
 }
 
+TEST_F(SafetyTest, DriverFaultShutsDown) {
+  sim_settings s = TestSimSettings();
+  s.plant.driver_fault_at_us = 300000;
+  Boot(s);
+  Configure(TestConfigure());
+  ASSERT_EQ(motion_move_to(30000, 0, 0), CIB_OK);
+  ASSERT_TRUE(RunUntil([] { return safety_faulted(); }, 2000000));
+  RunFor(1000);
+  EXPECT_FALSE(motion_busy());
+  EXPECT_FALSE(plant_get()->enabled);
+  ASSERT_FALSE(rx_.faults.empty());
+  EXPECT_EQ(rx_.faults[0].code, CIB_FAULT_DRIVER);
+  safety_clear(0xffffffffu);  // still active: latched again
+  EXPECT_TRUE(safety_faults() & (1u << (CIB_FAULT_DRIVER - CIB_FAULT_BASE)));
+}
+
+// Steps closer together than the interrupt can serve them (here: raw 1-tick intervals, which the
+// planner never produces) are a timing violation: shutdown with CIB_FAULT_STEP_UNDERRUN.
+TEST_F(SafetyTest, StepUnderrunShutsDown) {
+  Boot();
+  Configure(TestConfigure());
+  motion_enable_driver(1);
+  for (int i = 0; i < 4; i++) stepper_push(1);
+  stepper_kick();
+  RunFor(10000);
+  ASSERT_FALSE(rx_.faults.empty());
+  EXPECT_EQ(rx_.faults[0].code, CIB_FAULT_STEP_UNDERRUN);
+  EXPECT_FALSE(plant_get()->enabled);
+}
+
 TEST_F(SafetyTest, WatchdogResetLatchesFault) {
   sim_settings s = TestSimSettings();
   s.hang_at_us = 100000;

@@ -230,7 +230,9 @@ TEST_P(Scenario, HeartbeatLoss) {
   link_.Pump(300);
   // Under QEMU idle time is skipped (sleep=off), so host heartbeats cannot keep pace with it: the
   // keep-alive half is checked on the paced emulator only.
-  if (!qemu()) EXPECT_FALSE(HasFault(CIB_FAULT_HEARTBEAT));
+  if (!qemu()) {
+    EXPECT_FALSE(HasFault(CIB_FAULT_HEARTBEAT));
+  }
   link_.SetHeartbeat(0);  // the host dies
   ASSERT_TRUE(link_.WaitFor([&] { return HasFault(CIB_FAULT_HEARTBEAT); }, 5000));
   ASSERT_TRUE(link_.WaitFor([&] { return Finished(); }, 5000));

@@ -52,6 +52,7 @@ void plant_defaults(struct plant_settings *s) {
   s->lose_steps_at = -1;
   s->lose_steps = 0;
   s->estop_at_us = -1;
+  s->driver_fault_at_us = -1;
   s->seed = 1;
 }
 
@@ -150,6 +151,7 @@ void plant_init(const struct plant_settings *s, uint32_t tpu, plant_input_fn inp
   if (s->switch_stuck == 2) pl.st.home = pl.contact = 1;
   pl.input = input;
   if (s->estop_at_us >= 0) schedule((uint64_t)(s->estop_at_us * tpu), PLANT_EV_ESTOP, 1);
+  if (s->driver_fault_at_us >= 0) schedule((uint64_t)(s->driver_fault_at_us * tpu), PLANT_EV_DRIVER_FAULT, 1);
 }
 
 void plant_record_steps(uint64_t *buf, uint32_t cap, uint32_t *count) {
@@ -219,6 +221,7 @@ uint8_t plant_input(uint8_t pin) {
   case CIB_PIN_HOME: return pl.st.home;
   case CIB_PIN_FLASH_SYNC: return pl.st.flash;
   case CIB_PIN_ESTOP: return pl.st.estop;
+  case CIB_PIN_DRIVER_FAULT: return pl.st.driver_fault;
   default: return 0;
   }
 }
@@ -240,6 +243,7 @@ void plant_event(int kind, int arg, uint64_t now) {
     break;
   case PLANT_EV_FLASH_OFF: set_input(CIB_PIN_FLASH_SYNC, 0, now); break;
   case PLANT_EV_ESTOP: set_input(CIB_PIN_ESTOP, (uint8_t)arg, now); break;
+  case PLANT_EV_DRIVER_FAULT: pl.st.driver_fault = (uint8_t)arg; break; /* polled by the firmware */
   default: break;
   }
 }

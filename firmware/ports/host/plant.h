@@ -37,6 +37,7 @@ struct plant_settings {
   int64_t lose_steps_at;        /* after this many steps (-1 = never) ... */
   int32_t lose_steps;           /* ... the motor skips this many (stall) */
   double estop_at_us;           /* e-stop input closes at this virtual time (us; <0 = never) */
+  double driver_fault_at_us;    /* the driver reports a fault from this virtual time on (us; <0 = never) */
   uint32_t seed;                /* random numbers of noise, jitter and misses */
 };
 
@@ -64,7 +65,7 @@ struct plant_state {
   int64_t steps_lost;           /* pulses that did not move the motor */
   int64_t presses;              /* shutter presses */
   int64_t exposures;            /* exposures made */
-  uint8_t enabled, focus, shutter, home, flash, estop;
+  uint8_t enabled, focus, shutter, home, flash, estop, driver_fault;
   uint64_t last_step_tick;      /* time of the last step pulse (ticks) */
   uint32_t min_pulse_ticks;     /* shortest STEP high time seen (ticks) */
 };
@@ -76,7 +77,7 @@ void plant_record_steps(uint64_t *buf, uint32_t cap, uint32_t *count);
 void plant_test_lose(int64_t at, int32_t n);
 
 /* Events kinds for plant_schedule_fn. */
-enum { PLANT_EV_SWITCH = 1, PLANT_EV_FLASH_ON, PLANT_EV_FLASH_OFF, PLANT_EV_ESTOP, PLANT_EV_CHATTER };
+enum { PLANT_EV_SWITCH = 1, PLANT_EV_FLASH_ON, PLANT_EV_FLASH_OFF, PLANT_EV_ESTOP, PLANT_EV_CHATTER, PLANT_EV_DRIVER_FAULT };
 
 #ifdef __cplusplus
 }

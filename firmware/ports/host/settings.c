@@ -45,6 +45,7 @@ static const struct knob knobs[] = {
   SIMK("lose-steps-at", plant.lose_steps_at, T_I64, "after this many step pulses (-1 = never) ..."),
   SIMK("lose-steps", plant.lose_steps, T_INT, "... the motor skips this many (lost steps)"),
   SIMK("estop-at-us", plant.estop_at_us, T_DOUBLE, "e-stop input closes at this virtual time (us; <0 = never)"),
+  SIMK("driver-fault-at-us", plant.driver_fault_at_us, T_DOUBLE, "driver fault output active from this virtual time (us; <0 = never)"),
   SIMK("seed", plant.seed, T_U32, "random seed of noise, jitter, misses and line faults"),
   SIMK("rx-corrupt", rx_corrupt, T_DOUBLE, "probability a byte host->firmware gets a bit flipped"),
   SIMK("rx-drop", rx_drop, T_DOUBLE, "probability a byte host->firmware is lost"),
