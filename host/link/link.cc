@@ -491,6 +491,11 @@ void Link::CheckBoot(int64_t boot_id) {
   io_stats_.dropped_by_reset += static_cast<uint32_t>(info.dropped.size());
   io_stats_.resets++;
   cib_event_rx_init(&events_, 1);  // the new boot numbers its events from 0
+  // Events delivered since the last frame with the old boot id may already be the new boot's,
+  // judged by the old numbering. They will be asked for again under the new numbering; their bytes
+  // (MCU times included) identify them then, so that they are not delivered twice.
+  reset_suspects_ = std::move(recent_events_);
+  recent_events_.clear();
   clock_.Reset();
   last_resend_us_ = 0;
   {
@@ -595,7 +600,9 @@ void Link::HandleFrame(const cib_frame& f, int64_t now) {
       io_stats_.decode_errors++;
       return;
     }
+    const int64_t before = boot_id_;
     CheckBoot(r.boot_id);
+    if (boot_id_ == before) recent_events_.clear();
     HandleIdentify(r);
   } else if (io_state_ == LinkState::kIncompatible) {
     return;  // nothing from a refused firmware goes further
@@ -607,7 +614,9 @@ void Link::HandleFrame(const cib_frame& f, int64_t now) {
       io_stats_.decode_errors++;
       return;
     }
+    const uint32_t resets_before = io_stats_.resets;
     CheckBoot(s.boot_id);
+    if (io_stats_.resets == resets_before) recent_events_.clear();  // everything before it was this boot's
     io_stats_.firmware_link_errors = s.link_errors;
     cib_event_rx_note_sent(&events_, static_cast<uint16_t>(s.events_sent));
   } else if (in.fingerprint == cib::pong::getHash()) {
@@ -622,7 +631,15 @@ void Link::HandleFrame(const cib_frame& f, int64_t now) {
 
   if (in.event) {
     if (cib_event_rx_accept(&events_, in.event_seq) != CIB_EVENT_DELIVER) return;  // seen before
+    for (auto it = reset_suspects_.begin(); it != reset_suspects_.end(); ++it) {
+      if (*it != in.payload) continue;
+      reset_suspects_.erase(it);  // delivered already, before the reset was seen
+      io_stats_.reset_duplicates++;
+      return;
+    }
     io_stats_.events_delivered++;
+    recent_events_.push_back(in.payload);
+    if (recent_events_.size() > CIB_EVENT_WINDOW) recent_events_.pop_front();
   }
   if (in.fingerprint == cib::fault_event::getHash()) {
     cib::fault_event fe;

@@ -112,6 +112,7 @@ struct LinkStats {
   // events
   uint32_t events_delivered = 0, event_duplicates = 0, events_late = 0, gaps = 0, resend_requests = 0;
   uint32_t events_lost = 0;     // given up after CIB_FAULT_EVENTS_LOST (its detail summed)
+  uint32_t reset_duplicates = 0; // events of a new boot seen before its reset was, not delivered twice
   // everything else
   uint32_t unknown_types = 0, decode_errors = 0;
   uint32_t resets = 0, reopens = 0, pings = 0, pongs = 0;
@@ -247,6 +248,9 @@ class Link {
   bool identified_once_ = false;
   std::string last_close_reason_ = "not opened yet";
   LinkStats io_stats_;  // counters kept by the I/O thread, copied to stats_ under mu_
+  // Events delivered since the last frame carrying the current boot id, and (after a reset) those
+  // of them that may have come from the new boot: see HandleFrame.
+  std::deque<std::vector<uint8_t>> recent_events_, reset_suspects_;
 };
 
 }  // namespace cib::link

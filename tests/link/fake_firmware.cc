@@ -138,13 +138,17 @@ void FakeFirmware::ClearEventRing() {
   std::lock_guard<std::mutex> l(mu_);
   for (auto& r : events_.ring) r.valid = 0;
 }
-void FakeFirmware::Reset(int64_t new_boot_id) {
+void FakeFirmware::Reset(int64_t new_boot_id, bool announce) {
   std::lock_guard<std::mutex> l(mu_);
   boot_id_ = new_boot_id;
   cib_deframer_init(&rx_);
   cib_rel_rx_init(&rel_);
   cib_event_tx_init(&events_);
-  SendStatus();  // a booting firmware reports at once
+  if (announce) SendStatus();  // a booting firmware reports at once
+}
+void FakeFirmware::PauseStatus(bool pause) {
+  std::lock_guard<std::mutex> l(mu_);
+  status_paused_ = pause;
 }
 void FakeFirmware::Unplug() {
   std::lock_guard<std::mutex> l(mu_);
@@ -370,7 +374,7 @@ void FakeFirmware::Run() {
       }
     }
     const int64_t now = HostUs();
-    if (opt_.status_period_ms > 0 && now >= next_status) {
+    if (opt_.status_period_ms > 0 && now >= next_status && !status_paused_) {
       SendStatus();
       next_status = now + opt_.status_period_ms * 1000LL;
     }

@@ -65,8 +65,11 @@ class FakeFirmware {
   void SwallowEvents(int n);
   // Forget every event in the ring (a resend request is then answered with EVENTS_LOST).
   void ClearEventRing();
-  // Reboot: new boot id, command sequence and event numbering start again.
-  void Reset(int64_t new_boot_id);
+  // Reboot: new boot id, command sequence and event numbering start again; with announce, a status
+  // goes out at once (otherwise the new boot id shows with the next periodic status).
+  void Reset(int64_t new_boot_id, bool announce = true);
+  // Hold back the periodic status / send it again.
+  void PauseStatus(bool pause);
   // Close the pty (the cable is pulled) / open a new one.
   void Unplug();
   void Replug();
@@ -104,6 +107,7 @@ class FakeFirmware {
   int64_t boot_id_;
   bool mute_ = false;
   bool hold_acks_ = false;
+  bool status_paused_ = false;
   int last_seq_seen_ = -1;
   int swallow_ = 0;
   std::map<int64_t, std::pair<int, int32_t>> naks_;

@@ -313,6 +313,30 @@ TEST(Link, EventsOfTheNewBootStartAtZero) {
   EXPECT_EQ(s, (std::vector<int>{0, 1, 2, 3, 4, 0, 1}));
 }
 
+TEST(Link, EventsOfANewBootSeenBeforeItsBootIdAreNotDeliveredTwice) {
+  // The reset is only seen with the new boot's first status, after four of its events: two of them
+  // look like old ones (numbers 0, 1 were seen), two like new ones (2, 3) and are delivered at once.
+  // After the reset is seen, 0..3 are asked for again under the new numbering: 0 and 1 are delivered
+  // now, 2 and 3 are recognised by their bytes and not delivered a second time.
+  Harness h;
+  ASSERT_EQ(h.link->WaitIdentified(5s).status, CIB_OK);
+  h.fw.EmitTrigger(0, 0);
+  h.fw.EmitTrigger(0, 1);
+  ASSERT_TRUE(WaitFor([&] { return h.inbox.trigger_stops().size() == 2; }));
+  h.fw.PauseStatus(true);
+  std::this_thread::sleep_for(100ms);  // a status of the old boot in flight has arrived
+  h.fw.Reset(0x0B0099, /*announce=*/false);
+  for (int i = 0; i < 4; ++i) h.fw.EmitTrigger(1, static_cast<int16_t>(i));
+  ASSERT_TRUE(WaitFor([&] { return h.inbox.trigger_stops().size() == 4; }));
+  h.fw.PauseStatus(false);
+  ASSERT_TRUE(WaitFor([&] { return h.link->boot_id() == 0x0B0099 && h.inbox.trigger_stops().size() >= 6; }));
+  std::this_thread::sleep_for(300ms);
+  std::vector<int> stops = h.inbox.trigger_stops();
+  std::sort(stops.begin() + 2, stops.end());
+  EXPECT_EQ(stops, (std::vector<int>{0, 1, 0, 1, 2, 3})) << "each event of each boot exactly once";
+  EXPECT_EQ(h.link->stats().reset_duplicates, 2u);
+}
+
 TEST(Link, UnplugFailsCommandsAndReplugReconnects) {
   LinkOptions lo;
   lo.reopen_period_ms = 50;
