@@ -18,6 +18,12 @@ int64_t HostNowUs() {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+int64_t EpochUsFromHostUs(int64_t host_us) {
+  const int64_t epoch_now =
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return host_us + (epoch_now - HostNowUs());
+}
+
 const char* LinkStateName(LinkState s) {
   switch (s) {
     case LinkState::kStopped: return "stopped";

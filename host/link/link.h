@@ -56,6 +56,9 @@ namespace cib::link {
 
 // Host monotonic clock (us): the time base of pings, clock sync and Incoming::host_recv_us.
 int64_t HostNowUs();
+// A host monotonic time (us) as Unix time (us since the epoch), with the offset between the two
+// clocks taken now (the bus messages' utime and t_exposure_host_us are Unix times).
+int64_t EpochUsFromHostUs(int64_t host_us);
 
 // One message from the firmware, as it came off the wire.
 struct Incoming {

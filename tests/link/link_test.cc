@@ -456,6 +456,9 @@ TEST(Link, ClockSyncFollowsTheMcuClock) {
   ASSERT_TRUE(h.link->HostFromMcu(ev.mcu_time_us, &host_us));
   EXPECT_LE(host_us, recv_us + 1000) << "sent before it arrived";
   EXPECT_GT(host_us, recv_us - 20000) << "and not long before";
+  // As Unix time: within a second of now (the trigger was a moment ago).
+  const int64_t epoch_now = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  EXPECT_NEAR(static_cast<double>(EpochUsFromHostUs(host_us)), static_cast<double>(epoch_now), 1e6);
 }
 
 }  // namespace
