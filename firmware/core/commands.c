@@ -164,8 +164,11 @@ HANDLER(controlled_stop)
 HANDLER(emergency_stop)
 HANDLER(clear_fault)
 
-int commands_execute(const struct cib_frame *f, int32_t *detail) {
-  const struct cib_dispatch_entry table[] = {
+/* Filled once (lcm-gen computes fingerprints at run time); static keeps it off the stack. */
+static struct cib_dispatch_entry table[9];
+
+__attribute__((noinline)) static void fill_table(void) {
+  const struct cib_dispatch_entry t[] = {
     {__cib_configure_get_hash(), h_configure},
     {__cib_home_get_hash(), h_home},
     {__cib_move_get_hash(), h_move},
@@ -176,6 +179,12 @@ int commands_execute(const struct cib_frame *f, int32_t *detail) {
     {__cib_emergency_stop_get_hash(), h_emergency_stop},
     {__cib_clear_fault_get_hash(), h_clear_fault},
   };
+  unsigned i;
+  for (i = 0; i < sizeof t / sizeof t[0]; i++) table[i] = t[i];
+}
+
+int commands_execute(const struct cib_frame *f, int32_t *detail) {
+  if (table[0].handler == 0) fill_table();
   struct ctx c;
   *detail = 0;
   c.detail = detail;

@@ -106,7 +106,8 @@ static void send_ack(uint16_t seq, int64_t type, int code, int32_t detail) {
   send_plain(lk.payload, (size_t)n);
 }
 
-static void send_identify(void) {
+/* Not inlined: its 300-byte reply stays off the stack of the command path. */
+__attribute__((noinline)) static void send_identify(void) {
   cib_identify_reply r;
   r.mcu_time_us = now_us();
   r.protocol_version = CIB_PROTOCOL_VERSION;

@@ -64,12 +64,16 @@
 #define IRQ_TIM2 28
 #define IRQ_USART1 37
 #define RX_RING 256
+#define TX_RING 256 /* a status and two events; the main loop never waits for the line */
 
 static struct {
   uint8_t armed[CIB_N_TIMERS];
   uint32_t wake[CIB_N_TIMERS];
   volatile uint8_t rx[RX_RING];
   volatile uint32_t rx_head, rx_tail;
+  volatile uint8_t tx[TX_RING];
+  volatile uint32_t tx_head, tx_tail;
+  uint32_t tx_dropped;
   uint8_t wd_reset;
 } bd;
 
@@ -203,6 +207,13 @@ void SysTick_Handler(void) {
 /* ---- uart ---- */
 
 void IRQ37_Handler(void) {
+  if ((USART_CR1 & (1u << 7)) && (USART_SR & (1u << 7))) { /* TXE with its interrupt on */
+    if (bd.tx_tail != bd.tx_head) {
+      USART_DR = bd.tx[bd.tx_tail % TX_RING];
+      bd.tx_tail++;
+    }
+    if (bd.tx_tail == bd.tx_head) USART_CR1 &= ~(1u << 7); /* TXEIE off: nothing left */
+  }
   while (USART_SR & (1u << 5)) { /* RXNE */
     uint8_t b = (uint8_t)USART_DR;
     if (bd.rx_head - bd.rx_tail < RX_RING) {
@@ -221,12 +232,21 @@ int uart_read_byte(void) {
 }
 
 size_t uart_write(const uint8_t *data, size_t len) {
+  /* Into the ring; the TXE interrupt sends. At 115200 baud a byte takes 87 us: waiting here would
+   * starve the step generator. What does not fit is dropped and counted (events can be resent). */
   size_t i;
   for (i = 0; i < len; i++) {
-    while (!(USART_SR & (1u << 7))) {} /* TXE */
-    USART_DR = data[i];
+    if (bd.tx_head - bd.tx_tail >= TX_RING) {
+      bd.tx_dropped += (uint32_t)(len - i);
+      break;
+    }
+    bd.tx[bd.tx_head % TX_RING] = data[i];
+    bd.tx_head++;
   }
-  return len;
+  uint32_t f = cm_irq_save();
+  USART_CR1 |= 1u << 7; /* TXEIE */
+  cm_irq_restore(f);
+  return i;
 }
 
 /* ---- irq, watchdog, board ---- */
