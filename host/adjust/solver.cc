@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <glog/logging.h>
+
 #include "adjustment.h"
 
 namespace cib::adjust {
@@ -52,6 +54,9 @@ SolveReport Adjustment::RunCeres(int max_iterations) {
   } else {
     o.linear_solver_type = ceres::DENSE_QR;
   }
+  // Ceres reports failed evaluations (a point behind a camera during a bad step) through glog;
+  // the trust region handles them, so they are not errors for us unless verbose.
+  if (!options_.verbose) FLAGS_minloglevel = google::GLOG_FATAL;
   ceres::Solver::Summary summary;
   ceres::Solve(o, problem_.get(), &summary);
   SolveReport rep;

@@ -130,7 +130,15 @@ int main(int argc, char** argv) {
     for (const BlockSpec& b : project.blocks) out["images"] = out["images"].get<int>() + static_cast<int>(b.images.size());
     out["points"] = project.points.size();
     out["circular"] = Run(project, truth, repeat);
-    if (free_blocks) out["free"] = Run(AsFreeBlocks(project), truth, repeat);
+    if (free_blocks) {
+      // A ring of free images with a small baseline is nearly singular without the circular model:
+      // report what fails rather than stopping the benchmark.
+      try {
+        out["free"] = Run(AsFreeBlocks(project), truth, repeat);
+      } catch (const std::exception& e) {
+        out["free"] = {{"error", e.what()}};
+      }
+    }
     std::cout << out.dump() << "\n";
   } catch (const std::exception& e) {
     std::cerr << "bench_adjust: " << e.what() << "\n";
