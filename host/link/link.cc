@@ -236,11 +236,12 @@ void Link::Run() {
     PublishStats();
   }
   if (port_) ClosePort("link stopped");
-  FailAll(CIB_LINK_CLOSED, "link stopped", false, nullptr);
   {
+    // Stopped first, so that a Send() racing with the end is refused rather than left queued.
     std::lock_guard<std::mutex> l(mu_);
     state_ = LinkState::kStopped;
   }
+  FailAll(CIB_LINK_CLOSED, "link stopped", false, nullptr);
   PublishStats();
 }
 
