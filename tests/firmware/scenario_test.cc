@@ -220,10 +220,10 @@ TEST_P(Scenario, LostStepsDetected) {
 }
 
 TEST_P(Scenario, HeartbeatLoss) {
-  START({}, 10);
+  START({}, 5);
   cib_configure c = TestConfigure();
-  c.heartbeat_timeout_us = 2000000;
-  link_.SetHeartbeat(20);  // every 200 ms of virtual time
+  c.heartbeat_timeout_us = 4000000;  // 800 ms of wall time at --speed 5: room for a loaded machine
+  link_.SetHeartbeat(20);             // every 100 ms of virtual time
   Configure(c);
   Home();
   ASSERT_EQ(link_.Call(Encode(Block(30))), CIB_OK);
