@@ -14,6 +14,7 @@
 #include "cib/codes.h"
 #include "open_port.h"
 #include "port_list.h"
+#include "serialport_port.h"
 #include "termios_port.h"
 
 namespace fs = std::filesystem;
@@ -202,6 +203,21 @@ TEST(Port, PtyAndASymlinkToItGoToTermios) {
     EXPECT_EQ(e.code(), CIB_LINK_CLOSED);
   }
   fs::remove(link);
+}
+
+TEST(Port, LibserialportBackendRefusesANonUsbPort) {
+  // The second guard: even asked directly, the libserialport backend opens USB ports only.
+  int m, sl;
+  char name[128];
+  ASSERT_EQ(openpty(&m, &sl, name, nullptr, nullptr), 0);
+  try {
+    SerialportPort::Open(name, 115200);
+    FAIL() << "a pty is not a USB port";
+  } catch (const PortError& e) {
+    EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+  }
+  ::close(m);
+  ::close(sl);
 }
 
 TEST(Port, RefusesARegularFileAndAMissingPath) {
