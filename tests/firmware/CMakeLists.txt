@@ -2,8 +2,10 @@
 # emulator's machine) and scenario tests against cibfw-sim (and QEMU, when its image is built).
 add_executable(fw_unit_tests
   planner_test.cc clock_config_test.cc motion_test.cc homing_test.cc trigger_test.cc block_test.cc
-  safety_test.cc link_test.cc)
+  safety_test.cc link_test.cc settings_test.cc)
 target_link_libraries(fw_unit_tests PRIVATE cibfw_sim GTest::gtest_main)
+target_compile_definitions(fw_unit_tests PRIVATE
+  CIBFW_EXAMPLE_CONF="${CMAKE_SOURCE_DIR}/firmware/ports/host/example.conf")
 cib_sanitize(fw_unit_tests)
 gtest_discover_tests(fw_unit_tests TEST_PREFIX "fw." DISCOVERY_TIMEOUT 30)
 
@@ -29,6 +31,16 @@ elseif(CIB_QEMU_ARM AND CIB_ARM_GCC)
     BUILD_ALWAYS ON
     USES_TERMINAL_BUILD ON)
   set(mps2_elf ${CMAKE_BINARY_DIR}/fw-arm/firmware/ports/mps2-an385/cibfw-mps2.elf)
+endif()
+
+# The image's own check, ended through semihosting SYS_EXIT_EXTENDED: home and a 30-stop block
+# inside the mps2-an385 image, exit status 0 when every stop was exposed.
+if(mps2_elf)
+  add_test(NAME fw.qemu.selftest
+           COMMAND ${CIB_QEMU_ARM} -M mps2-an385 -display none -monitor none -serial null
+                   -semihosting-config enable=on,target=native,arg=cibfw,arg=--selftest=1,arg=--gear-ratio=10,arg=--start-position=12000
+                   -icount shift=0,sleep=off -kernel ${mps2_elf})
+  set_tests_properties(fw.qemu.selftest PROPERTIES TIMEOUT 60)
 endif()
 
 # Scenario tests against the emulator behind a pty and the mps2-an385 image under QEMU.
