@@ -6,7 +6,8 @@
  *         at most 233 ms ahead; a later wake re-arms on the way).
  *  Inputs: HOME and ESTOP on EXTI0/EXTI2 (time = CYCCNT at interrupt entry); FLASH_SYNC on
  *         TIM2_CH2 input capture (16-bit capture at 72 MHz, extended with CYCCNT: 13.9 ns
- *         resolution, independent of interrupt latency).
+ *         resolution, independent of interrupt latency; the polarity is flipped after every
+ *         capture, since the F1 cannot capture both edges at once).
  *  Link:  USART1 PA9/PA10 at 115200 baud, RX interrupt into a ring, TX polled.
  *  Watchdog: IWDG on the 40 kHz LSI. */
 #include <stdint.h>
@@ -134,6 +135,8 @@ void IRQ28_Handler(void) { /* TIM2: flash-sync input capture on CH2, both edges 
     uint16_t now16 = (uint16_t)TIM_CNT;
     uint16_t cap = (uint16_t)TIM_CCR2; /* reading clears the flag */
     uint32_t t = now - (uint16_t)(now16 - cap); /* CYCCNT at the captured edge */
+    /* The F1's capture takes one edge polarity (CCxNP is reserved there): flip it for the next. */
+    TIM_CCER ^= 1u << 5;
     struct gpio_in g = {CIB_PIN_FLASH_SYNC};
     gpio_edge_event(CIB_PIN_FLASH_SYNC, gpio_in_read(g), t);
   }
@@ -313,7 +316,9 @@ void board_init(void) {
   /* TIM2 free-running at 72 MHz, CH2 capture of PA1 (TI2) on both edges. */
   TIM_ARR = 0xFFFF;
   TIM_CCMR1 = 1u << 8;                      /* CC2S = 01: IC2 on TI2 */
-  TIM_CCER = (1u << 4) | (1u << 5) | (1u << 7); /* CC2E, CC2P | CC2NP: both edges */
+  /* CC2E; CC2P = 1: the first edge to capture is the falling one (the line is active low); the
+   * interrupt flips CC2P after each capture, so both edges are captured. */
+  TIM_CCER = (1u << 4) | (1u << 5);
   TIM_DIER = 1u << 2;                       /* CC2IE */
   TIM_CR1 = 1;
   /* Step timer above everything; inputs next; the link last. */
