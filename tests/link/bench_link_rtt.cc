@@ -120,6 +120,52 @@ class Emulator {
   bool ok_ = false;
 };
 
+// qemu-system-arm running the mps2-an385 image in real time, UART0 on a pty.
+class Qemu {
+ public:
+  Qemu(const std::string& qemu, const std::string& elf) {
+    int out[2];
+    if (pipe(out) != 0) return;
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(out[1], 1);
+      dup2(out[1], 2);
+      close(out[0]);
+      execl(qemu.c_str(), qemu.c_str(), "-M", "mps2-an385", "-display", "none", "-monitor", "none", "-serial", "pty",
+            "-semihosting-config", "enable=on,target=native,arg=cibfw", "-kernel", elf.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(out[1]);
+    f_ = fdopen(out[0], "r");
+    char line[512];
+    while (f_ && fgets(line, sizeof line, f_)) {
+      const char* p = std::strstr(line, "/dev/pts/");
+      if (!p) continue;
+      pty_ = p;
+      pty_ = pty_.substr(0, pty_.find_first_of(" \n"));
+      break;
+    }
+  }
+  ~Qemu() {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      int st;
+      for (int i = 0; i < 200 && waitpid(pid_, &st, WNOHANG) == 0; ++i) std::this_thread::sleep_for(10ms);
+      if (waitpid(pid_, &st, WNOHANG) == 0) {
+        kill(pid_, SIGKILL);
+        waitpid(pid_, &st, 0);
+      }
+    }
+    if (f_) fclose(f_);
+  }
+  const std::string& pty() const { return pty_; }
+
+ private:
+  pid_t pid_ = -1;
+  FILE* f_ = nullptr;
+  std::string pty_;
+};
+
 void SyntheticClock() {
   // 45 ppm crystal, 2.5 s offset, one way = 50 us + exponential jitter (mean 100 us), 5 % stalls of
   // 20 ms; one probe every 200 ms (the link's default), 400 probes; error at the last probe.
@@ -173,6 +219,19 @@ int main(int argc, char** argv) {
   }
 #else
   std::printf("| cibfw-sim | not in this build | | | | | | | | |\n");
+#endif
+#if defined(CIB_MPS2_ELF) && defined(CIB_QEMU)
+  if (std::filesystem::exists(CIB_MPS2_ELF)) {
+    Qemu q(CIB_QEMU, CIB_MPS2_ELF);
+    if (!q.pty().empty()) {
+      Link link([&] { PortSelector s; s.path = q.pty(); return OpenStationPort(s); }, lo);
+      link.Start();
+      Report("QEMU mps2-an385 pty (real time)", link, n, sync_s);
+      link.Stop();
+    }
+  } else {
+    std::printf("| QEMU mps2-an385 | image not built | | | | | | | | |\n");
+  }
 #endif
   {
     cib::testing::FakeFirmware fw({});
