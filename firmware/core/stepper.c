@@ -50,8 +50,9 @@ void stepper_push(uint32_t entry) {
   st.head = st.head + 1;
 }
 
-/* Take the next entry: set DIR for it and compute its step time. Returns 0 if the ring is empty. */
-static int load_next(void) {
+/* Take the next entry: set DIR for it and compute its step time. Returns 0 if the ring is empty.
+ * Inlined into the interrupt path (it is its only hot caller). */
+static inline __attribute__((always_inline)) int load_next(void) {
   if (st.tail == st.head) return 0;
   uint32_t e = st.ring[st.tail % STEPPER_RING];
   st.tail = st.tail + 1;
