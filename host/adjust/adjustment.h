@@ -72,6 +72,10 @@ struct Statistics {
   int rows = 0, unknowns = 0, redundancy = 0;
   Eigen::MatrixXd q_reduced;               // Q11: cofactor of the reduced parameters (n1 x n1)
   std::vector<Eigen::Matrix3d> q_points;   // Q22 block of every eliminated point
+  // Q21 of every eliminated point restricted to the reduced columns its observations touch
+  // (point_cols[j], sorted): 3 x k_j. Enough for the point / block correlations of Tables 9-12.
+  std::vector<std::vector<int>> point_cols;
+  std::vector<Eigen::MatrixXd> q_point_reduced;
   // Per term and row: redundancy number r (eq. 51), whitened residual e = v / sigma, standardized w (eq. 52).
   std::vector<std::array<double, 3>> r, e, w;
 };
@@ -140,6 +144,10 @@ class Adjustment {
   Eigen::Matrix3d PointCovariance(int point) const;
   // Covariance between free coordinates of reduced blocks, in the given (block, local) order.
   Eigen::MatrixXd ReducedCovariance(const std::vector<std::pair<const double*, int>>& coords) const;
+  // Mean absolute correlations of a circular block's (omega, phi, kappa, r) with the image
+  // parameters (alpha, theta, nu) of its images and the coordinates (X, Y, Z) of the points its
+  // images observe: thesis Tables 9-12. Rows omega, phi, kappa, r; columns alpha, theta, nu, X, Y, Z.
+  Eigen::Matrix<double, 4, 6> MeanCorrelations(int block) const;
   // Reliability of row `row` of term `t` (eq. 57, 58, 63).
   Reliability RowReliability(int t, int row) const;
   // Result in cib-result/1 (result_io.cc).

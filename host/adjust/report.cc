@@ -81,6 +81,14 @@ std::string ReportText(const Adjustment& adj, const SolveReport& rep) {
       }
       o << "\n";
     }
+    const Eigen::Matrix<double, 4, 6> mc = adj.MeanCorrelations(static_cast<int>(b));
+    o << "  mean |correlation| with (alpha_i, theta_i, nu_i, X, Y, Z) (thesis Tables 9-12):\n";
+    static const char* kRows[4] = {"omega", "phi", "kappa", "r"};
+    for (int i = 0; i < 4; ++i) {
+      std::snprintf(line, sizeof line, "    %-5s %8.5f %8.5f %8.5f %8.5f %8.5f %8.5f\n", kRows[i], mc(i, 0), mc(i, 1), mc(i, 2),
+                    mc(i, 3), mc(i, 4), mc(i, 5));
+      o << line;
+    }
     RowStats sa;
     for (size_t i = 0; i < bs.images.size(); ++i) {
       const double s = adj.Sigma(a.image_params(static_cast<int>(b), static_cast<int>(i)), 0);

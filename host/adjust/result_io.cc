@@ -67,6 +67,12 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
       }
       jb["sigma"] = sig;
       jb["correlation"] = Correlation(ReducedCovariance(coords), names);
+      const Eigen::Matrix<double, 4, 6> mc = MeanCorrelations(static_cast<int>(b));
+      json mcm = json::array();
+      for (int i = 0; i < 4; ++i) mcm.push_back({mc(i, 0), mc(i, 1), mc(i, 2), mc(i, 3), mc(i, 4), mc(i, 5)});
+      jb["mean_correlation"] = {{"rows", {"omega", "phi", "kappa", "radius"}},
+                                {"cols", {"alpha", "theta", "nu", "X", "Y", "Z"}},
+                                {"matrix", mcm}};
       for (size_t i = 0; i < bs.images.size(); ++i) {
         const double* im = images_[image_offset_[b] + i].data();
         json ji = {{"id", bs.images[i].id}, {"alpha", Deg(im[0])}, {"sigma_alpha", Deg(Sigma(im, 0))},

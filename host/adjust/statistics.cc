@@ -186,6 +186,8 @@ Statistics StatisticsEngine::Finish() {
     q21[j] = -w_[j] * q11_sub;                                      // 3 x k
     st.q_points[j] = n22_inv_[j] - q21[j] * w_[j].transpose();      // N22^-1 + W Q11 W^T
   }
+  st.point_cols = point_cols_;
+  st.q_point_reduced = q21;
   // Redundancy numbers: r = 1 - a^T Q a per whitened row a (eq. 51 with Q_ll = I after whitening).
   st.r.assign(terms.size(), {0, 0, 0});
   st.e.assign(terms.size(), {0, 0, 0});
@@ -295,6 +297,45 @@ Eigen::MatrixXd Adjustment::ReducedCovariance(const std::vector<std::pair<const 
     for (int j = 0; j < n; ++j)
       if (cols[i] >= 0 && cols[j] >= 0) c(i, j) = s2 * stats_.q_reduced(cols[i], cols[j]);
   return c;
+}
+
+Eigen::Matrix<double, 4, 6> Adjustment::MeanCorrelations(int block) const {
+  Eigen::Matrix<double, 4, 6> sum = Eigen::Matrix<double, 4, 6>::Zero();
+  Eigen::Matrix<double, 4, 6> count = Eigen::Matrix<double, 4, 6>::Zero();
+  if (!stats_.valid || !project_.blocks[block].circular) return sum;
+  const ParamBlock& bp = params_[ParamIndex(blocks_[block].data())];
+  const Eigen::MatrixXd& q = stats_.q_reduced;
+  for (int a = 0; a < 4; ++a) {
+    const int ca = bp.col[a];
+    if (ca < 0) continue;
+    // Image parameters of this block.
+    for (size_t i = 0; i < project_.blocks[block].images.size(); ++i) {
+      const ParamBlock& ip = params_[ParamIndex(images_[image_offset_[block] + i].data())];
+      for (int k = 0; k < 3; ++k) {
+        const int ck = ip.col[k];
+        if (ck < 0) continue;
+        sum(a, k) += std::abs(q(ca, ck)) / std::sqrt(q(ca, ca) * q(ck, ck));
+        count(a, k) += 1;
+      }
+    }
+    // Points observed by this block (their Q21 has the block's columns).
+    for (const ParamBlock& pp : params_) {
+      if (!pp.eliminated) continue;
+      const int j = pp.elim_index;
+      const std::vector<int>& pc = stats_.point_cols[j];
+      auto it = std::lower_bound(pc.begin(), pc.end(), ca);
+      if (it == pc.end() || *it != ca) continue;
+      const int pos = static_cast<int>(it - pc.begin());
+      for (int c = 0; c < 3; ++c) {
+        sum(a, 3 + c) += std::abs(stats_.q_point_reduced[j](c, pos)) / std::sqrt(q(ca, ca) * stats_.q_points[j](c, c));
+        count(a, 3 + c) += 1;
+      }
+    }
+  }
+  for (int a = 0; a < 4; ++a)
+    for (int k = 0; k < 6; ++k)
+      if (count(a, k) > 0) sum(a, k) /= count(a, k);
+  return sum;
 }
 
 Reliability Adjustment::RowReliability(int t, int row) const {

@@ -1,5 +1,7 @@
 // Statistics through the Schur structure against a dense computation (full N, full inverse) on a
 // small problem: cofactors and redundancy numbers to 1e-9 relative.
+#include <set>
+
 #include <gtest/gtest.h>
 
 #include "simulate_heikkinen.h"
@@ -90,6 +92,49 @@ TEST(StatisticsSchur, StandardizedResidualDefinition) {
   EXPECT_NEAR(rel.controllability, 4.13 / std::sqrt(st.r[0][0]), 1e-12);                       // eq. 58
   EXPECT_NEAR(rel.sensitivity, std::sqrt((1 - st.r[0][0]) / st.r[0][0]) * 4.13, 1e-12);        // eq. 63
   EXPECT_NEAR(rel.internal_px, 0.3 * rel.controllability, 1e-12);                              // eq. 57
+}
+
+}  // namespace
+}  // namespace cib::adjust
+
+namespace cib::adjust {
+namespace {
+
+// Mean correlations (Tables 9-12) against the dense cofactor matrix.
+TEST(StatisticsSchur, MeanCorrelationsMatchDense) {
+  HeikkinenScenario s = Small(BlockModel::kTilt);
+  const HeikkinenTruth truth = MakeHeikkinenScene(s);
+  std::mt19937_64 rng(3);
+  Adjustment adj(MakeHeikkinenProject(s, truth, rng, nullptr));
+  ASSERT_TRUE(adj.Solve().converged);
+  Eigen::MatrixXd q;
+  std::vector<std::array<double, 3>> r;
+  adj.DenseReference(&q, &r);
+  const int b = 1;
+  const int pb = adj.ParamIndex(adj.block_params(b));
+  // X column of the point correlations and theta column of the images, by brute force.
+  double sum_x = 0, sum_t = 0;
+  int nx = 0, nt = 0;
+  const int c_phi = adj.FullColumn(pb, 1);
+  std::set<std::string> seen;
+  for (const ObservationSpec& o : adj.project().observations)
+    if (o.image.rfind("II-", 0) == 0) seen.insert(o.point);
+  for (size_t k = 0; k < adj.project().points.size(); ++k) {
+    if (!seen.count(adj.project().points[k].id)) continue;
+    const int pi = adj.ParamIndex(adj.point_params(static_cast<int>(k)));
+    if (!adj.params()[pi].eliminated) continue;
+    const int cx = adj.FullColumn(pi, 0);
+    sum_x += std::abs(q(c_phi, cx)) / std::sqrt(q(c_phi, c_phi) * q(cx, cx));
+    ++nx;
+  }
+  for (size_t i = 1; i < adj.project().blocks[b].images.size(); ++i) {
+    const int ci = adj.FullColumn(adj.ParamIndex(adj.image_params(b, static_cast<int>(i))), 1);
+    sum_t += std::abs(q(c_phi, ci)) / std::sqrt(q(c_phi, c_phi) * q(ci, ci));
+    ++nt;
+  }
+  const Eigen::Matrix<double, 4, 6> mc = adj.MeanCorrelations(b);
+  EXPECT_NEAR(mc(1, 3), sum_x / nx, 1e-9);
+  EXPECT_NEAR(mc(1, 1), sum_t / nt, 1e-9);
 }
 
 }  // namespace
