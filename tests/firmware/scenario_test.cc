@@ -182,6 +182,24 @@ TEST_P(Scenario, MissedExposureRetried) {
   EXPECT_EQ(link_.rx.triggers[2].stop, 1);
 }
 
+// Host-paced move-and-shoot: the host re-shoots one stop of a block.
+TEST_P(Scenario, ShootReshootsOneStop) {
+  START({});
+  Home();
+  cib_shoot m{};
+  m.block = 3;
+  m.stop = 7;
+  m.move = 1;
+  m.position = 5000;
+  ASSERT_EQ(link_.Call(Encode(m)), CIB_OK);
+  ASSERT_TRUE(link_.WaitFor([&] { return !link_.rx.triggers.empty(); }, 10000));
+  const cib_trigger_event& t = link_.rx.triggers[0];
+  EXPECT_EQ(t.block, 3);
+  EXPECT_EQ(t.stop, 7);
+  EXPECT_EQ(t.position, 5000);
+  EXPECT_EQ(t.result, CIB_OK);
+}
+
 TEST_P(Scenario, EmergencyStopCommandMidMove) {
   START({});
   cib_move m{};
