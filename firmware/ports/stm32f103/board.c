@@ -8,7 +8,7 @@
  *         TIM2_CH2 input capture (16-bit capture at 72 MHz, extended with CYCCNT: 13.9 ns
  *         resolution, independent of interrupt latency; the polarity is flipped after every
  *         capture, since the F1 cannot capture both edges at once).
- *  Link:  USART1 PA9/PA10 at 115200 baud, RX interrupt into a ring, TX polled.
+ *  Link:  USART1 PA9/PA10 at 115200 baud, RX and TX through rings served by the USART interrupt.
  *  Watchdog: IWDG on the 40 kHz LSI. */
 #include <stdint.h>
 
