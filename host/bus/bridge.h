@@ -29,6 +29,7 @@
 #include "cib/command_result.hpp"
 #include "cib/station_command.hpp"
 #include "command_check.h"
+#include "link/link.h"
 
 namespace cib::bus {
 
@@ -59,6 +60,8 @@ class Bridge {
 
   // Publishes a firmware message's LCM bytes unchanged; false if its type has no channel.
   bool RepublishFirmware(const std::string& type, const uint8_t* data, size_t n);
+  // The same for a message as the link delivers it (Link::Callbacks::on_message).
+  bool RepublishFirmware(const cib::link::Incoming& in) { return RepublishFirmware(in.type, in.payload.data(), in.payload.size()); }
   template <typename T>
   void Publish(const std::string& channel, const T& msg) {
     std::lock_guard<std::mutex> l(publish_mu_);

@@ -121,7 +121,11 @@ TEST(Bridge, RepublishesFirmwareBytesUnchangedOnTheirChannel) {
   // The first datagram may go out before the listener's socket has joined: publish until heard.
   std::vector<uint8_t> got;
   for (int i = 0; i < 10 && got.empty(); ++i) {
-    ASSERT_TRUE(bridge.RepublishFirmware("status", bytes.data(), bytes.size()));
+    cib::link::Incoming in;  // as the link hands it over
+    in.type = "status";
+    in.fingerprint = cib::status::getHash();
+    in.payload = bytes;
+    ASSERT_TRUE(bridge.RepublishFirmware(in));
     got = l.Wait("CIB_STATUS", 300ms);
   }
   EXPECT_EQ(got, bytes) << "the same bytes that crossed the serial link";

@@ -181,6 +181,10 @@ int FakeFirmware::resend_requests() const {
   std::lock_guard<std::mutex> l(mu_);
   return resend_requests_;
 }
+int FakeFirmware::heartbeats() const {
+  std::lock_guard<std::mutex> l(mu_);
+  return heartbeats_;
+}
 int FakeFirmware::pings() const {
   std::lock_guard<std::mutex> l(mu_);
   return pings_;
@@ -314,6 +318,8 @@ void FakeFirmware::HandleFrame(const cib_frame& f) {
 #undef FAKE_FP
     if (opt_.wrong_fingerprint_index >= 0) r.type_fingerprints[opt_.wrong_fingerprint_index] ^= 0x5A5A;
     SendPlain(FAKE_ENCODE(cib_identify_reply, r));
+  } else if (fp == __cib_heartbeat_get_hash()) {
+    heartbeats_++;
   } else if (fp == __cib_ping_get_hash()) {
     cib_ping p;
     if (cib_ping_decode(f.payload, 0, f.len, &p) < 0) return;

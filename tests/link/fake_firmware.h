@@ -79,6 +79,7 @@ class FakeFirmware {
   int events_sent() const;
   int resend_requests() const;
   int pings() const;
+  int heartbeats() const;
   int64_t boot_id() const;
 
  private:
@@ -112,7 +113,7 @@ class FakeFirmware {
   int swallow_ = 0;
   std::map<int64_t, std::pair<int, int32_t>> naks_;
   std::vector<Executed> executed_;
-  int resend_requests_ = 0, pings_ = 0;
+  int resend_requests_ = 0, pings_ = 0, heartbeats_ = 0;
 };
 
 }  // namespace cib::testing

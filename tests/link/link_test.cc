@@ -428,6 +428,17 @@ TEST(Link, EmergencyStopGoesOutPastAFullWindow) {
   EXPECT_LT(estop_at, last_move_at);
 }
 
+TEST(Link, HeartbeatsAndPingsGoOutOnlyWhenEnabled) {
+  LinkOptions lo;
+  lo.heartbeat_period_ms = 20;
+  lo.ping_period_ms = 0;
+  Harness h({}, lo);
+  ASSERT_EQ(h.link->WaitIdentified(5s).status, CIB_OK);
+  EXPECT_TRUE(WaitFor([&] { return h.fw.heartbeats() >= 5; }));
+  EXPECT_EQ(h.fw.pings(), 0);
+  EXPECT_EQ(h.fw.executed().size(), 0u) << "heartbeats are not commands";
+}
+
 TEST(Link, ClockSyncFollowsTheMcuClock) {
   FakeFirmware::Options fo;
   fo.mcu_start_us = 123456789;

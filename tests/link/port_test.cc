@@ -94,6 +94,21 @@ TEST_F(FakeTree, PicksTheStationByVidPidOrSerial) {
   EXPECT_EQ(ChooseStationPort(s), (dev_ / "ttyUSB0").string());
 }
 
+TEST_F(FakeTree, AfterAReplugUnderANewNameTheStationIsFoundAgainByItsIds) {
+  PortSelector s = Sel();
+  s.usb_vid = 0x0483;
+  s.usb_pid = 0x5740;
+  s.serial = "CIB0001";
+  EXPECT_EQ(ChooseStationPort(s), (dev_ / "ttyACM0").string());
+  // Unplugged: the tty goes away, and the station is not found (the link keeps retrying).
+  fs::remove_all(sys_ / "ttyACM0");
+  fs::remove(dev_ / "ttyACM0");
+  EXPECT_THROW(ChooseStationPort(s), PortError);
+  // Plugged in again, the kernel names it ttyACM1: the same ids find it.
+  AddUsb("ttyACM1", "1-3", "0483", "5740", "CIB0001", "STMicroelectronics", "CIB Station");
+  EXPECT_EQ(ChooseStationPort(s), (dev_ / "ttyACM1").string());
+}
+
 TEST_F(FakeTree, AmbiguousOrMissingStationIsAnErrorListingThePorts) {
   try {
     ChooseStationPort(Sel());
