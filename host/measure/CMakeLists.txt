@@ -12,7 +12,8 @@ add_library(cib_measure
   session_meta.cc
   session_measurer.cc
   session_folder.cc
-  lsq_match.cc)
+  lsq_match.cc
+  guided_matcher.cc)
 target_include_directories(cib_measure PUBLIC ${PROJECT_SOURCE_DIR}/host)
 # cib_render only for the coded-target design (coded_marker.h: dictionary and geometry).
 target_link_libraries(cib_measure PUBLIC cib_render ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json)

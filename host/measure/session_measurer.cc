@@ -30,7 +30,10 @@ bool FrameQuality::usable() const {
   return true;
 }
 
-SessionMeasurer::SessionMeasurer(SessionMeta meta, MeasureOptions options) : meta_(std::move(meta)), opt_(options) {}
+SessionMeasurer::SessionMeasurer(SessionMeta meta, MeasureOptions options) : meta_(std::move(meta)), opt_(options) {
+  for (const auto& t : meta_.targets)
+    if (t.kind != "coded") has_uncoded_ = true;
+}
 
 FrameQuality SessionMeasurer::AddFrame(const std::string& image_id, const cv::Mat& grey) {
   FrameState st;
@@ -96,6 +99,16 @@ FrameQuality SessionMeasurer::AddFrame(const std::string& image_id, const cv::Ma
                         ": " + d.circle.why);
       if (d.circle.blur_sigma_px > 0) blur.push_back(d.circle.blur_sigma_px);
     }
+    if (has_uncoded_) {
+      std::vector<std::array<cv::Point2d, 4>> markers;
+      for (const auto& d : coded.found) markers.push_back(d.corners);
+      for (const auto& d : coded.failed) markers.push_back(d.corners);
+      GuidedFrame gf;
+      gf.image = image_id, gf.block = st.block, gf.index = st.image;
+      gf.grey = grey.clone();
+      gf.blobs = DetectBlobs(grey, markers);
+      guided_frames_[image_id] = std::move(gf);
+    }
     q.targets_found = static_cast<int>(st.obs.size());
     q.blur_sigma_px = Median(blur);
     double s = 0;
@@ -107,8 +120,29 @@ FrameQuality SessionMeasurer::AddFrame(const std::string& image_id, const cv::Ma
   if (frames_.count(image_id) == 0) order_.push_back(image_id);
   frames_[image_id] = st;
   const int block = st.block;
-  if (BlockComplete(meta_.blocks[block].id)) CheckStops(block);
+  if (BlockComplete(meta_.blocks[block].id)) {
+    CheckStops(block);
+    bool all = true;
+    for (const auto& b : meta_.blocks) all = all && BlockComplete(b.id);
+    if (all && has_uncoded_) RunGuided();
+  }
   return frames_[image_id].quality;
+}
+
+void SessionMeasurer::RunGuided() {
+  std::vector<GuidedFrame> frames;
+  for (const auto& b : meta_.blocks)
+    for (const auto& im : b.images) {
+      const auto it = guided_frames_.find(im.id);
+      if (it != guided_frames_.end() && frames_.at(im.id).quality.usable()) frames.push_back(it->second);
+    }
+  guided_obs_.clear();
+  for (const GuidedObservation& g : GuidedMeasure(meta_, frames, opt_.guided, &guided_report_)) {
+    Observation o;
+    o.image = g.image, o.point = g.point, o.u = g.u, o.v = g.v;
+    o.sigma_px = std::max(opt_.min_sigma_px, g.sigma_px);
+    guided_obs_.push_back(o);
+  }
 }
 
 bool SessionMeasurer::BlockComplete(const std::string& block_id) const {
@@ -202,6 +236,7 @@ std::vector<Observation> SessionMeasurer::Observations() const {
     if (!f.quality.usable()) continue;
     out.insert(out.end(), f.obs.begin(), f.obs.end());
   }
+  out.insert(out.end(), guided_obs_.begin(), guided_obs_.end());
   return out;
 }
 
@@ -298,6 +333,7 @@ json SessionMeasurer::Project() const {
                       {"notes", q.notes}});
   }
   doc["measurement"] = {{"frames", frames}, {"points_left_out", dropped}, {"observations_left_out", left_out_obs}};
+  if (has_uncoded_) doc["measurement"]["guided"] = guided_report_;
   return doc;
 }
 

@@ -24,12 +24,14 @@
 #include <vector>
 
 #include "measure/coded_detector.h"
+#include "measure/guided_matcher.h"
 #include "measure/session_meta.h"
 
 namespace cib::measure {
 
 struct MeasureOptions {
   CodedOptions coded;
+  GuidedOptions guided;              // uncoded and retro targets (guided_matcher.h)
   double black_grey = 12;            // frame is "black" if 95 % of its pixels are below this grey
   double saturated_fraction = 0.2;   // frame is "saturated" above this fraction of pixels >= 254
   double clipped_grey = 252;         // a target whose white surround reaches this is clipped
@@ -90,12 +92,19 @@ class SessionMeasurer {
     std::vector<Observation> obs;
   };
   void CheckStops(int block);
+  void RunGuided();
   double StopResidual(const FrameState& f, int block, double alpha_deg, const std::vector<const FrameState*>& others) const;
 
   SessionMeta meta_;
   MeasureOptions opt_;
   std::map<std::string, FrameState> frames_;  // by image id
   std::vector<std::string> order_;            // arrival order
+  // Uncoded targets: frames and blobs kept until the session is complete (both blocks are
+  // needed for the I/II correspondences), then the guided procedure.
+  bool has_uncoded_ = false;
+  std::map<std::string, GuidedFrame> guided_frames_;
+  std::vector<Observation> guided_obs_;
+  nlohmann::json guided_report_;
 };
 
 }  // namespace cib::measure

@@ -34,16 +34,36 @@ def main():
     for f in truth.get("frames", []):
         for h in f["not_visible"]:
             where.setdefault(f["image"], []).append((h["point"], h["u"], h["v"]))
+    # Points the measurement named itself (uncoded targets, "N001"...): each is identified with the
+    # truth target nearest to most of its observations; an observation near another target is a
+    # wrong identity, and two measured points on one target count as wrong too.
+    truth_ids = {p["id"] for p in truth["points"]}
+    votes = {}
+    for o in proj["observations"] + proj.get("measurement", {}).get("observations_left_out", []):
+        if o["point"] in truth_ids:
+            continue
+        cand = [(math.hypot(u - o["u"], v - o["v"]), p) for p, u, v in where.get(o["image"], [])]
+        if cand and min(cand)[0] < 5:
+            votes.setdefault(o["point"], {}).setdefault(min(cand)[1], 0)
+            votes[o["point"]][min(cand)[1]] += 1
+    alias, taken, duplicate = {}, {}, 0
+    for mid, v in votes.items():
+        tid = max(v, key=v.get)
+        if tid in taken:
+            duplicate += 1
+            continue
+        alias[mid] = tid
+        taken[tid] = mid
     found = wrong = extra = 0
     errs, errs_big, ratios = [], [], []
     measured = proj["observations"] + proj.get("measurement", {}).get("observations_left_out", [])
     for o in measured:
-        key = (o["image"], o["point"])
+        key = (o["image"], alias.get(o["point"], o["point"]))
         t = tobs.get(key)
         if t is None:
             # Is another target there? Then the identity is wrong; otherwise an unexpected extra.
             near = [p for p, u, v in where.get(o["image"], []) if math.hypot(u - o["u"], v - o["v"]) < 5]
-            if near and o["point"] not in near:
+            if near and key[1] not in near:
                 wrong += 1
             else:
                 extra += 1
@@ -65,8 +85,10 @@ def main():
         "visible": visible,
         "found": found,
         "found_fraction": found / visible if visible else float("nan"),
-        "wrong_identities": wrong,
+        "wrong_identities": wrong + duplicate,
         "extra": extra,
+        "measured_point_ids": len(alias),
+        "duplicate_points": duplicate,
         "rms_px": rms(errs),
         "rms_px_ge_min_diameter": rms(errs_big),
         "n_ge_min_diameter": len(errs_big),
