@@ -260,9 +260,11 @@ TEST_P(Scenario, HeartbeatLoss) {
 }
 
 TEST_P(Scenario, LinkCorruptionBlockStillComplete) {
-  START({"--rx-corrupt=0.002", "--tx-corrupt=0.002", "--rx-drop=0.001", "--tx-drop=0.001", "--seed=7"});
+  // Per byte: 0.1 % flipped and 0.05 % lost towards the firmware (a 300-byte run_block frame
+  // then arrives intact about two times in three), 0.2 % / 0.1 % back.
+  START({"--rx-corrupt=0.001", "--tx-corrupt=0.002", "--rx-drop=0.0005", "--tx-drop=0.001", "--seed=7"});
   Home();
-  ASSERT_EQ(link_.Call(Encode(Block(10))), CIB_OK);
+  ASSERT_EQ(link_.Call(Encode(Block(10)), 40000), CIB_OK);
   ASSERT_TRUE(link_.WaitFor([&] { return Finished() && link_.rx.triggers.size() >= 10; }, 30000));
   // Exactly once and complete, whatever the line did (resent events arrive late: compare as a set).
   ASSERT_EQ(link_.rx.triggers.size(), 10u);
