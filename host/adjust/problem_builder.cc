@@ -117,7 +117,7 @@ int Adjustment::ParamIndex(const double* data) const {
 void Adjustment::Build(const bool* release_block) {
   const Project& p = project_;
   ceres::Problem::Options popts;
-  popts.enable_fast_removal = true;
+  popts.enable_fast_removal = options_.snooping;  // removal still works without it, only slower
   problem_ = std::make_unique<ceres::Problem>(popts);
   params_.clear();
   param_of_data_.clear();
