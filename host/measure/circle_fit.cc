@@ -79,6 +79,19 @@ bool ConicCentre(const double c[6], double* u, double* v) {
   return true;
 }
 
+bool PerspectiveBias(const cv::Matx33d& h, double radius, double* bias_u, double* bias_v) {
+  // The circle's conic mapped by the homography: C_img = H^-T diag(1, 1, -rho^2) H^-1.
+  const cv::Matx33d hi = h.inv();
+  const cv::Matx33d cp(1, 0, 0, 0, 1, 0, 0, 0, -radius * radius);
+  const cv::Matx33d ci = hi.t() * cp * hi;
+  const double mapped[6] = {ci(0, 0), 2 * ci(0, 1), ci(1, 1), 2 * ci(0, 2), 2 * ci(1, 2), ci(2, 2)};
+  double mu, mv;
+  if (!ConicCentre(mapped, &mu, &mv)) return false;
+  const cv::Point2d c0 = Apply(h, 0, 0);
+  *bias_u = mu - c0.x, *bias_v = mv - c0.y;
+  return std::isfinite(*bias_u) && std::isfinite(*bias_v);
+}
+
 CircleFit FitCircle(const cv::Mat& grey, const CircleGuide& g) {
   CircleFit out;
   out.rays = g.rays;
@@ -245,16 +258,7 @@ CircleFit FitCircle(const cv::Mat& grey, const CircleGuide& g) {
       out.semi_minor_px = std::sqrt(std::min(-f0 / l0, -f0 / l1));
     }
   }
-  // Perspective bias: centre of the mapped circle conic minus the image of the circle centre.
-  const cv::Matx33d hi = h.inv();
-  const cv::Matx33d cp(1, 0, 0, 0, 1, 0, 0, 0, -g.radius * g.radius);
-  const cv::Matx33d ci = hi.t() * cp * hi;
-  const double mapped[6] = {ci(0, 0), 2 * ci(0, 1), ci(1, 1), 2 * ci(0, 2), 2 * ci(1, 2), ci(2, 2)};
-  double mu, mv;
-  if (ConicCentre(mapped, &mu, &mv)) {
-    const cv::Point2d c0 = Apply(h, 0, 0);
-    out.bias_u = mu - c0.x, out.bias_v = mv - c0.y;
-  }
+  if (!PerspectiveBias(h, g.radius, &out.bias_u, &out.bias_v)) out.bias_u = out.bias_v = 0;
   out.u = eu - out.bias_u;
   out.v = ev - out.bias_v;
   // Independent edge samples: the bilinear profiles of neighbouring rays share pixels, so the

@@ -56,6 +56,10 @@ struct CircleFit {
 
 CircleFit FitCircle(const cv::Mat& grey, const CircleGuide& guide);
 
+// Perspective bias of a circle of the given radius (plane units) centred at the plane origin:
+// centre of its image ellipse minus the image of its centre (px). False if degenerate.
+bool PerspectiveBias(const cv::Matx33d& plane_to_image, double radius, double* bias_u, double* bias_v);
+
 // Conic through points, algebraic least squares on normalised coordinates: a x^2 + b xy + c y^2 +
 // d x + e y + f = 0. Returns false if the points do not define an ellipse.
 bool FitEllipseConic(const std::vector<cv::Point2d>& pts, double conic[6]);

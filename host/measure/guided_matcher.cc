@@ -66,6 +66,32 @@ std::vector<Blob> DetectBlobs(const cv::Mat& grey, const std::vector<std::array<
 
 namespace {
 
+// Perspective bias of the ellipse of a target at x facing the Y axis, seen with a circle radius
+// of radius_px: the target plane's homography from four projected plane points.
+void EllipseBias(const adjust::CameraIntrinsics& cam, const adjust::Pose<double>& pose, const double x[3],
+                 double radius_px, double* bu, double* bv) {
+  *bu = *bv = 0;
+  const double hd = std::hypot(x[0], x[2]);
+  if (hd < 1e-6) return;
+  const double n[3] = {-x[0] / hd, 0.0, -x[2] / hd};
+  const double e1[3] = {n[2], 0.0, -n[0]}, e2[3] = {0.0, 1.0, 0.0};  // e2 x n = e1
+  double pc[3];
+  adjust::PointInCamera(pose, x, pc);
+  if (!(pc[2] < 0)) return;
+  const double radius_m = radius_px * -pc[2] / cam.c;
+  std::vector<cv::Point2f> plane, img;
+  for (int k = 0; k < 4; ++k) {
+    const double s = (k == 0 || k == 3) ? -radius_m : radius_m, t = k < 2 ? -radius_m : radius_m;
+    const double p[3] = {x[0] + s * e1[0] + t * e2[0], x[1] + s * e1[1] + t * e2[1], x[2] + s * e1[2] + t * e2[2]};
+    double u, v;
+    if (!adjust::ProjectToPixel(cam, pose, p, &u, &v)) return;
+    plane.emplace_back(static_cast<float>(s / radius_m), static_cast<float>(t / radius_m));
+    img.emplace_back(static_cast<float>(u), static_cast<float>(v));
+  }
+  const cv::Matx33d h(cv::getPerspectiveTransform(plane, img));
+  if (!PerspectiveBias(h, 1.0, bu, bv) || std::hypot(*bu, *bv) > 1.0) *bu = *bv = 0;
+}
+
 struct PointTrack {
   std::string id;
   bool bright = false;
@@ -165,8 +191,10 @@ std::vector<GuidedObservation> GuidedMeasure(const SessionMeta& meta, const std:
     std::map<int, cv::Point2d> at;  // frame -> measured centre
     for (const auto& [h, k] : t.blob_of_frame) {
       const Blob& b = frames[h].blobs[k];
-      out.push_back({frames[h].image, t.id, b.centre.x, b.centre.y, b.sigma_px, "ellipse"});
-      at[h] = b.centre;
+      double bu = 0, bv = 0;
+      if (opt.targets_face_centre) EllipseBias(cam, poses[h], t.xyz, b.radius_px, &bu, &bv);
+      out.push_back({frames[h].image, t.id, b.centre.x - bu, b.centre.y - bv, b.sigma_px, "ellipse"});
+      at[h] = {b.centre.x - bu, b.centre.y - bv};
     }
     const int half = std::max(6, static_cast<int>(std::ceil(1.8 * t.radius_px)));
     int added = 0;

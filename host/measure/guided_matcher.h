@@ -9,6 +9,8 @@
 //      with the station's nominal geometry ("first triangulation");
 //   3. the intersected point is back-projected into every other image of both blocks; blobs found
 //      near the prediction support the pair, and the best-supported pair becomes a point;
+//   3b. the ellipse centres are corrected for perspective bias with the plane of the target taken
+//      facing the station's axis (option), through the nominal pose and the first triangulation;
 //   4. images where the point is predicted but no blob was found: NCC search (eq. 38) in a window
 //      around the back-projection with the template from the previous image of the sequence;
 //      below the correlation threshold the point is taken as not visible; above it LSQ matching
@@ -52,6 +54,10 @@ struct GuidedOptions {
   double min_intersection_deg = 1.0;
   int min_support = 2;        // images besides the pair that must show a blob at the prediction
   double min_rho = 0.8;       // NCC visibility threshold
+  // Perspective bias of the ellipse centres: corrected assuming the targets face the rotation
+  // axis (as in the thesis's experiments, "all targets were faced to centre"), from the first
+  // triangulation and the nominal poses. Off: no correction.
+  bool targets_face_centre = true;
 };
 
 struct GuidedObservation {

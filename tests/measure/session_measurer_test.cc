@@ -7,9 +7,12 @@
 
 #include <cmath>
 #include <map>
+#include <set>
+#include <tuple>
 
 #include "measure/session_measurer.h"
 #include "render/default_scene.h"
+#include "render/scene_io.h"
 #include "render/session_writer.h"
 
 namespace cib::measure {
@@ -124,6 +127,60 @@ TEST(SessionMeasurer, BadFramesAreReportedNotMeasured) {
   // The project names the set-aside frames and leaves them out of the block.
   const nlohmann::json p = m.Project();
   for (const auto& im : p["blocks"][0]["images"]) EXPECT_EQ(expect.count(im["id"]), 0u);
+}
+
+}  // namespace
+}  // namespace cib::measure
+
+namespace cib::measure {
+namespace {
+
+// The mixed scene: a third of the pole targets uncoded (Fig. 10a), some retro (Fig. 10b). Their
+// points are named by the measurement ("N001"...): each must sit on one truth target in every
+// image, no two on the same target, and every visible one must be found.
+TEST(SessionMeasurer, GuidedProcedureFindsUncodedTargets) {
+  const render::Scene scene = render::ReadSceneFile(std::string(CIB_SOURCE_DIR) + "/tools/scenes/experiment1-mixed.json");
+  nlohmann::json meta;
+  std::vector<std::pair<std::string, cv::Mat>> frames;
+  render::SessionOptions opt;
+  opt.seed = 3;
+  const nlohmann::json truth = render::RenderSession(
+      scene, opt, [&](const render::SessionFrame& f) { frames.emplace_back(f.image_id, f.frame.image); }, &meta);
+  SessionMeasurer m(SessionMetaFromJson(meta));
+  for (const auto& [id, img] : frames) m.AddFrame(id, img);
+  std::set<std::string> uncoded;
+  for (const auto& t : scene.targets)
+    if (t.kind != render::TargetKind::kCoded) uncoded.insert(t.id);
+  // Truth positions of every target in every image.
+  std::map<std::string, std::vector<std::tuple<std::string, double, double>>> where;
+  for (const auto& o : truth["observations"]) where[o["image"]].emplace_back(o["point"], o["u"], o["v"]);
+  std::map<std::string, std::string> identity;  // measured id -> truth id
+  std::set<std::pair<std::string, std::string>> found;
+  double ss = 0;
+  int n = 0;
+  for (const Observation& o : m.Observations()) {
+    if (o.point[0] != 'N') continue;
+    std::string best;
+    double bd = 1e9, bu = 0, bv = 0;
+    for (const auto& [p, u, v] : where[o.image])
+      if (std::hypot(u - o.u, v - o.v) < bd) bd = std::hypot(u - o.u, v - o.v), best = p, bu = u, bv = v;
+    if (bd > 3.0) continue;  // a target the truth calls marginal (partly outside or hidden)
+    ASSERT_TRUE(uncoded.count(best)) << o.point << " on coded target " << best;
+    auto [it, fresh] = identity.insert({o.point, best});
+    EXPECT_EQ(it->second, best) << o.point << " in " << o.image;  // one point, one target
+    found.insert({o.image, best});
+    ss += (o.u - bu) * (o.u - bu) + (o.v - bv) * (o.v - bv), ++n;
+  }
+  std::set<std::string> targets;
+  for (const auto& [mid, tid] : identity) EXPECT_TRUE(targets.insert(tid).second) << tid << " measured twice";
+  int visible = 0;
+  for (const auto& o : truth["observations"])
+    if (uncoded.count(o["point"])) {
+      ++visible;
+      EXPECT_TRUE(found.count({o["image"], o["point"]})) << o["image"] << " " << o["point"];
+    }
+  EXPECT_GT(visible, 100);
+  EXPECT_LT(std::sqrt(ss / (2 * n)), 0.05);
 }
 
 }  // namespace
