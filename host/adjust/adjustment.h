@@ -173,6 +173,7 @@ class Adjustment {
 
   Project project_;
   AdjustOptions options_;
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs_;  // owned here, not by problem_ (see Build)
   std::unique_ptr<ceres::Problem> problem_;
   std::vector<std::array<double, 4>> blocks_;
   std::vector<std::array<double, 1>> heights_;

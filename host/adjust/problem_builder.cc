@@ -118,7 +118,11 @@ void Adjustment::Build(const bool* release_block) {
   const Project& p = project_;
   ceres::Problem::Options popts;
   popts.enable_fast_removal = options_.snooping;  // removal still works without it, only slower
+  // The cost functions outlive their residual blocks: data snooping removes a rejected observation's
+  // block, and the result still evaluates its residual (v of a rejected observation).
+  popts.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_ = std::make_unique<ceres::Problem>(popts);
+  costs_.clear();
   params_.clear();
   param_of_data_.clear();
   terms_.clear();
@@ -241,6 +245,7 @@ void Adjustment::Build(const bool* release_block) {
     t.cost = cost;
     t.blocks = std::move(blocks);
     t.rows = cost->num_residuals();
+    costs_.emplace_back(cost);
     t.id = problem_->AddResidualBlock(cost, nullptr, t.blocks);
     terms_.push_back(std::move(t));
   };
