@@ -30,6 +30,8 @@ struct Shot {
   int64_t t_trigger_us = 0;        // shutter edge (host us)
   int64_t t_exposure_us = 0;       // flash-sync start (host us), 0 if none
   int64_t t_received_us = 0;       // when the event reached the host (host us)
+  int64_t t_trigger_mcu_us = 0;    // the same times on the MCU clock, as the firmware reported them (us)
+  int64_t t_exposure_mcu_us = 0;
   int64_t ReferenceUs() const { return t_exposure_us ? t_exposure_us : t_trigger_us; }
 };
 

@@ -202,6 +202,8 @@ void Acquisition::HandleMessage(const link::Incoming& m, int block) {
     shot.t_received_us = m.host_recv_us;
     shot.t_trigger_us = HostTime(te.t_trigger_us, m.host_recv_us);
     shot.t_exposure_us = HostTime(te.t_exposure_start_us, 0);
+    shot.t_trigger_mcu_us = te.t_trigger_us;
+    shot.t_exposure_mcu_us = te.t_exposure_start_us;
     const bool feedback = config_.exposure_timeout_ms > 0;
     if (te.result != CIB_OK) {
       ++summary_.missed_exposures;
@@ -309,7 +311,9 @@ void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image, int
   r.attempt = s.attempts;
   r.position = p.shot.position;
   r.alpha_deg = config_.drive.Degrees(p.shot.position);
-  r.alpha_sigma_deg = config_.drive.QuantisationSigmaDeg();
+  r.alpha_sigma_deg = config_.drive.ResolutionDeg();
+  r.t_trigger_mcu_us = p.shot.t_trigger_mcu_us;
+  r.t_exposure_mcu_us = p.shot.t_exposure_mcu_us;
   r.t_exposure_host_us = (p.shot.t_exposure_us ? p.shot.t_exposure_us : p.shot.t_trigger_us) + epoch_offset_us_;
   r.image_id = StationImageId(block, stop);
   cv::Mat grey;
@@ -462,7 +466,7 @@ void Acquisition::AdjustCompleted(int block) {
   State("adjust", "adjusting " + std::string(block == 0 ? "block I" : "blocks I and II"));
   const json* warm = summary_.solutions.empty() ? nullptr : &summary_.solutions.back().result;
   try {
-    BlockSolution s = AdjustBlocks(project, ids, warm);
+    BlockSolution s = AdjustBlocks(project, ids, warm, config_.drive.ResolutionDeg());
     store_.WriteResult(s.blocks, s.result);
     if (cb_.on_solution) cb_.on_solution(s);
     summary_.solutions.push_back(std::move(s));

@@ -12,9 +12,12 @@ using nlohmann::json;
 
 namespace {
 
+// Sigma of a radius measured with a tape on the bar (m): the scale when no distance is seen.
+constexpr double kRadiusPriorSigmaM = 0.002;
+
 // The project restricted to some blocks: their images, the observations of those images, the
 // points those observations see, and the distances between such points.
-json Restrict(const json& project, const std::vector<std::string>& block_ids) {
+json Restrict(const json& project, const std::vector<std::string>& block_ids, double alpha_prior_deg) {
   json out = project;
   const std::set<std::string> keep(block_ids.begin(), block_ids.end());
   std::set<std::string> images;
@@ -24,6 +27,7 @@ json Restrict(const json& project, const std::vector<std::string>& block_ids) {
     if (b.value("images", json::array()).empty()) continue;
     for (const json& im : b.at("images")) images.insert(im.at("id").get<std::string>());
     out["blocks"].push_back(b);
+    if (alpha_prior_deg > 0 && b.value("type", "circular") == "circular") out["blocks"].back()["prior"]["alpha"] = alpha_prior_deg;
   }
   out["observations"] = json::array();
   std::set<std::string> points;
@@ -40,17 +44,28 @@ json Restrict(const json& project, const std::vector<std::string>& block_ids) {
     if (points.count(d.at("from").get<std::string>()) && points.count(d.at("to").get<std::string>()))
       out["distances"].push_back(d);
   out.erase("measurement");  // per-frame quality records are not part of the adjustment's input
+  // A block seen alone may not see the scale bar: then its scale comes from the radius measured on
+  // the station (its initial value as a weighted observation, thesis 7.2), and the result says so.
+  bool control = false;
+  for (const json& p : out["points"]) control |= p.contains("sigma");
+  if (out["distances"].empty() && !control)
+    for (json& b : out["blocks"])
+      if (b.value("type", "circular") == "circular" && !(b.contains("prior") && b["prior"].contains("radius")))
+        b["prior"]["radius"] = kRadiusPriorSigmaM;
   return out;
 }
 
 }  // namespace
 
-BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& block_ids, const json* warm_start) {
+BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& block_ids, const json* warm_start,
+                           double alpha_prior_deg) {
   using namespace cib::adjust;
   const auto t0 = std::chrono::steady_clock::now();
   BlockSolution s;
   for (const std::string& b : block_ids) s.blocks += (s.blocks.empty() ? "" : "+") + b;
-  Project p = ParseProject(Restrict(project, block_ids).dump());
+  const json restricted = Restrict(project, block_ids, alpha_prior_deg);
+  const bool scale_from_radius = restricted["distances"].empty();
+  Project p = ParseProject(restricted.dump());
   if (warm_start) Adjustment::ApplyWarmStart(&p, warm_start->dump());
   AdjustOptions options;
   options.snooping = true;
@@ -80,7 +95,8 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
   std::ostringstream m;
   m << s.blocks << ": " << (s.converged ? "converged" : "NOT converged") << " in " << s.iterations << " iterations, sigma0 "
     << s.sigma0 << ", " << s.n_points << " points, " << s.n_observations << " observations, " << s.n_rejected
-    << " rejected, mean point sigma " << s.mean_point_sigma_m * 1000.0 << " mm";
+    << " rejected, mean point sigma " << s.mean_point_sigma_m * 1000.0 << " mm"
+    << (scale_from_radius ? " (scale from the radius prior: no distance seen)" : "");
   s.message = m.str();
   return s;
 }

@@ -25,10 +25,12 @@ struct BlockSolution {
 
 // Adjust the blocks `block_ids` of a cib-project/1 document (other blocks and their observations
 // are left out; points seen only there too). warm_start, if not null, is a cib-result/1 whose values
-// become the initial values. Data snooping rejects gross errors. Throws adjust::InputError for a
-// project the engine refuses (e.g. no scale), with the engine's one-line message.
+// become the initial values. alpha_prior_deg > 0 adds every image's alpha (known from the drive's
+// microsteps) as a weighted observation with that sigma, as the station knows it to the drive's
+// resolution. Data snooping rejects gross errors. Throws adjust::InputError for a project the engine
+// refuses (e.g. no scale), with the engine's one-line message.
 BlockSolution AdjustBlocks(const nlohmann::json& project, const std::vector<std::string>& block_ids,
-                           const nlohmann::json* warm_start);
+                           const nlohmann::json* warm_start, double alpha_prior_deg);
 
 }  // namespace cib::station
 

@@ -23,8 +23,6 @@ struct Drive {
   }
   // Angular resolution of one microstep (degrees).
   double ResolutionDeg() const { return 360.0 / static_cast<double>(MicrostepsPerBarRev()); }
-  // Prior sigma of an angle known to the nearest microstep: a uniform error over one step (degrees).
-  double QuantisationSigmaDeg() const { return ResolutionDeg() / std::sqrt(12.0); }
 };
 
 }  // namespace cib::station

@@ -1,4 +1,4 @@
-/* Protocol constants shared by the firmware and the host (the message layouts are in proto/*.lcm). */
+/* Protocol constants shared by the firmware and the host (the message layouts are the .lcm files of proto). */
 #ifndef CIB_PROTOCOL_H
 #define CIB_PROTOCOL_H
 

@@ -1,0 +1,290 @@
+#include "session_runner.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "bus/bridge.h"
+#include "bus/channels.h"
+#include "cib/block_solution.hpp"
+#include "cib/frame_meta.hpp"
+#include "cib/session_state.hpp"
+#include "capture/synthetic_camera.h"
+#include "link/open_port.h"
+#include "render/default_scene.h"
+#include "render/scene_io.h"
+#include "station/emulator_process.h"
+#include "station/session_plan.h"
+
+extern "C" {
+#include "cib/codes.h"
+}
+
+namespace cib::station {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string TimestampId() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::gmtime(&t));
+  return buf;
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// A one-line progress bar on a terminal; a line per tenth of the block otherwise (logs, CI).
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled), tty_(::isatty(STDERR_FILENO)) {}
+  void Block(int block, int done, int total) {
+    if (!enabled_ || total <= 0) return;
+    const int width = 30, filled = done * width / total;
+    if (tty_) {
+      std::fprintf(stderr, "\r  block %-2s [%s%s] %3d/%d stops", block == 0 ? "I" : "II",
+                   std::string(static_cast<size_t>(filled), '#').c_str(),
+                   std::string(static_cast<size_t>(width - filled), '.').c_str(), done, total);
+      if (done == total) std::fprintf(stderr, "\n");
+    } else if (done == total || done * 10 / total != last_tenth_) {
+      std::fprintf(stderr, "  block %s: %d/%d stops\n", block == 0 ? "I" : "II", done, total);
+    }
+    last_tenth_ = done * 10 / total;
+    std::fflush(stderr);
+  }
+  void Line(const std::string& s) {
+    if (!enabled_) return;
+    std::fprintf(stderr, "%s\n", s.c_str());
+  }
+
+ private:
+  bool enabled_, tty_;
+  int last_tenth_ = -1;
+};
+
+void WriteReport(const std::string& path, const std::string& session_dir, const AcquisitionSummary& s,
+                 const std::string& outcome) {
+  std::ostringstream r;
+  r << "CIB Station session report\n"
+    << "session: " << session_dir << "\n"
+    << "outcome: " << outcome << "\n\n"
+    << "acquisition\n"
+    << "  stops with a usable frame: " << s.good_stops << "\n"
+    << "  frames stored:             " << s.frames_stored << "\n"
+    << "  re-shot stops:             " << s.reshoots << "\n"
+    << "  flagged stops:             " << s.flagged << "\n"
+    << "  frames without a trigger:  " << s.orphans << " (kept in frames/orphan-*.png)\n"
+    << "  missed exposures:          " << s.missed_exposures << "\n"
+    << "  firmware resets survived:  " << s.resets << "\n"
+    << "  shutter-to-frame lag:      " << s.pairing_lag_ms << " ms\n"
+    << "  block shooting time:       I " << s.block_seconds[0] << " s, II " << s.block_seconds[1] << " s\n\n"
+    << "adjustments\n";
+  for (const BlockSolution& b : s.solutions)
+    r << "  " << b.message << " (" << b.seconds << " s) -> results/" << b.blocks << ".json\n";
+  if (s.solutions.empty()) r << "  none\n";
+  WriteFileAtomic(path, r.str());
+}
+
+}  // namespace
+
+RunResult RunSession(const RunOptions& o) {
+  RunResult result;
+  Progress progress(o.progress);
+  std::unique_ptr<EmulatorProcess> emulator;
+  try {
+    StationConfig config;
+    std::string toml_text;
+    const std::string config_path = !o.resume_dir.empty() ? o.resume_dir + "/station.toml" : o.config_path;
+    if (!config_path.empty()) {
+      config = LoadStationConfig(config_path);
+      toml_text = ReadText(config_path);
+    }
+    if (!o.output.empty()) config.output_folder = o.output;
+
+    // The synthetic camera's scene (and what the measurement knows of the targets).
+    render::Scene scene = config.scene.empty() ? render::DefaultScene() : render::ReadSceneFile(config.scene);
+    const SessionPlan plan = PlanFromConfig(config);
+    const json description = SessionDescription(scene, plan, config.drive);
+
+    if (o.emulator) {
+      std::vector<std::string> args = {"--microsteps-per-rev=" + std::to_string(config.drive.microsteps_per_rev),
+                                       "--gear-ratio=" + std::to_string(config.drive.gear_ratio)};
+      args.insert(args.end(), o.emulator_args.begin(), o.emulator_args.end());
+      const std::string link = (fs::temp_directory_path() / ("cib-emulator-" + std::to_string(::getpid()))).string();
+      emulator = std::make_unique<EmulatorProcess>(
+          o.emulator_program.empty() ? EmulatorProcess::DefaultProgram() : o.emulator_program, args, link);
+      emulator->Start();
+      config.port = emulator->link_path();
+      progress.Line("emulator: " + emulator->pty() + " (" + emulator->link_path() + ")");
+    }
+
+    std::optional<SessionStore> store;
+    std::optional<SessionState> resume;
+    if (!o.resume_dir.empty()) {
+      resume = SessionStore::Load(o.resume_dir);
+      for (const auto& w : resume->warnings) progress.Line("resume: " + w);
+      store.emplace(SessionStore::OpenForAppend(o.resume_dir));
+    } else {
+      store.emplace(SessionStore::Create(config.output_folder, o.session_id.empty() ? TimestampId() : o.session_id,
+                                         plan, toml_text));
+    }
+    result.session_dir = store->dir();
+    progress.Line("session: " + result.session_dir);
+    WriteFileAtomic(store->dir() + "/session.json", description.dump(1) + "\n");
+
+    // The LCM bus: optional, a bus that cannot start is reported and the session goes on.
+    std::unique_ptr<bus::Bridge> bridge;
+    if (o.bus) {
+      try {
+        bridge = std::make_unique<bus::Bridge>(
+            config.lcm_url,
+            [](const cib::station_command&, bus::Bridge::Reply reply) {
+              reply(CIB_ERR_BUSY, "", "a session is running: commands go to cibd");
+            },
+            [&](const std::string& e) { progress.Line("bus: " + e); });
+        bridge->Start();
+      } catch (const std::exception& e) {
+        progress.Line(std::string("bus: not available (") + e.what() + "); continuing without it");
+        bridge.reset();
+      }
+    }
+
+    Inbox inbox;
+    if (bridge)
+      inbox.SetObserver([&](const link::Incoming& m) { bridge->RepublishFirmware(m.type, m.payload.data(), m.payload.size()); });
+    link::PortSelector sel;
+    sel.path = config.port;
+    sel.usb_vid = config.usb_vid;
+    sel.usb_pid = config.usb_pid;
+    sel.serial = config.usb_serial;
+    link::LinkOptions lo;
+    if (config.heartbeat_timeout_ms > 0) {
+      // A tenth of the firmware's timeout; the emulator's clock may run `--speed` times faster than
+      // the wall, so its timeout is that much shorter in wall time.
+      double speed = 1.0;
+      for (const std::string& a : o.emulator_args)
+        if (a.rfind("--speed=", 0) == 0) speed = std::max(1.0, std::atof(a.c_str() + 8));
+      lo.heartbeat_period_ms = std::max(10, static_cast<int>(config.heartbeat_timeout_ms / (10.0 * speed)));
+    }
+    link::Link lnk([sel] { return link::OpenStationPort(sel); }, lo, inbox.Callbacks());
+    lnk.Start();
+
+    std::unique_ptr<capture::CameraSource> camera;
+    if (config.camera_source == "synthetic") {
+      capture::SyntheticCameraOptions co;
+      co.drop_rate = o.camera_drop_rate;
+      camera = std::make_unique<capture::SyntheticCamera>(scene, config.drive, co);
+    } else {
+      camera = capture::OpenCameraSource(config.camera_source);
+    }
+
+    AcquisitionCallbacks cb;
+    cb.on_state = [&](const std::string& state, const std::string& message) {
+      progress.Line("[" + state + "] " + message);
+      if (bridge) {
+        cib::session_state st{};
+        st.utime = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+        st.session = store->dir();
+        st.state = state;
+        st.message = message;
+        st.block = -1;
+        bridge->Publish(bus::kSessionChannel, st);
+      }
+    };
+    cb.on_progress = [&](int block, int done, int total) { progress.Block(block, done, total); };
+    cb.on_frame = [&](const FrameRecord& r, const measure::FrameQuality& q) {
+      if (!q.usable()) {
+        std::string flags;
+        for (const auto& f : q.flags) flags += " " + f;
+        progress.Line("  " + r.image_id + ": unusable frame (" + flags.substr(flags.empty() ? 0 : 1) + ")");
+      }
+      if (bridge) {
+        cib::frame_meta fm{};
+        fm.utime = r.t_exposure_host_us;
+        fm.session = store->dir();
+        fm.image_id = r.image_id;
+        fm.block = static_cast<int16_t>(r.block);
+        fm.stop = static_cast<int16_t>(r.stop);
+        fm.attempt = static_cast<int8_t>(r.attempt);
+        fm.position = r.position;
+        fm.alpha_deg = r.alpha_deg;
+        fm.alpha_sigma_deg = r.alpha_sigma_deg;
+        fm.t_exposure_host_us = r.t_exposure_host_us;
+        fm.path = r.file;
+        bridge->Publish(bus::kFrameChannel, fm);
+      }
+    };
+    cb.on_solution = [&](const BlockSolution& s) {
+      progress.Line("  adjustment " + s.message);
+      if (bridge) {
+        cib::block_solution bs{};
+        bs.utime = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+        bs.session = store->dir();
+        bs.blocks = s.blocks;
+        bs.converged = s.converged;
+        bs.iterations = s.iterations;
+        bs.sigma0 = s.sigma0;
+        bs.redundancy = s.redundancy;
+        bs.n_points = s.n_points;
+        bs.n_observations = s.n_observations;
+        bs.n_rejected = s.n_rejected;
+        bs.mean_point_sigma_m = s.mean_point_sigma_m;
+        bs.solve_seconds = s.seconds;
+        bs.result_path = "results/" + s.blocks + ".json";
+        bridge->Publish(bus::kSolutionChannel, bs);
+      }
+    };
+    cb.wait_for_turn = [&](int) {
+      if (!o.wait_for_operator) return true;
+      std::fprintf(stderr, "Turn the camera 180 degrees on the bar, then press Enter (q to stop): ");
+      std::string answer;
+      if (!std::getline(std::cin, answer)) return false;
+      return answer != "q";
+    };
+
+    Acquisition acq(config, lnk, inbox, *camera, *store, description, cb);
+    std::string outcome = "complete";
+    try {
+      result.summary = acq.Run(resume ? &*resume : nullptr);
+    } catch (const AcquisitionError& e) {
+      outcome = std::string("stopped: ") + e.what();
+      store->SetState("fault");
+      store->RecordEvent("stopped", {{"message", e.what()}, {"code", e.code()}});
+      result.exit_code = 1;
+    }
+    lnk.Stop();
+    if (bridge) bridge->Stop();
+    result.report_path = store->dir() + "/report.txt";
+    WriteReport(result.report_path, store->dir(), result.summary, outcome);
+    const bool converged = !result.summary.solutions.empty() && result.summary.solutions.back().converged;
+    if (result.exit_code == 0 && !converged) result.exit_code = 1;
+    result.message = outcome;
+    if (!result.summary.solutions.empty()) result.message += "; " + result.summary.solutions.back().message;
+  } catch (const ConfigError& e) {
+    result.exit_code = 2;
+    result.message = e.what();
+  } catch (const render::SceneError& e) {
+    result.exit_code = 2;
+    result.message = std::string("scene: ") + e.what();
+  } catch (const std::exception& e) {
+    result.exit_code = result.exit_code ? result.exit_code : 1;
+    result.message = e.what();
+  }
+  return result;
+}
+
+}  // namespace cib::station

@@ -1,0 +1,44 @@
+// Everything a session needs, put together: the station configuration, the emulator (for a
+// simulated session), the serial link, the camera, the LCM bus, the session directory and the
+// acquisition flow; terminal progress and the final report. `cib run`, `cib resume` and `cibd`
+// call this; they only parse their options.
+#ifndef CIB_STATION_SESSION_RUNNER_H
+#define CIB_STATION_SESSION_RUNNER_H
+
+#include <string>
+#include <vector>
+
+#include "station/acquisition.h"
+#include "station/station_config.h"
+
+namespace cib::station {
+
+struct RunOptions {
+  std::string config_path;               // station.toml ("" = defaults)
+  std::string session_id;                // "" = from the date and time
+  std::string output;                    // overrides [output] folder
+  std::string resume_dir;                // resume this session instead of starting one
+  bool emulator = false;                 // start cibfw-sim and connect to it
+  std::string emulator_program;          // "" = EmulatorProcess::DefaultProgram()
+  std::vector<std::string> emulator_args;  // extra --name=value settings for it
+  bool wait_for_operator = true;         // prompt before block II (false: the camera is turned already)
+  double camera_drop_rate = 0.0;         // synthetic camera: share of exposures without a frame
+  bool bus = true;                       // publish on the LCM bus (a bus that cannot start is a warning)
+  bool progress = true;                  // terminal progress bars
+};
+
+struct RunResult {
+  int exit_code = 0;           // 0 complete, 1 stopped by a fault or not converged, 2 bad input
+  std::string session_dir;
+  std::string report_path;     // SESSION/report.txt
+  AcquisitionSummary summary;
+  std::string message;         // one line: what happened
+};
+
+// Runs (or resumes) a session; never throws for user or station problems: they become the exit
+// code and the message, which is also printed.
+RunResult RunSession(const RunOptions& options);
+
+}  // namespace cib::station
+
+#endif
