@@ -1,0 +1,238 @@
+// End to end: complete 2 x 30-stop sessions against the firmware emulator with the synthetic
+// camera, and the fault campaign of issue 6 — each case a test: link byte errors and drops, the
+// camera dropping frames, a stuck home switch, a firmware reset mid-block, the emulator killed and
+// restarted mid-block, the station process killed and the session resumed. Every session must
+// complete (or stop with a clear fault), and no frame may be lost, duplicated or paired with the
+// wrong stop.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <thread>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "render/default_scene.h"
+#include "render/frame_renderer.h"
+#include "station/emulator_process.h"
+#include "station/session_plan.h"
+#include "station/session_runner.h"
+#include "station/session_store.h"
+
+namespace cib::station {
+namespace {
+namespace fs = std::filesystem;
+
+class StationSession : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() /
+            ("cib_e2e_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(root_);
+  }
+
+  RunOptions Options(std::vector<std::string> emulator_args = {}) {
+    RunOptions o;
+    o.emulator = true;
+    o.emulator_program = CIB_EMULATOR_PATH;
+    o.emulator_args = {"--speed=8"};
+    o.emulator_args.insert(o.emulator_args.end(), emulator_args.begin(), emulator_args.end());
+    o.output = (root_ / "sessions").string();
+    o.session_id = "s";
+    o.wait_for_operator = false;
+    o.bus = false;
+    o.progress = false;
+    return o;
+  }
+
+  // Checks the stored session: one usable frame per stop at the stop's commanded position, alpha
+  // within one microstep of the commanded angle, no stop twice with the same attempt.
+  void CheckFrames(const std::string& dir, int expected_stops = 60) {
+    const SessionState st = SessionStore::Load(dir);
+    const Drive drive;  // the default configuration of these tests
+    std::set<std::pair<int, int>> stops;
+    std::set<std::string> files;
+    for (const FrameRecord& f : st.frames) {
+      ASSERT_GE(f.block, 0);
+      ASSERT_LT(f.block, static_cast<int>(st.plan.stops.size()));
+      const int32_t commanded = st.plan.stops[static_cast<size_t>(f.block)][static_cast<size_t>(f.stop)];
+      EXPECT_LE(std::abs(f.position - commanded), 1) << f.image_id;
+      EXPECT_NEAR(f.alpha_deg, drive.Degrees(commanded), drive.ResolutionDeg()) << f.image_id;
+      EXPECT_TRUE(files.insert(f.file).second) << "two records for " << f.file;
+      stops.insert({f.block, f.stop});
+    }
+    EXPECT_EQ(static_cast<int>(stops.size()), expected_stops);
+  }
+
+  // The frame stored for a stop shows that stop: it correlates better with a fresh render at the
+  // stop's angle than with renders at the neighbouring stops' angles.
+  void CheckImagesShowTheirStops(const std::string& dir) {
+    const SessionState st = SessionStore::Load(dir);
+    const render::Scene scene = render::DefaultScene();
+    const render::FrameRenderer renderer(scene);
+    const Drive drive;
+    int checked = 0;
+    for (int b = 0; b < 2; ++b)
+      for (int k = 2; k < 30; k += 9) {
+        const FrameRecord* f = st.FrameOf(b, k);
+        ASSERT_NE(f, nullptr);
+        cv::Mat stored = cv::imread(dir + "/" + f->file, cv::IMREAD_GRAYSCALE);
+        ASSERT_FALSE(stored.empty());
+        auto score = [&](int stop) {
+          const double alpha = drive.Degrees(st.plan.stops[static_cast<size_t>(b)][static_cast<size_t>(stop)]);
+          render::FrameConditions c;
+          c.noise_grey = 0;
+          cv::Mat r = renderer.Render(render::BlockPose(scene.blocks[static_cast<size_t>(b)], alpha), c).image;
+          cv::Mat result;
+          cv::matchTemplate(stored, r, result, cv::TM_CCOEFF_NORMED);
+          return result.at<float>(0, 0);
+        };
+        const float own = score(k), before = score(k - 1), after = score(k + 1);
+        EXPECT_GT(own, before) << f->image_id;
+        EXPECT_GT(own, after) << f->image_id;
+        EXPECT_GT(own, 0.8f) << f->image_id;
+        ++checked;
+      }
+    EXPECT_EQ(checked, 8);
+  }
+
+  int CountLines(const fs::path& p) {
+    std::ifstream f(p);
+    int n = 0;
+    std::string line;
+    while (std::getline(f, line)) n += !line.empty();
+    return n;
+  }
+
+  fs::path root_;
+};
+
+TEST_F(StationSession, CompleteSessionPairsEveryFrameWithItsStopAndAdjusts) {
+  const RunResult r = RunSession(Options());
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  EXPECT_EQ(r.summary.good_stops, 60);
+  EXPECT_EQ(r.summary.flagged, 0);
+  EXPECT_EQ(r.summary.orphans, 0);
+  ASSERT_EQ(r.summary.solutions.size(), 2u);
+  EXPECT_EQ(r.summary.solutions[0].blocks, "I");
+  EXPECT_EQ(r.summary.solutions[1].blocks, "I+II");
+  EXPECT_TRUE(r.summary.solutions[1].converged);
+  EXPECT_GT(r.summary.solutions[1].n_observations, 200);
+  // The observations' sigma come from the matching: sigma0 must be of order one.
+  EXPECT_GT(r.summary.solutions[1].sigma0, 0.5);
+  EXPECT_LT(r.summary.solutions[1].sigma0, 2.0);
+  CheckFrames(r.session_dir);
+  CheckImagesShowTheirStops(r.session_dir);
+  EXPECT_TRUE(fs::exists(r.report_path));
+  EXPECT_TRUE(fs::exists(fs::path(r.session_dir) / "results" / "I+II.json"));
+  EXPECT_TRUE(fs::exists(fs::path(r.session_dir) / "project.json"));
+}
+
+TEST_F(StationSession, LinkByteErrorsAndDropsLoseNothing) {
+  const RunResult r = RunSession(Options({"--rx-corrupt=0.001", "--tx-corrupt=0.001", "--rx-drop=0.001",
+                                          "--tx-drop=0.001", "--seed=5"}));
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  EXPECT_EQ(r.summary.good_stops, 60);
+  EXPECT_EQ(r.summary.flagged, 0);
+  CheckFrames(r.session_dir);
+}
+
+TEST_F(StationSession, ACameraDroppingFramesIsReShot) {
+  RunOptions o = Options();
+  o.camera_drop_rate = 0.05;
+  const RunResult r = RunSession(o);
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  EXPECT_EQ(r.summary.good_stops, 60);
+  EXPECT_GT(r.summary.reshoots, 0);
+  EXPECT_EQ(r.summary.flagged, 0);
+  CheckFrames(r.session_dir);
+}
+
+TEST_F(StationSession, AStuckHomeSwitchStopsTheSessionWithItsFault) {
+  const RunResult r = RunSession(Options({"--switch-stuck=1"}));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.message.find("FAULT_HOME_NOT_FOUND"), std::string::npos) << r.message;
+  EXPECT_EQ(r.summary.frames_stored, 0);
+  std::ifstream report(r.report_path);
+  std::stringstream ss;
+  ss << report.rdbuf();
+  EXPECT_NE(ss.str().find("FAULT_HOME_NOT_FOUND"), std::string::npos);
+}
+
+TEST_F(StationSession, AFirmwareResetMidBlockIsResumedAtTheFirstMissingStop) {
+  // Virtual time: homing takes a few seconds, a stop about 1.3 s: 15 s is inside block I.
+  const RunResult r = RunSession(Options({"--reset-at-us=15000000"}));
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  EXPECT_EQ(r.summary.resets, 1);
+  EXPECT_EQ(r.summary.good_stops, 60);
+  CheckFrames(r.session_dir);
+}
+
+TEST_F(StationSession, TheEmulatorKilledAndRestartedMidBlock) {
+  const std::string link = (root_ / "pty").string();
+  EmulatorProcess emulator(CIB_EMULATOR_PATH, {"--speed=8"}, link);
+  emulator.Start();
+  std::ofstream(root_ / "station.toml") << "[station]\nport = \"" << link << "\"\n";
+  RunOptions o = Options();
+  o.emulator = false;
+  o.config_path = (root_ / "station.toml").string();
+  RunResult r;
+  std::thread session([&] { r = RunSession(o); });
+  const fs::path frames = root_ / "sessions" / "s" / "frames.jsonl";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+  while (CountLines(frames) < 10 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_GE(CountLines(frames), 10);
+  emulator.Kill();  // the board is gone
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  emulator.Start();  // and back, reset, at the same path
+  session.join();
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  EXPECT_GE(r.summary.resets, 1);
+  EXPECT_EQ(r.summary.good_stops, 60);
+  CheckFrames(r.session_dir);
+}
+
+TEST_F(StationSession, TheStationProcessKilledAndTheSessionResumed) {
+  const std::string cib = CIB_CLI_PATH;
+  const std::string out = (root_ / "sessions").string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string emu = std::string("--emulator-program=") + CIB_EMULATOR_PATH;
+    ::execl(cib.c_str(), cib.c_str(), "run", "--emulator", emu.c_str(), "--emulator-arg=--speed=8", "--yes", "--no-bus",
+            "--no-progress", "--output", out.c_str(), "--session", "s", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const fs::path frames = root_ / "sessions" / "s" / "frames.jsonl";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+  while (CountLines(frames) < 40 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ::kill(pid, SIGKILL);  // no chance to clean up: as a crash or a power cut of the station computer
+  ::waitpid(pid, nullptr, 0);
+  const int before = CountLines(frames);
+  ASSERT_GE(before, 40);
+  ASSERT_LT(before, 60) << "the session ended before it could be killed";
+
+  RunOptions o = Options();
+  o.resume_dir = (root_ / "sessions" / "s").string();
+  const RunResult r = RunSession(o);
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  CheckFrames(r.session_dir);
+  // Only the stops without a frame were shot again.
+  EXPECT_LE(CountLines(frames), 60 + 2);  // at most the frame in flight at the kill is shot twice
+}
+
+}  // namespace
+}  // namespace cib::station
