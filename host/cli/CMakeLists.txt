@@ -6,7 +6,7 @@ if(NOT CLI11_FOUND)
 endif()
 
 add_executable(cib cib_main.cc commands.cc)
-foreach(cmd adjust simulate report render measure calibrate run daemon_client replay resume export)
+foreach(cmd adjust simulate report render measure calibrate run daemon_client replay resume export ports)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_${cmd}.cc)
     target_sources(cib PRIVATE cmd_${cmd}.cc)
   endif()
