@@ -24,7 +24,11 @@ def main():
     tp = {p["id"]: p for p in truth["points"]}
     z, err = [], []
     for p in res["points"]:
-        q = tp[p["id"]]
+        q = tp.get(p["id"])
+        if q is None:  # a point the measurement named itself (uncoded): the nearest true point
+            q = min(tp.values(), key=lambda t: sum((p[k] - t[k]) ** 2 for k in "XYZ"))
+            if sum((p[k] - q[k]) ** 2 for k in "XYZ") > 0.25:
+                continue
         for i, k in enumerate("XYZ"):
             e = p[k] - q[k]
             err.append(e * e)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The numbers of docs/bench/measure.md:
-#   1. end to end (render 2 x 30, measure, adjust) on the default scene at noise 2, seeds 1..N
+#   1. end to end (render 2 x 30, measure, adjust) on the default scene at noise 2, seeds 1..N,
+#      and on the mixed scene (uncoded and retro targets), seeds 1..3
 #   2. measurement accuracy at other noise and blur levels (seed 1)
 #   3. per-frame speed at 1.3 MP and 12 MP on one core (cib_measure_speed)
 #   tools/bench/measure/run_bench.sh CIB SPEED_BIN [N] [WORKDIR]
@@ -14,6 +15,11 @@ for s in $(seq 1 "$N"); do
   "$HERE/e2e.sh" "$CIB" "$WORK/e2e-$s" "$s" 2 0.5 >/dev/null
 done
 python3 "$HERE/summarize.py" "$WORK"/e2e-*
+echo "== end to end, mixed scene (18 uncoded/retro targets, guided procedure), seeds 1..3"
+for s in 1 2 3; do
+  SCENE="$HERE/../../scenes/experiment1-mixed.json" "$HERE/e2e.sh" "$CIB" "$WORK/mixed-$s" "$s" 2 0.5 >/dev/null
+done
+python3 "$HERE/summarize.py" "$WORK"/mixed-*
 echo "== measurement at other conditions (seed 1)"
 for cond in "0 0.5" "4 0.5" "2 1.0" "2 1.5"; do
   set -- $cond
