@@ -12,6 +12,7 @@ namespace {
 
 struct MeasureArgs {
   std::string dir, out;
+  double max_blur = -1;
 };
 
 cib::cli::CommandRegistrar reg("measure", [](CLI::App& app) -> cib::cli::RunFn {
@@ -19,8 +20,11 @@ cib::cli::CommandRegistrar reg("measure", [](CLI::App& app) -> cib::cli::RunFn {
   auto* cmd = app.add_subcommand("measure", "measure a session folder of frames into a cib-project/1 document");
   cmd->add_option("dir", args->dir, "session folder (session.json and frames)")->required();
   cmd->add_option("--out", args->out, "output project file (cib-project/1)")->required();
+  cmd->add_option("--max-blur", args->max_blur, "frames with a larger edge spread (Gaussian sigma, px) are set aside; default 1.6");
   return [args]() -> int {
-    const cib::measure::SessionMeasurer m = cib::measure::MeasureFolder(args->dir);
+    cib::measure::MeasureOptions opt;
+    if (args->max_blur > 0) opt.max_blur_sigma_px = args->max_blur;
+    const cib::measure::SessionMeasurer m = cib::measure::MeasureFolder(args->dir, opt);
     const nlohmann::json project = m.Project();
     std::ofstream out(args->out);
     if (!out) {

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <fstream>
 
+#include "render/default_scene.h"
+
 namespace cib::render {
 namespace {
 
@@ -75,8 +77,13 @@ Scene SceneFromJson(const json& doc) {
     s.imaging.background = Num(im, "background", f, s.imaging.background);
     s.imaging.white_grey = Num(im, "white_grey", f, s.imaging.white_grey);
   }
-  if (!doc.contains("blocks") || !doc.at("blocks").is_array()) throw SceneError("blocks", "missing or not an array");
-  for (size_t i = 0; i < doc.at("blocks").size(); ++i) {
+  if (!doc.contains("blocks")) {
+    // No block plan: the thesis's two blocks of 30 stops of 12 deg, block II turned 180 deg.
+    s.blocks = DefaultScene().blocks;
+  } else if (!doc.at("blocks").is_array()) {
+    throw SceneError("blocks", "must be an array");
+  }
+  for (size_t i = 0; doc.contains("blocks") && i < doc.at("blocks").size(); ++i) {
     const json& b = doc.at("blocks")[i];
     const std::string f = "blocks[" + std::to_string(i) + "]";
     BlockPlan p;

@@ -48,6 +48,16 @@ TEST(SceneIo, ErrorsNameTheField) {
   }
 }
 
+TEST(SceneIo, WithoutBlockPlanTheThesisTwoByThirty) {
+  nlohmann::json doc = SceneToJson(DefaultScene());
+  doc.erase("blocks");
+  const Scene s = SceneFromJson(doc);
+  ASSERT_EQ(s.blocks.size(), 2u);
+  EXPECT_EQ(s.blocks[0].stops, 30);
+  EXPECT_EQ(s.blocks[1].stops, 30);
+  EXPECT_NEAR(s.blocks[1].phi_deg - s.blocks[0].phi_deg, 180.0, 2.0);
+}
+
 TEST(DefaultScene, LikeExperimentOne) {
   const Scene s = DefaultScene();
   int pole_targets = 0;
