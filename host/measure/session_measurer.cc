@@ -221,6 +221,30 @@ void SessionMeasurer::CheckStops(int block) {
     worst_frame->quality.flags.push_back("wrong_stop");
     excluded.insert(bm.images[worst_frame->image].id);
   }
+  // A frame next to a wrong one may have been condemned only because its points' other views
+  // included the wrong frame: check each set-aside frame again against the frames still trusted,
+  // and take it back if it now fits.
+  for (bool changed = true; changed;) {
+    changed = false;
+    std::vector<const FrameState*> trusted;
+    for (const auto& im : bm.images) {
+      const FrameState& f = frames_.at(im.id);
+      if (f.quality.usable() && !excluded.count(im.id)) trusted.push_back(&f);
+    }
+    for (const auto& im : bm.images) {
+      if (!excluded.count(im.id)) continue;
+      FrameState& f = frames_.at(im.id);
+      const double r = StopResidual(f, block, im.alpha_deg, trusted);
+      if (r >= 0 && r <= limit_px) {
+        f.quality.flags.erase(std::find(f.quality.flags.begin(), f.quality.flags.end(), std::string("wrong_stop")));
+        f.quality.alpha_offset_deg = 0;
+        f.quality.stop_check_px = r;
+        excluded.erase(im.id);
+        changed = true;
+        break;
+      }
+    }
+  }
 }
 
 std::vector<FrameQuality> SessionMeasurer::Qualities() const {

@@ -99,9 +99,10 @@ TEST(SessionMeasurer, BadFramesAreReportedNotMeasured) {
   std::map<std::string, cv::Mat> by_id(s.frames.begin(), s.frames.end());
   std::map<std::string, std::string> expect = {{"I-03", "black"},      {"I-07", "saturated"}, {"I-12", "blurred"},
                                                {"I-18", "wrong_stop"}, {"I-25", "wrong_stop"}};
+  expect["II-10"] = "wrong_stop";  // block II is checked the same way
   for (const auto& [id, img] : s.frames) {
-    if (id.rfind("I-", 0) != 0) continue;
     cv::Mat f = img;
+    if (id == "II-10") f = by_id.at("II-11");
     if (id == "I-03") f = cv::Mat::zeros(img.size(), CV_8UC1);
     if (id == "I-07") img.convertTo(f, CV_8U, 4.0);
     if (id == "I-12") cv::GaussianBlur(img, f, cv::Size(0, 0), 2.5);
@@ -110,6 +111,7 @@ TEST(SessionMeasurer, BadFramesAreReportedNotMeasured) {
     m.AddFrame(id, f);
   }
   ASSERT_TRUE(m.BlockComplete("I"));
+  ASSERT_TRUE(m.BlockComplete("II"));
   for (const auto& q : m.Qualities()) {
     const auto it = expect.find(q.image);
     if (it == expect.end()) {
@@ -122,6 +124,7 @@ TEST(SessionMeasurer, BadFramesAreReportedNotMeasured) {
   for (const auto& q : m.Qualities()) {
     if (q.image == "I-18") EXPECT_NEAR(q.alpha_offset_deg, 12.0, 1.0);
     if (q.image == "I-25") EXPECT_NEAR(q.alpha_offset_deg, 24.0, 1.0);
+    if (q.image == "II-10") EXPECT_NEAR(q.alpha_offset_deg, 12.0, 1.0);
   }
   for (const auto& o : m.Observations()) EXPECT_EQ(expect.count(o.image), 0u) << o.image;
   // The project names the set-aside frames and leaves them out of the block.

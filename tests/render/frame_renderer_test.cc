@@ -2,7 +2,9 @@
 // circle centres unbiased, occlusion hides what is behind and the truth says so.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "render/frame_renderer.h"
 #include "render/target_pattern.h"
@@ -123,6 +125,28 @@ TEST(FrameRenderer, NoiseAndGainBehave) {
   c.noise_grey = 0, c.gain = 1.2;
   const cv::Mat bright = r.Render(Origin(), c).image;
   EXPECT_NEAR(bright.at<uchar>(10, 10), 1.2 * clean.at<uchar>(10, 10), 1.0);
+}
+
+TEST(FrameRenderer, MotionBlurSmearsAlongTheRows) {
+  // A bright disc on its black board: horizontal motion blur of 6 px widens the disc's
+  // horizontal edge ramp to about 6 px and leaves the vertical one sharp.
+  Scene s = TestScene();
+  s.targets = {Retro("A", 0.0, 0.0, -5.0, 0.4)};  // 40 px disc
+  const FrameRenderer r(s);
+  FrameConditions c;
+  c.noise_grey = 0, c.blur_px = 0, c.motion_blur_px = 6.0;
+  const auto f = r.Render(Origin(), c);
+  const int cu = static_cast<int>(std::lround(f.truth[0].u)), cv_ = static_cast<int>(std::lround(f.truth[0].v));
+  auto ramp = [](const std::vector<int>& p) {  // samples strictly between the two plateaus
+    const int lo = *std::min_element(p.begin(), p.end()), hi = *std::max_element(p.begin(), p.end());
+    int n = 0;
+    for (int x : p) n += (x > lo + 0.1 * (hi - lo) && x < hi - 0.1 * (hi - lo));
+    return n;
+  };
+  std::vector<int> row, col;
+  for (int k = 8; k < 32; ++k) row.push_back(f.image.at<uchar>(cv_, cu + k)), col.push_back(f.image.at<uchar>(cv_ + k, cu));
+  EXPECT_GE(ramp(row), 4);
+  EXPECT_LE(ramp(col), 1);
 }
 
 }  // namespace
