@@ -33,6 +33,11 @@ struct AdjustOptions {
   int max_snoop_rounds = 100;
   double hard_distance_sigma_m = 1e-7;  // sigma that stands for a hard distance constraint (sigma 0 in the input)
   bool verbose = false;
+  // Minimizer: Ceres' Levenberg-Marquardt, or our own on the Schur structure of statistics.cc (faster
+  // when every tie point is seen in many images: Ceres' block Schur elimination then dominates).
+  // kAuto uses our own above schur_lm_min_observations image observations.
+  enum class Minimizer { kAuto, kCeres, kSchurLm } minimizer = Minimizer::kAuto;
+  int schur_lm_min_observations = 20000;
   // Throws std::invalid_argument naming the bad option.
   void Check() const;
 };
@@ -169,6 +174,8 @@ class Adjustment {
   void CheckDatumStructure() const;
   void CheckDatumNumeric();
   SolveReport RunCeres(int max_iterations);
+  SolveReport RunSchurLm(int max_iterations);
+  SolveReport RunMinimizer(int max_iterations);
   SolveReport SolveStaged();
 
   Project project_;

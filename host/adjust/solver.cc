@@ -7,6 +7,7 @@
 #include <glog/logging.h>
 
 #include "adjustment.h"
+#include "statistics.h"
 
 namespace cib::adjust {
 
@@ -69,6 +70,102 @@ SolveReport Adjustment::RunCeres(int max_iterations) {
   return rep;
 }
 
+SolveReport Adjustment::RunMinimizer(int max_iterations) {
+  bool own = options_.minimizer == AdjustOptions::Minimizer::kSchurLm;
+  if (options_.minimizer == AdjustOptions::Minimizer::kAuto)
+    own = static_cast<int>(project_.observations.size()) >= options_.schur_lm_min_observations && n_eliminated_ > 0;
+  return own ? RunSchurLm(max_iterations) : RunCeres(max_iterations);
+}
+
+// Levenberg-Marquardt on the Schur structure: each iteration assembles N11, N22_j, N21_j and the
+// gradient once (StatisticsEngine::Assemble), then solves damped steps (eq. 36, 37) until one lowers
+// the cost. Same whitened residuals and free coordinates as the Ceres problem.
+SolveReport Adjustment::RunSchurLm(int max_iterations) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SolveReport rep;
+  std::vector<double> saved;
+  auto snapshot = [&]() {
+    saved.clear();
+    for (const ParamBlock& pb : params_)
+      for (int l = 0; l < pb.size; ++l) saved.push_back(pb.data[l]);
+  };
+  auto restore = [&]() {
+    size_t k = 0;
+    for (const ParamBlock& pb : params_)
+      for (int l = 0; l < pb.size; ++l) pb.data[l] = saved[k++];
+  };
+  auto cost_now = [&](double* cost) {
+    double c = 0.0, e[3];
+    std::vector<const double*> pars;
+    for (const Term& t : terms_) {
+      if (!t.active) continue;
+      pars.assign(t.blocks.begin(), t.blocks.end());
+      if (!t.cost->Evaluate(pars.data(), e, nullptr)) return false;
+      for (int r = 0; r < t.rows; ++r) c += 0.5 * e[r] * e[r];
+    }
+    *cost = c;
+    return std::isfinite(c);
+  };
+  StatisticsEngine engine(*this);
+  engine.Assemble();
+  double cost = engine.cost();
+  rep.initial_cost = cost;
+  double lambda = 1e-4;
+  int it = 0;
+  for (; it < max_iterations; ++it) {
+    bool accepted = false;
+    for (int tries = 0; tries < 30 && !accepted; ++tries) {
+      Eigen::VectorXd dx1;
+      std::vector<Eigen::Vector3d> dx2;
+      if (!engine.SolveStep(lambda, &dx1, &dx2)) {
+        lambda *= 10.0;
+        continue;
+      }
+      snapshot();
+      double step2 = 0.0, x2 = 0.0;
+      for (const ParamBlock& pb : params_)
+        for (int l = 0; l < pb.size; ++l) {
+          if (pb.col[l] < 0) continue;
+          const double d = pb.eliminated ? dx2[pb.elim_index](pb.col[l]) : dx1(pb.col[l]);
+          step2 += d * d;
+          x2 += pb.data[l] * pb.data[l];
+          pb.data[l] += d;
+        }
+      double new_cost;
+      if (cost_now(&new_cost) && new_cost <= cost) {
+        accepted = true;
+        const double rel = (cost - new_cost) / std::max(cost, 1e-300);
+        cost = new_cost;
+        lambda = std::max(lambda / 3.0, 1e-12);
+        if (rel < options_.function_tolerance ||
+            std::sqrt(step2) < options_.parameter_tolerance * (std::sqrt(x2) + options_.parameter_tolerance)) {
+          rep.converged = true;
+        }
+      } else {
+        restore();
+        lambda *= 4.0;
+      }
+    }
+    if (!accepted) {
+      // No damped step lowers the cost: at the minimum to machine precision, or stuck.
+      rep.converged = lambda > 1e6 && engine.cost() > 0.0 && std::isfinite(engine.cost());
+      rep.message = "Schur LM: no step lowers the cost";
+      break;
+    }
+    if (rep.converged) {
+      rep.message = "Schur LM: converged";
+      ++it;
+      break;
+    }
+    engine.Assemble();
+  }
+  if (rep.message.empty()) rep.message = "Schur LM: iteration limit";
+  rep.iterations = it;
+  rep.final_cost = cost;
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return rep;
+}
+
 // Thesis 6.1: with poor initial values release the parameter groups one by one: alpha (with the
 // points) first, then omega, phi, kappa, then the radii. The other groups are held at their values.
 SolveReport Adjustment::SolveStaged() {
@@ -81,7 +178,7 @@ SolveReport Adjustment::SolveStaged() {
                              {true, true, true, true}};
   for (int s = 0; s < 5; ++s) {
     Build(stages[s]);
-    const SolveReport rep = RunCeres(options_.max_iterations);
+    const SolveReport rep = RunMinimizer(options_.max_iterations);
     total.iterations += rep.iterations;
     total.seconds += rep.seconds;
     if (s == 0) total.initial_cost = rep.initial_cost;
@@ -99,7 +196,7 @@ SolveReport Adjustment::Solve() {
   const auto images0 = images_;
   const auto points0 = points_;
   const auto intr0 = intrinsics_;
-  SolveReport rep = RunCeres(options_.max_iterations);
+  SolveReport rep = RunMinimizer(options_.max_iterations);
   // A direct solve "fails" if Ceres did not converge or if the fit is far worse than the given
   // sigmas allow (a wrong local minimum: sigma0 > 10).
   int rows = 0;
@@ -165,7 +262,7 @@ int Adjustment::Snoop() {
       problem_->RemoveResidualBlock(t.id);
       ++rejected;
     }
-    const SolveReport rep = RunCeres(options_.max_iterations);
+    const SolveReport rep = RunMinimizer(options_.max_iterations);
     stats_.valid = false;
     if (!rep.converged) break;
     ComputeStatistics();

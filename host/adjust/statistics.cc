@@ -23,6 +23,13 @@ void StatisticsEngine::Assemble() {
   std::vector<double*> jac_ptrs;
   std::vector<int> tmp_cols;
   std::vector<double> tmp_jc;
+  std::vector<const double*> pars;
+  std::vector<int> order;
+  size_t total_rows = 0;
+  for (const Term& term : terms) total_rows += term.active ? term.rows : 0;
+  cols_.reserve(total_rows * 6);
+  jc_.reserve(total_rows * 6);
+  jp_.reserve(total_rows * 3);
   for (size_t t = 0; t < terms.size(); ++t) {
     const Term& term = terms[t];
     TermJ& tj = tj_[t];
@@ -40,7 +47,7 @@ void StatisticsEngine::Assemble() {
       jac_ptrs.push_back(jac_buf.data() + off);
       off += static_cast<size_t>(term.rows) * params[adj_.ParamIndex(b)].size;
     }
-    std::vector<const double*> pars(term.blocks.begin(), term.blocks.end());
+    pars.assign(term.blocks.begin(), term.blocks.end());
     if (!term.cost->Evaluate(pars.data(), tj.e, jac_ptrs.data()))
       throw std::runtime_error("statistics: residual " + term.label + " cannot be evaluated (point behind the camera?)");
     // Reduced columns, in ascending order, with the Jacobian entries.
@@ -55,7 +62,7 @@ void StatisticsEngine::Assemble() {
         if (pb.col[l] >= 0) tmp_cols.push_back(pb.col[l]);
     }
     tj.k = static_cast<int>(tmp_cols.size());
-    std::vector<int> order(tj.k);
+    order.resize(tj.k);
     for (int i = 0; i < tj.k; ++i) order[i] = i;
     std::sort(order.begin(), order.end(), [&](int a, int b) { return tmp_cols[a] < tmp_cols[b]; });
     tmp_jc.assign(static_cast<size_t>(tj.rows) * tj.k, 0.0);
@@ -83,23 +90,29 @@ void StatisticsEngine::Assemble() {
     }
   }
 
-  // 2. N11 from every term, N22_j and N21_j per point, then the reduction of eq. (36).
-  s_.setZero(n1_, n1_);
+  // 2. N11 and g1 from every term; N22_j, N21_j and g2_j per point (g = J^T e, the gradient).
+  n11_.setZero(n1_, n1_);
+  g1_.setZero(n1_);
+  cost_ = 0.0;
   for (size_t t = 0; t < tj_.size(); ++t) {
     const TermJ& tj = tj_[t];
-    if (!terms[t].active || tj.k == 0) continue;
+    if (!terms[t].active) continue;
+    for (int r = 0; r < tj.rows; ++r) cost_ += 0.5 * tj.e[r] * tj.e[r];
+    if (tj.k == 0) continue;
     const int* c = cols_.data() + tj.col_off;
     const double* a = jc_.data() + tj.jc_off;
     for (int r = 0; r < tj.rows; ++r) {
       const double* ar = a + r * tj.k;
-      for (int i = 0; i < tj.k; ++i)
-        for (int j = 0; j < tj.k; ++j) s_(c[i], c[j]) += ar[i] * ar[j];
+      for (int i = 0; i < tj.k; ++i) {
+        g1_(c[i]) += ar[i] * tj.e[r];
+        for (int j = 0; j < tj.k; ++j) n11_(c[i], c[j]) += ar[i] * ar[j];
+      }
     }
   }
   point_cols_.assign(ne, {});
-  n22_inv_.assign(ne, Eigen::Matrix3d::Zero());
-  w_.assign(ne, Eigen::MatrixXd());
-  point_singular_.assign(ne, false);
+  n22_.assign(ne, Eigen::Matrix3d::Zero());
+  n21_.assign(ne, Eigen::MatrixXd());
+  g2_.assign(ne, Eigen::Vector3d::Zero());
   for (int j = 0; j < ne; ++j) {
     std::vector<int>& pc = point_cols_[j];
     for (int t : point_terms_[j]) {
@@ -109,33 +122,77 @@ void StatisticsEngine::Assemble() {
     std::sort(pc.begin(), pc.end());
     pc.erase(std::unique(pc.begin(), pc.end()), pc.end());
     const int k = static_cast<int>(pc.size());
-    Eigen::Matrix3d n22 = Eigen::Matrix3d::Zero();
-    Eigen::MatrixXd n21 = Eigen::MatrixXd::Zero(3, k);
+    Eigen::Matrix3d& n22 = n22_[j];
+    Eigen::MatrixXd& n21 = n21_[j];
+    n21.setZero(3, k);
+    std::vector<int> pos;
     for (int t : point_terms_[j]) {
       const TermJ& tj = tj_[t];
       const double* jp = jp_.data() + tj.jp_off;
       const double* a = jc_.data() + tj.jc_off;
       const int* c = cols_.data() + tj.col_off;
+      pos.resize(tj.k);
+      for (int i = 0; i < tj.k; ++i) pos[i] = static_cast<int>(std::lower_bound(pc.begin(), pc.end(), c[i]) - pc.begin());
       for (int r = 0; r < tj.rows; ++r) {
         const Eigen::Map<const Eigen::Vector3d> ap(jp + r * 3);
         n22 += ap * ap.transpose();
-        for (int i = 0; i < tj.k; ++i) {
-          const int pos = static_cast<int>(std::lower_bound(pc.begin(), pc.end(), c[i]) - pc.begin());
-          n21.col(pos) += ap * a[r * tj.k + i];
-        }
+        g2_[j] += ap * tj.e[r];
+        for (int i = 0; i < tj.k; ++i) n21.col(pos[i]) += ap * a[r * tj.k + i];
       }
     }
+  }
+  Reduce(0.0);
+}
+
+// The reduction of eq. (36) with Marquardt damping lambda on the diagonal of N (0: plain).
+void StatisticsEngine::Reduce(double lambda) {
+  const int ne = static_cast<int>(n22_.size());
+  s_ = n11_;
+  if (lambda > 0.0) s_.diagonal() *= (1.0 + lambda);
+  n22_inv_.assign(ne, Eigen::Matrix3d::Zero());
+  w_.assign(ne, Eigen::MatrixXd());
+  point_singular_.assign(ne, false);
+  for (int j = 0; j < ne; ++j) {
+    Eigen::Matrix3d n22 = n22_[j];
+    if (lambda > 0.0) n22.diagonal() *= (1.0 + lambda);
     Eigen::LLT<Eigen::Matrix3d> llt(n22);
     if (llt.info() != Eigen::Success || !(std::abs(n22.determinant()) > 1e-18 * std::pow(n22.trace(), 3))) {
       point_singular_[j] = true;
       continue;
     }
     n22_inv_[j] = llt.solve(Eigen::Matrix3d::Identity());
-    w_[j] = n22_inv_[j] * n21;
-    const Eigen::MatrixXd sub = n21.transpose() * w_[j];
+    w_[j] = n22_inv_[j] * n21_[j];
+    const std::vector<int>& pc = point_cols_[j];
+    const int k = static_cast<int>(pc.size());
+    const Eigen::MatrixXd sub = n21_[j].transpose() * w_[j];
     for (int a = 0; a < k; ++a)
       for (int b = 0; b < k; ++b) s_(pc[a], pc[b]) -= sub(a, b);
   }
+}
+
+bool StatisticsEngine::SolveStep(double lambda, Eigen::VectorXd* dx1, std::vector<Eigen::Vector3d>* dx2) {
+  Reduce(lambda);
+  const int ne = static_cast<int>(n22_.size());
+  for (int j = 0; j < ne; ++j)
+    if (point_singular_[j]) return false;
+  // (N + lambda D) dx = -g, points eliminated: S dx1 = -g1 + sum N12 N22^-1 g2 (eq. 36), then eq. 37.
+  Eigen::VectorXd rhs = -g1_;
+  for (int j = 0; j < ne; ++j) {
+    const Eigen::VectorXd add = w_[j].transpose() * g2_[j];  // N12 N22^-1 g2 on the point's columns
+    const std::vector<int>& pc = point_cols_[j];
+    for (size_t a = 0; a < pc.size(); ++a) rhs(pc[a]) += add(a);
+  }
+  Eigen::LLT<Eigen::MatrixXd> llt(s_);
+  if (llt.info() != Eigen::Success) return false;
+  *dx1 = llt.solve(rhs);
+  dx2->assign(ne, Eigen::Vector3d::Zero());
+  for (int j = 0; j < ne; ++j) {
+    const std::vector<int>& pc = point_cols_[j];
+    Eigen::VectorXd x(pc.size());
+    for (size_t a = 0; a < pc.size(); ++a) x(a) = (*dx1)(pc[a]);
+    (*dx2)[j] = -n22_inv_[j] * (g2_[j] + n21_[j] * x);
+  }
+  return dx1->allFinite();
 }
 
 std::vector<std::string> StatisticsEngine::RankDefects() const {

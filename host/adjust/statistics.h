@@ -26,6 +26,11 @@ class StatisticsEngine {
   // Names the parameters whose columns of S are (numerically) dependent; empty if S is regular.
   // Also reports tie points whose 3x3 block is singular.
   std::vector<std::string> RankDefects() const;
+  // Levenberg-Marquardt step of the assembled problem: (N + lambda diag N) dx = -J^T e, solved
+  // through the same Schur structure (eq. 36, 37). dx1: reduced columns; dx2: per eliminated point.
+  bool SolveStep(double lambda, Eigen::VectorXd* dx1, std::vector<Eigen::Vector3d>* dx2);
+  // 0.5 sum e^2 at the values of the last Assemble().
+  double cost() const { return cost_; }
   // Q11, point cofactors, redundancy numbers, residuals, standardized residuals and sigma0.
   Statistics Finish();
 
@@ -46,6 +51,13 @@ class StatisticsEngine {
   // Per eliminated point.
   std::vector<std::vector<int>> point_terms_;
   std::vector<std::vector<int>> point_cols_;     // sorted union of the reduced columns of its terms
+  void Reduce(double lambda);
+  Eigen::MatrixXd n11_;
+  Eigen::VectorXd g1_;
+  double cost_ = 0.0;
+  std::vector<Eigen::Matrix3d> n22_;
+  std::vector<Eigen::MatrixXd> n21_;
+  std::vector<Eigen::Vector3d> g2_;
   std::vector<Eigen::Matrix3d> n22_inv_;
   std::vector<Eigen::MatrixXd> w_;               // N22^-1 N21 (3 x k_j)
   std::vector<bool> point_singular_;

@@ -233,3 +233,34 @@ TEST(SelfCalibration, RecoversCameraConstantAndPrincipalPoint) {
 
 }  // namespace
 }  // namespace cib::adjust
+
+namespace cib::adjust {
+namespace {
+
+// Our Schur LM (used for large problems) reaches the same minimum as Ceres.
+TEST(SchurLm, SameMinimumAsCeres) {
+  for (BlockModel m : {BlockModel::kBasic, BlockModel::kTiltRoll}) {
+    HeikkinenScenario s = Small();
+    s.noise_px = 0.3;
+    s.model = m;
+    s.perturb_angles_deg = 1.0;
+    s.perturb_points_m = 0.1;
+    const Project p = SmallProject(s);
+    AdjustOptions a, b;
+    a.minimizer = AdjustOptions::Minimizer::kCeres;
+    b.minimizer = AdjustOptions::Minimizer::kSchurLm;
+    Adjustment ca(p, a), cb(p, b);
+    ASSERT_TRUE(ca.Solve().converged);
+    const SolveReport rb = cb.Solve();
+    ASSERT_TRUE(rb.converged) << rb.message;
+    EXPECT_FALSE(rb.staged);
+    for (int blk = 0; blk < 2; ++blk)
+      for (int k = 0; k < 4; ++k) EXPECT_NEAR(ca.block_params(blk)[k], cb.block_params(blk)[k], 1e-8);
+    for (size_t k = 0; k < p.points.size(); ++k)
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(ca.point_params(k)[c], cb.point_params(k)[c], 2e-6);  // << 1 mm sigma
+    EXPECT_NEAR(ca.statistics().sigma0, cb.statistics().sigma0, 1e-6);
+  }
+}
+
+}  // namespace
+}  // namespace cib::adjust
