@@ -329,6 +329,47 @@ void PlotPlan(const Adjustment& adj, const std::string& path) {
 }  // namespace
 #endif
 
+bool PlotLogLog(const std::vector<PlotSeries>& series, const std::string& title, const std::string& x_label,
+                const std::string& y_label, const std::string& path) {
+#ifdef CIB_HAVE_OPENCV
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (const PlotSeries& s : series)
+    for (size_t k = 0; k < s.x.size(); ++k) {
+      if (!(s.x[k] > 0 && s.y[k] > 0)) continue;
+      x0 = std::min(x0, std::log10(s.x[k]));
+      x1 = std::max(x1, std::log10(s.x[k]));
+      y0 = std::min(y0, std::log10(s.y[k]));
+      y1 = std::max(y1, std::log10(s.y[k]));
+    }
+  if (x0 > x1) return false;
+  x0 = std::floor(x0);
+  x1 = std::ceil(x1);
+  y0 = std::floor(y0);
+  y1 = std::ceil(y1);
+  Axes ax(800, 520, x0, x1, y0, y1, title, x_label + " (log10)", y_label + " (log10)");
+  const cv::Scalar colours[4] = {cv::Scalar(200, 80, 0), cv::Scalar(0, 0, 220), cv::Scalar(0, 150, 0), cv::Scalar(120, 0, 120)};
+  for (size_t i = 0; i < series.size(); ++i) {
+    const PlotSeries& s = series[i];
+    cv::Point prev;
+    bool have = false;
+    for (size_t k = 0; k < s.x.size(); ++k) {
+      if (!(s.x[k] > 0 && s.y[k] > 0)) continue;
+      const cv::Point q = ax.Px(std::log10(s.x[k]), std::log10(s.y[k]));
+      cv::circle(ax.img, q, 4, colours[i % 4], -1, cv::LINE_AA);
+      if (have) cv::line(ax.img, prev, q, colours[i % 4], 2, cv::LINE_AA);
+      prev = q;
+      have = true;
+    }
+    cv::putText(ax.img, s.name, {100, 70 + 20 * static_cast<int>(i)}, cv::FONT_HERSHEY_SIMPLEX, 0.5, colours[i % 4], 1,
+                cv::LINE_AA);
+  }
+  return cv::imwrite(path, ax.img);
+#else
+  (void)series, (void)title, (void)x_label, (void)y_label, (void)path;
+  return false;
+#endif
+}
+
 std::vector<std::string> WriteReport(const Adjustment& adj, const SolveReport& rep, const std::string& dir) {
   std::filesystem::create_directories(dir);
   std::vector<std::string> files;

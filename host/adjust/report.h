@@ -18,6 +18,14 @@ namespace cib::adjust {
 std::string ReportText(const Adjustment& adj, const SolveReport& rep);
 // Writes the summary and the plots into dir (created). Returns the files written.
 std::vector<std::string> WriteReport(const Adjustment& adj, const SolveReport& rep, const std::string& dir);
+// A named series of (x, y) points for PlotLogLog.
+struct PlotSeries {
+  std::string name;
+  std::vector<double> x, y;
+};
+// Log-log line plot of the series (e.g. time against the number of observations). False without OpenCV.
+bool PlotLogLog(const std::vector<PlotSeries>& series, const std::string& title, const std::string& x_label,
+                const std::string& y_label, const std::string& path);
 // Whether the PNG plots are available (OpenCV found at build time).
 bool ReportHasPlots();
 

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "adjustment.h"
+#include "report.h"
 
 using namespace cib::adjust;
 using nlohmann::json;
@@ -109,7 +110,35 @@ Project AsFreeBlocks(const Project& p) {
 
 }  // namespace
 
+// bench_adjust --plot SPEED.txt OUT.png: time against image observations from run_speed.sh's lines
+// "IMAGES_PER_BLOCK POINTS {ours} {pycolmap}".
+int Plot(const std::string& in_path, const std::string& out_path) {
+  std::ifstream in(in_path);
+  std::string line;
+  PlotSeries ours{"cib (circular, solve)", {}, {}}, ours_stats{"cib (circular, solve + all statistics)", {}, {}},
+      colmap{"pycolmap bundle_adjustment (solve only)", {}, {}};
+  while (std::getline(in, line)) {
+    const size_t a = line.find('{');
+    const size_t b = line.find("} {\"pycolmap");
+    if (a == std::string::npos || b == std::string::npos) continue;
+    const json o = json::parse(line.substr(a, b - a + 1));
+    const json c = json::parse(line.substr(b + 2));
+    const double n = o["image_points"].get<double>();
+    ours.x.push_back(n);
+    ours.y.push_back(o["circular"]["solve_s"].get<double>());
+    ours_stats.x.push_back(n);
+    ours_stats.y.push_back(o["circular"]["solve_with_statistics_s"].get<double>());
+    colmap.x.push_back(n);
+    colmap.y.push_back(c["ba_s"].get<double>());
+  }
+  return PlotLogLog({ours, ours_stats, colmap}, "adjustment time against image observations (one thread)",
+                    "image observations", "seconds", out_path)
+             ? 0
+             : 1;
+}
+
 int main(int argc, char** argv) {
+  if (argc == 4 && std::string(argv[1]) == "--plot") return Plot(argv[2], argv[3]);
   if (argc < 3) {
     std::cerr << "usage: bench_adjust PROJECT.json TRUTH.json [--repeat N] [--no-free]\n";
     return 2;
