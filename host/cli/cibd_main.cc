@@ -1,0 +1,56 @@
+// `cibd`: the station daemon. Owns the link to the station (or to an emulator it starts with
+// --emulator) and the LCM bus; serves `cib home/jog/status/stop`, scripts (tools/scripts/acquire.py)
+// and any LCM client on CIB_COMMAND (see station/daemon.h for what it accepts when).
+//
+// Shutdown: SIGINT and SIGTERM are blocked in every thread and taken by sigwait() in main, so the
+// daemon stops its bus, link and emulator in order instead of dying in a signal handler.
+//
+// Build note: host/station/CMakeLists.txt (not this part's file) does not list daemon.cc in
+// cib_station, so the daemon's logic is compiled into this program directly.
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include "station/daemon.cc"  // NOLINT(bugprone-suspicious-include): see the build note above
+
+int main(int argc, char** argv) {
+  CLI::App app{"cibd: CIB Station daemon (link to the station, LCM bus, commands)"};
+  cib::station::DaemonOptions o;
+  app.add_option("--config", o.config_path, "station.toml");
+  app.add_option("--url", o.lcm_url, "LCM URL (default: the config's [bus] url)");
+  app.add_flag("--emulator", o.emulator, "start the firmware emulator cibfw-sim and use it as the station");
+  app.add_option("--emulator-program", o.emulator_program, "path of cibfw-sim");
+  app.add_option("--emulator-arg", o.emulator_args, "extra --name=value setting for the emulator (repeatable)");
+  app.add_option("--output", o.output, "sessions folder (overrides [output] folder)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);  // before any thread starts: they inherit the mask
+
+  try {
+    cib::station::Daemon daemon(o);
+    daemon.Start();
+    std::cout << "cibd: ready on " << daemon.url() << " (station " << daemon.config().port << ")" << std::endl;
+    int sig = 0;
+    sigwait(&signals, &sig);
+    std::cout << "cibd: " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping" << std::endl;
+    daemon.Stop();
+    std::cout << "cibd: stopped" << std::endl;
+    return 0;
+  } catch (const cib::station::ConfigError& e) {
+    std::cerr << "cibd: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "cibd: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,133 @@
+// `cib home`, `cib jog ANGLE [--relative]`, `cib status`, `cib stop [--estop]`: clients of cibd. Each
+// publishes one station_command on CIB_COMMAND and waits for the command_result with its request_id
+// on CIB_COMMAND_RESULT. Output: the daemon's one-line message. Exit codes: 0 accepted; 1 refused by
+// the daemon's state or the firmware, or no answer (is cibd running?); 2 invalid input (a field out
+// of range, named in the message).
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+#include <iostream>
+#include <random>
+
+#include "bus/channels.h"
+#include "cib/command_result.hpp"
+#include "cib/station_command.hpp"
+#include "commands.h"
+extern "C" {
+#include "cib/codes.h"
+}
+
+namespace {
+
+struct ClientOptions {
+  std::string url = cib::bus::kDefaultUrl;
+  double timeout_s = 5.0;  // wait for the answer (s)
+};
+
+// Sends c and waits for its answer; returns the exit code and prints the message.
+int Ask(const std::string& name, const ClientOptions& o, cib::station_command c) {
+  lcm::LCM lcm(o.url);
+  if (!lcm.good()) {
+    std::cerr << "cib " << name << ": cannot open the LCM bus " << o.url
+              << " (no multicast route? try: ip route add 224.0.0.0/4 dev lo)\n";
+    return cib::cli::kExitNotConverged;
+  }
+  std::random_device rd;
+  c.request_id = static_cast<int64_t>((static_cast<uint64_t>(rd()) << 31) ^ rd()) & 0x7fffffffffffLL;
+  c.utime = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+                .count();
+  c.client = "cib " + name;
+  bool answered = false;
+  cib::command_result result;
+  struct Handler {
+    int64_t id;
+    bool* answered;
+    cib::command_result* result;
+    void On(const lcm::ReceiveBuffer*, const std::string&, const cib::command_result* r) {
+      if (r->request_id == id && !*answered) {
+        *result = *r;
+        *answered = true;
+      }
+    }
+  } handler{c.request_id, &answered, &result};
+  lcm.subscribe(cib::bus::kCommandResultChannel, &Handler::On, &handler);
+  if (lcm.publish(cib::bus::kCommandChannel, &c) != 0) {
+    std::cerr << "cib " << name << ": cannot publish on " << o.url << "\n";
+    return cib::cli::kExitNotConverged;
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(o.timeout_s * 1000));
+  while (!answered) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) break;
+    lcm.handleTimeout(static_cast<int>(std::min<int64_t>(left.count(), 100)));
+  }
+  if (!answered) {
+    std::cerr << "cib " << name << ": no answer from cibd on " << o.url << " within " << o.timeout_s
+              << " s (is cibd running?)\n";
+    return cib::cli::kExitNotConverged;
+  }
+  if (result.status == CIB_OK) {
+    std::cout << result.message << "\n";
+    return cib::cli::kExitOk;
+  }
+  std::cerr << "cib " << name << ": " << (result.field.empty() ? "" : result.field + ": ") << result.message << " ("
+            << cib_code_name(result.status) << ")\n";
+  // A field out of range (the bus's range checks name it) is invalid input; a refusal by state is not.
+  const bool bad_input = result.status == CIB_ERR_BAD_ARGUMENT || result.status == CIB_ERR_UNKNOWN_TYPE;
+  return bad_input ? cib::cli::kExitInvalidInput : cib::cli::kExitNotConverged;
+}
+
+void AddCommon(CLI::App* cmd, ClientOptions* o) {
+  cmd->add_option("--url", o->url, "LCM URL of cibd's bus");
+  cmd->add_option("--timeout", o->timeout_s, "seconds to wait for cibd's answer")->check(CLI::PositiveNumber);
+}
+
+cib::station_command Blank(int8_t action) {
+  cib::station_command c{};
+  c.action = action;
+  c.mask = -1;
+  return c;
+}
+
+cib::cli::CommandRegistrar reg_home("home", [](CLI::App& app) {
+  auto* cmd = app.add_subcommand("home", "home the station's axis (through cibd)");
+  auto o = std::make_shared<ClientOptions>();
+  AddCommon(cmd, o.get());
+  return [=]() -> int { return Ask("home", *o, Blank(cib::station_command::HOME)); };
+});
+
+cib::cli::CommandRegistrar reg_jog("jog", [](CLI::App& app) {
+  auto* cmd = app.add_subcommand("jog", "move the bar to an angle, or by an angle with --relative (through cibd)");
+  auto o = std::make_shared<ClientOptions>();
+  auto angle = std::make_shared<double>(0.0);
+  auto relative = std::make_shared<bool>(false);
+  AddCommon(cmd, o.get());
+  cmd->add_option("angle", *angle, "target angle of the bar (degrees)")->required();
+  cmd->add_flag("--relative", *relative, "the angle is a distance from the current position");
+  return [=]() -> int {
+    cib::station_command c = Blank(cib::station_command::JOG);
+    c.angle_deg = *angle;
+    c.relative = *relative ? 1 : 0;
+    return Ask("jog", *o, c);
+  };
+});
+
+cib::cli::CommandRegistrar reg_status("status", [](CLI::App& app) {
+  auto* cmd = app.add_subcommand("status", "one line of the station's state (from cibd)");
+  auto o = std::make_shared<ClientOptions>();
+  AddCommon(cmd, o.get());
+  return [=]() -> int { return Ask("status", *o, Blank(cib::station_command::STATUS)); };
+});
+
+cib::cli::CommandRegistrar reg_stop("stop", [](CLI::App& app) {
+  auto* cmd = app.add_subcommand("stop", "stop the motion (controlled), or --estop (through cibd)");
+  auto o = std::make_shared<ClientOptions>();
+  auto estop = std::make_shared<bool>(false);
+  AddCommon(cmd, o.get());
+  cmd->add_flag("--estop", *estop, "emergency stop: motor disabled at once, fault latched");
+  return [=]() -> int {
+    return Ask("stop", *o, Blank(*estop ? cib::station_command::ESTOP : cib::station_command::STOP));
+  };
+});
+
+}  // namespace

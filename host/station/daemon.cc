@@ -1,0 +1,306 @@
+// cibd's logic: see daemon.h for the state rules.
+#include "station/daemon.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+extern "C" {
+#include "cib/codes.h"
+}
+#include "cib/clear_fault.hpp"
+#include "cib/controlled_stop.hpp"
+#include "cib/emergency_stop.hpp"
+#include "cib/home.hpp"
+#include "cib/move.hpp"
+#include "link/open_port.h"
+#include "station/acquisition.h"
+
+namespace cib::station {
+
+namespace {
+
+int64_t EpochNowUs() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+const char* FirmwareStateName(int s) {
+  switch (s) {
+    case cib::status::STATE_IDLE: return "idle";
+    case cib::status::STATE_HOMING: return "homing";
+    case cib::status::STATE_MOVING: return "moving";
+    case cib::status::STATE_BLOCK: return "block";
+    case cib::status::STATE_PAUSED: return "paused";
+    case cib::status::STATE_STOPPING: return "stopping";
+    case cib::status::STATE_FAULT: return "fault";
+    default: return "unknown";
+  }
+}
+
+}  // namespace
+
+Daemon::Daemon(DaemonOptions options) : options_(std::move(options)) {
+  if (!options_.config_path.empty()) config_ = LoadStationConfig(options_.config_path);
+  if (!options_.output.empty()) config_.output_folder = options_.output;
+  url_ = options_.lcm_url.empty() ? config_.lcm_url : options_.lcm_url;
+}
+
+Daemon::~Daemon() { Stop(); }
+
+void Daemon::Start() {
+  if (options_.emulator) {
+    std::vector<std::string> args = {"--microsteps-per-rev=" + std::to_string(config_.drive.microsteps_per_rev),
+                                     "--gear-ratio=" + std::to_string(config_.drive.gear_ratio)};
+    args.insert(args.end(), options_.emulator_args.begin(), options_.emulator_args.end());
+    const std::string link_path =
+        (std::filesystem::temp_directory_path() / ("cibd-emulator-" + std::to_string(::getpid()))).string();
+    emulator_ = std::make_unique<EmulatorProcess>(
+        options_.emulator_program.empty() ? EmulatorProcess::DefaultProgram() : options_.emulator_program, args,
+        link_path);
+    emulator_->Start();
+    config_.port = emulator_->link_path();
+  }
+  bridge_ = std::make_unique<bus::Bridge>(
+      url_, [this](const cib::station_command& c, bus::Bridge::Reply reply) { OnCommand(c, std::move(reply)); },
+      [](const std::string& e) { std::fprintf(stderr, "cibd: bus: %s\n", e.c_str()); });
+  StartLink();
+  bridge_->Start();
+}
+
+void Daemon::Stop() {
+  if (stopping_.exchange(true)) return;
+  if (bridge_) bridge_->Stop();
+  if (session_thread_.joinable()) session_thread_.join();  // RunSession has no cancel hook: it runs to its end
+  StopLink();
+  emulator_.reset();
+  bridge_.reset();
+}
+
+void Daemon::StartLink() {
+  link::PortSelector sel;
+  sel.path = config_.port;
+  sel.usb_vid = config_.usb_vid;
+  sel.usb_pid = config_.usb_pid;
+  sel.serial = config_.usb_serial;
+  link::LinkOptions lo;
+  if (config_.heartbeat_timeout_ms > 0)
+    lo.heartbeat_period_ms = std::max(10, static_cast<int>(config_.heartbeat_timeout_ms / 10.0));
+  link::Link::Callbacks cb;
+  cb.on_message = [this](const link::Incoming& m) {
+    if (bridge_) bridge_->RepublishFirmware(m);
+    cib::status st;
+    if (m.Decode(&st)) {
+      std::lock_guard<std::mutex> l(mu_);
+      status_ = st;
+      have_status_ = true;
+    }
+  };
+  // After each handshake (first connection, firmware reset, reopen) the firmware needs its
+  // configuration again; sent from a helper thread, never from the link's own thread.
+  cb.on_identified = [this](const link::IdentifyResult& r) {
+    if (r.status != CIB_OK) {
+      std::fprintf(stderr, "cibd: link: %s\n", r.message.c_str());
+      return;
+    }
+    configured_ = false;
+    std::thread([this] { Configure(); }).detach();
+  };
+  cb.on_state = [](link::LinkState s, const std::string& why) {
+    std::fprintf(stderr, "cibd: link %s%s%s\n", link::LinkStateName(s), why.empty() ? "" : ": ", why.c_str());
+  };
+  std::lock_guard<std::mutex> l(mu_);
+  configured_ = false;
+  have_status_ = false;
+  link_ = std::make_unique<link::Link>([sel] { return link::OpenStationPort(sel); }, lo, cb);
+  link_->Start();
+}
+
+void Daemon::StopLink() {
+  std::unique_ptr<link::Link> l;
+  {
+    std::lock_guard<std::mutex> g(mu_);
+    l = std::move(link_);
+  }
+  if (l) l->Stop();
+}
+
+void Daemon::Configure() {
+  std::future<link::CommandResult> f;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (!link_) return;
+    f = link_->Send(ConfigureMessage(config_));
+  }
+  const link::CommandResult r = f.get();
+  if (r.ok()) {
+    configured_ = true;
+  } else {
+    std::fprintf(stderr, "cibd: configure refused: %s\n", r.message.c_str());
+  }
+}
+
+template <typename T>
+void Daemon::Forward(const T& msg, const std::string& what, bus::Bridge::Reply reply) {
+  std::lock_guard<std::mutex> l(mu_);
+  if (!link_) {
+    reply(CIB_ERR_BUSY, "action", what + " refused: the link is released while a session runs");
+    return;
+  }
+  if (link_->state() != link::LinkState::kReady) {
+    reply(CIB_LINK_CLOSED, "action",
+          what + " refused: the link to the station is " + link::LinkStateName(link_->state()));
+    return;
+  }
+  link_->Send(msg, [what, reply](const link::CommandResult& r) {
+    if (r.ok())
+      reply(CIB_OK, "", what + " acknowledged by the firmware");
+    else
+      reply(r.status, "", what + ": " + r.message);
+  });
+}
+
+void Daemon::OnCommand(const cib::station_command& c, bus::Bridge::Reply reply) {
+  commands_++;
+  const bool session = session_running_;
+  auto refuse_in_session = [&](const char* what) {
+    if (!session) return false;
+    reply(CIB_ERR_BUSY, "action", std::string(what) + " refused: a session is running");
+    return true;
+  };
+  switch (c.action) {
+    case cib::station_command::STATUS:
+      reply(CIB_OK, "", StatusLine());
+      return;
+    case cib::station_command::HOME: {
+      if (refuse_in_session("home")) return;
+      cib::home m{};
+      m.host_time_us = link::HostNowUs();
+      Forward(m, "home", reply);
+      return;
+    }
+    case cib::station_command::JOG: {
+      if (refuse_in_session("jog")) return;
+      {
+        std::lock_guard<std::mutex> l(mu_);
+        if (have_status_ && !status_.homed) {
+          reply(CIB_ERR_NOT_HOMED, "action", "jog refused: the axis is not homed (send home first)");
+          return;
+        }
+        if (!have_status_) {
+          reply(CIB_ERR_NOT_HOMED, "action", "jog refused: no status from the firmware yet");
+          return;
+        }
+      }
+      cib::move m{};
+      m.host_time_us = link::HostNowUs();
+      m.relative = c.relative ? 1 : 0;
+      m.target = static_cast<int32_t>(config_.drive.Microsteps(c.angle_deg));
+      char what[96];
+      std::snprintf(what, sizeof what, "jog %s %.4f deg", c.relative ? "by" : "to", c.angle_deg);
+      Forward(m, what, reply);
+      return;
+    }
+    case cib::station_command::STOP: {
+      if (refuse_in_session("stop")) return;
+      cib::controlled_stop m{};
+      m.host_time_us = link::HostNowUs();
+      Forward(m, "stop", reply);
+      return;
+    }
+    case cib::station_command::ESTOP: {
+      if (refuse_in_session("estop")) return;  // the session holds the port: see daemon.h
+      cib::emergency_stop m{};
+      m.host_time_us = link::HostNowUs();
+      m.source = 0;
+      Forward(m, "estop", reply);
+      return;
+    }
+    case cib::station_command::CLEAR_FAULT: {
+      if (refuse_in_session("clear-fault")) return;
+      cib::clear_fault m{};
+      m.host_time_us = link::HostNowUs();
+      m.mask = c.mask;
+      Forward(m, "clear-fault", reply);
+      return;
+    }
+    case cib::station_command::RUN_BLOCK:
+      if (refuse_in_session("run-block")) return;
+      StartSession(c, reply);
+      return;
+    default:
+      reply(CIB_ERR_BAD_ARGUMENT, "action",
+            bus::ActionName(c.action) + " is not supported by this cibd (RunSession has no hook for it)");
+      return;
+  }
+}
+
+void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply reply) {
+  if (c.block != 0 || c.stop != 0) {
+    reply(CIB_ERR_BAD_ARGUMENT, c.block != 0 ? "block" : "stop",
+          "run-block starts a whole session from block 0, stop 0 (resume with `cib resume`)");
+    return;
+  }
+  if (session_thread_.joinable()) session_thread_.join();  // the previous session's finished thread
+  session_running_ = true;
+  // The session opens the station port itself: release it (a port is exclusive). With --emulator,
+  // RunSession starts its own emulator: the daemon's one idles meanwhile.
+  StopLink();
+  RunOptions ro;
+  ro.config_path = options_.config_path;
+  ro.output = config_.output_folder;
+  ro.emulator = options_.emulator;
+  ro.emulator_program = options_.emulator_program;
+  ro.emulator_args = options_.emulator_args;
+  ro.wait_for_operator = false;  // no terminal: the camera is turned between blocks by the block plan
+  ro.progress = false;
+  ro.bus = true;
+  if (c.n_stops > 0) {
+    // n_stops overrides the plan only through a config file written for the session.
+    // (RunOptions has no field for it; the config's block plan is used.)
+  }
+  reply(CIB_OK, "", "session started (its progress is on " + std::string(bus::kSessionChannel) + ")");
+  session_thread_ = std::thread([this, ro] {
+    const RunResult r = RunSession(ro);
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      last_session_ = (r.exit_code == 0 ? "complete: " : "stopped: ") + r.message +
+                      (r.session_dir.empty() ? "" : " (" + r.session_dir + ")");
+    }
+    if (!stopping_) StartLink();
+    session_running_ = false;
+  });
+}
+
+DaemonSnapshot Daemon::Snapshot() const {
+  DaemonSnapshot s;
+  std::lock_guard<std::mutex> l(mu_);
+  s.link_state = link_ ? link_->state() : link::LinkState::kStopped;
+  s.have_status = have_status_;
+  s.status = status_;
+  s.session_running = session_running_;
+  s.last_session = last_session_;
+  s.commands = commands_;
+  return s;
+}
+
+std::string Daemon::StatusLine() const {
+  const DaemonSnapshot s = Snapshot();
+  std::ostringstream o;
+  o << "link " << (s.session_running ? "released to the session" : link::LinkStateName(s.link_state));
+  if (s.have_status) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, ", firmware %s, %s, position %.4f deg, faults 0x%x",
+                  FirmwareStateName(s.status.state), s.status.homed ? "homed" : "not homed",
+                  config_.drive.Degrees(s.status.position), static_cast<unsigned>(s.status.faults));
+    o << buf;
+  } else {
+    o << ", no firmware status yet";
+  }
+  o << (s.session_running ? ", session running" : ", no session");
+  if (!s.last_session.empty()) o << ", last session " << s.last_session;
+  return o.str();
+}
+
+}  // namespace cib::station

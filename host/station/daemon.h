@@ -1,0 +1,105 @@
+// The logic of `cibd`, the station daemon: it owns the serial Link to the station (or to an emulator
+// it starts) and the LCM Bridge, republishes every firmware message on the bus, and serves the
+// station_command channel: each command is checked against its ranges (bus/command_check.h, in the
+// Bridge) and against the daemon's state here, then sent to the firmware; the answer goes back on
+// CIB_COMMAND_RESULT once the firmware acknowledged it (or refused it, with its code).
+//
+// State rules (the firmware checks again, this is the operator-facing first line):
+//   * HOME, JOG, CLEAR_FAULT, RUN_BLOCK need the link ready and no session running;
+//   * JOG also needs the axis homed (from the last status);
+//   * STOP and ESTOP are always forwarded while the daemon holds the link;
+//   * STATUS is answered by the daemon itself (link state, firmware state, position, faults, session).
+//   * RUN_BLOCK starts a whole session (station/session_runner.h) in a worker thread. RunSession
+//     opens its own link (and, with --emulator, its own emulator), so the daemon releases its link
+//     for the session and takes it back after; while it runs, motion commands are refused.
+//   * PAUSE, RESUME, ABORT, SHOOT are refused with a message: RunSession has no hook for them yet.
+#ifndef CIB_STATION_DAEMON_H
+#define CIB_STATION_DAEMON_H
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bus/bridge.h"
+#include "cib/status.hpp"
+#include "link/link.h"
+#include "station/emulator_process.h"
+#include "station/session_runner.h"
+#include "station/station_config.h"
+
+namespace cib::station {
+
+struct DaemonOptions {
+  std::string config_path;                 // station.toml ("" = defaults)
+  std::string lcm_url;                     // "" = the config's [bus] url
+  bool emulator = false;                   // start cibfw-sim and connect to it instead of [station] port
+  std::string emulator_program;            // "" = EmulatorProcess::DefaultProgram()
+  std::vector<std::string> emulator_args;  // extra --name=value settings for it
+  std::string output;                      // sessions folder override ("" = the config's)
+};
+
+// What STATUS reports (also for tests).
+struct DaemonSnapshot {
+  link::LinkState link_state = link::LinkState::kStopped;
+  bool have_status = false;
+  cib::status status{};        // last status message of the firmware
+  bool session_running = false;
+  std::string last_session;    // message of the last finished session
+  uint64_t commands = 0;       // commands handled (after the range checks)
+};
+
+class Daemon {
+ public:
+  // Throws ConfigError (naming the key) for a bad config, EmulatorError if the emulator does not start,
+  // std::runtime_error if the bus cannot be set up.
+  explicit Daemon(DaemonOptions options);
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  // Starts the emulator (if asked), the link and the bus; returns once the bus thread runs.
+  void Start();
+  // Stops the bus, waits for a running session to end, stops the link and the emulator.
+  void Stop();
+
+  DaemonSnapshot Snapshot() const;
+  // One line: "link ready, firmware idle, homed, position 12.000 deg, faults 0x0, no session".
+  std::string StatusLine() const;
+  const StationConfig& config() const { return config_; }
+  std::string url() const { return bridge_ ? bridge_->url() : url_; }
+
+ private:
+  void OnCommand(const cib::station_command& c, bus::Bridge::Reply reply);
+  void StartLink();
+  void StopLink();
+  void Configure();  // identify and configure after (re)connection, on a helper thread
+  template <typename T>
+  void Forward(const T& msg, const std::string& what, bus::Bridge::Reply reply);
+  void StartSession(const cib::station_command& c, bus::Bridge::Reply reply);
+
+  DaemonOptions options_;
+  StationConfig config_;
+  std::string url_;
+  std::unique_ptr<EmulatorProcess> emulator_;
+  std::unique_ptr<bus::Bridge> bridge_;
+
+  mutable std::mutex mu_;  // guards link_, status_, session fields
+  std::unique_ptr<link::Link> link_;
+  bool have_status_ = false;
+  cib::status status_{};
+  std::atomic<bool> session_running_{false};
+  std::string last_session_;
+  std::thread session_thread_;
+  std::thread configure_thread_;
+  std::atomic<bool> configured_{false};
+  std::atomic<uint64_t> commands_{0};
+  std::atomic<bool> stopping_{false};
+};
+
+}  // namespace cib::station
+
+#endif
