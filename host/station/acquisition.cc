@@ -153,6 +153,7 @@ link::CommandResult Acquisition::Command(const T& message, const std::string& wh
   if (future.wait_for(std::chrono::seconds(30)) != std::future_status::ready)
     throw AcquisitionError(what + ": no answer from the firmware in 30 s", CIB_LINK_TIMEOUT);
   link::CommandResult r = future.get();
+  if (r.dropped_by_reset) throw FirmwareReset();
   if (!r.ok()) throw AcquisitionError(what + " refused: " + r.message, r.status);
   return r;
 }
@@ -163,12 +164,26 @@ void Acquisition::WaitHoming() {
   while (!homing_done_) {
     if (std::chrono::steady_clock::now() > deadline) throw AcquisitionError("homing did not end within 5 minutes");
     if (auto m = inbox_.Pop(50)) HandleMessage(*m, -1);
-    if (!inbox_.TakeResets().empty()) throw AcquisitionError("the firmware reset during homing");
+    if (!inbox_.TakeResets().empty()) throw FirmwareReset();
   }
   if (homing_status_ != CIB_OK) throw AcquisitionError("homing failed: " + CodeText(homing_status_), homing_status_);
 }
 
 void Acquisition::Prepare(bool after_reset) {
+  // A reset while preparing (the watchdog, a power glitch) starts the preparation again, a few times.
+  for (int attempt = 0;; ++attempt) {
+    try {
+      PrepareOnce(after_reset || attempt > 0);
+      return;
+    } catch (const FirmwareReset&) {
+      ++summary_.resets;
+      store_.RecordEvent("firmware_reset", {{"during", "preparation"}});
+      if (attempt >= 3) throw AcquisitionError("the firmware keeps resetting while it is being prepared");
+    }
+  }
+}
+
+void Acquisition::PrepareOnce(bool after_reset) {
   State("identify", after_reset ? "firmware reset: identifying it again" : "identifying the firmware");
   const link::IdentifyResult id = link_.WaitIdentified(std::chrono::seconds(20));
   if (id.status != CIB_OK)
@@ -270,7 +285,11 @@ void Acquisition::StartProgram(int block) {
     rb.n_positions = static_cast<int16_t>(stops.size());
     for (size_t k = 0; k < stops.size(); ++k) rb.positions[k] = stops[k];
   }
-  Command(rb, "run_block");
+  try {
+    Command(rb, "run_block");
+  } catch (const FirmwareReset&) {
+    return;  // the reset waits in the inbox: HandleResets prepares again and restarts the program
+  }
   program_running_ = true;
 }
 
@@ -281,7 +300,11 @@ void Acquisition::ShootAgain(int block, int stop) {
   sh.stop = static_cast<int16_t>(stop);
   sh.move = 1;
   sh.position = plan_.stops[static_cast<size_t>(block)][static_cast<size_t>(stop)];
-  Command(sh, "shoot");
+  try {
+    Command(sh, "shoot");
+  } catch (const FirmwareReset&) {
+    return;  // as in StartProgram: the program is restarted after the reset, this stop included
+  }
   ++summary_.reshoots;
 }
 
@@ -308,7 +331,7 @@ void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image, int
   FrameRecord r;
   r.block = block;
   r.stop = stop;
-  r.attempt = s.attempts;
+  r.attempt = s.stored++;
   r.position = p.shot.position;
   r.alpha_deg = config_.drive.Degrees(p.shot.position);
   r.alpha_sigma_deg = config_.drive.ResolutionDeg();
@@ -325,6 +348,12 @@ void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image, int
   store_.StoreFrame(r, png, "png");
   ++summary_.frames_stored;
   r.file = "frames/" + r.image_id + (r.attempt ? "-a" + std::to_string(r.attempt) : "") + ".png";
+  if (s.state != StopState::kPending) {
+    // A second frame for a stop that has its good one (e.g. shot again across a firmware reset): it
+    // is kept, not measured, and the good one stays.
+    store_.RecordEvent("extra_frame", {{"block", block}, {"stop", stop}, {"file", r.file}});
+    return;
+  }
   const measure::FrameQuality q = measurer_->AddFrame(r.image_id, grey);
   if (cb_.on_frame) cb_.on_frame(r, q);
   if (q.usable()) {
@@ -488,6 +517,7 @@ AcquisitionSummary Acquisition::Run(const SessionState* resume) {
       const measure::FrameQuality q = measurer_->AddFrame(f.image_id, grey);
       Stop& s = stops_[static_cast<size_t>(f.block)][static_cast<size_t>(f.stop)];
       s.attempts = f.attempt + 1;
+      s.stored = std::max(s.stored, f.attempt + 1);
       if (q.usable()) {
         s.state = StopState::kGood;
         files_[f.image_id] = f.file;

@@ -113,11 +113,15 @@ class Acquisition {
   struct Stop {
     StopState state = StopState::kPending;
     int attempts = 0;    // frames or timeouts seen for this stop
+    int stored = 0;      // frames stored for this stop (numbers their files: never one over another)
     int awaiting = 0;    // shots sent whose frame has not come or timed out
     bool want_reshoot = false;
   };
 
+  // Thrown inside the flow when the firmware reset under a command or during homing.
+  struct FirmwareReset {};
   void Prepare(bool after_reset);
+  void PrepareOnce(bool after_reset);
   void RunBlock(int block);
   template <typename T>
   link::CommandResult Command(const T& message, const std::string& what);

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -57,6 +58,8 @@ void EmulatorProcess::Start() {
   const pid_t pid = ::fork();
   if (pid < 0) throw EmulatorError(std::string("fork: ") + std::strerror(errno));
   if (pid == 0) {
+    // The emulator dies with its parent: a station process killed outright leaves no emulator behind.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     ::dup2(out[1], STDOUT_FILENO);
     ::execvp(argv[0], argv.data());
     std::fprintf(stderr, "cannot start the emulator %s: %s\n", argv[0], std::strerror(errno));

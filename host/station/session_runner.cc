@@ -120,6 +120,14 @@ RunResult RunSession(const RunOptions& o) {
     const SessionPlan plan = PlanFromConfig(config);
     const json description = SessionDescription(scene, plan, config.drive);
 
+    // The emulator may run its clock `--speed` times faster than the wall; the host's heartbeats come
+    // in wall time, so the firmware's heartbeat timeout, which runs on the MCU clock, is scaled up.
+    double speed = 1.0;
+    for (const std::string& a : o.emulator_args)
+      if (a.rfind("--speed=", 0) == 0) speed = std::max(1.0, std::atof(a.c_str() + 8));
+    const double heartbeat_wall_ms = config.heartbeat_timeout_ms;
+    config.heartbeat_timeout_ms *= speed;
+
     if (o.emulator) {
       std::vector<std::string> args = {"--microsteps-per-rev=" + std::to_string(config.drive.microsteps_per_rev),
                                        "--gear-ratio=" + std::to_string(config.drive.gear_ratio)};
@@ -172,14 +180,7 @@ RunResult RunSession(const RunOptions& o) {
     sel.usb_pid = config.usb_pid;
     sel.serial = config.usb_serial;
     link::LinkOptions lo;
-    if (config.heartbeat_timeout_ms > 0) {
-      // A tenth of the firmware's timeout; the emulator's clock may run `--speed` times faster than
-      // the wall, so its timeout is that much shorter in wall time.
-      double speed = 1.0;
-      for (const std::string& a : o.emulator_args)
-        if (a.rfind("--speed=", 0) == 0) speed = std::max(1.0, std::atof(a.c_str() + 8));
-      lo.heartbeat_period_ms = std::max(10, static_cast<int>(config.heartbeat_timeout_ms / (10.0 * speed)));
-    }
+    if (heartbeat_wall_ms > 0) lo.heartbeat_period_ms = std::max(10, static_cast<int>(heartbeat_wall_ms / 10));
     link::Link lnk([sel] { return link::OpenStationPort(sel); }, lo, inbox.Callbacks());
     lnk.Start();
 

@@ -15,9 +15,11 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "render/default_scene.h"
 #include "render/frame_renderer.h"
@@ -171,8 +173,8 @@ TEST_F(StationSession, AStuckHomeSwitchStopsTheSessionWithItsFault) {
 }
 
 TEST_F(StationSession, AFirmwareResetMidBlockIsResumedAtTheFirstMissingStop) {
-  // Virtual time: homing takes a few seconds, a stop about 1.3 s: 15 s is inside block I.
-  const RunResult r = RunSession(Options({"--reset-at-us=15000000"}));
+  // Virtual time: homing ends after about 20 s, a stop takes about 1.3 s: 45 s is inside block I.
+  const RunResult r = RunSession(Options({"--reset-at-us=45000000"}));
   ASSERT_EQ(r.exit_code, 0) << r.message;
   EXPECT_EQ(r.summary.resets, 1);
   EXPECT_EQ(r.summary.good_stops, 60);
@@ -217,8 +219,12 @@ TEST_F(StationSession, TheStationProcessKilledAndTheSessionResumed) {
   }
   const fs::path frames = root_ / "sessions" / "s" / "frames.jsonl";
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
-  while (CountLines(frames) < 40 && std::chrono::steady_clock::now() < deadline)
+  bool exited = false;
+  while (CountLines(frames) < 40 && std::chrono::steady_clock::now() < deadline && !exited) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    exited = ::waitpid(pid, nullptr, WNOHANG) == pid;
+  }
+  ASSERT_FALSE(exited) << "cib run ended before it could be killed";
   ::kill(pid, SIGKILL);  // no chance to clean up: as a crash or a power cut of the station computer
   ::waitpid(pid, nullptr, 0);
   const int before = CountLines(frames);

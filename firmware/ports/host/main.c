@@ -53,6 +53,10 @@ int main(int argc, char **argv) {
   struct sim_program p;
   settings_defaults(&s, &p);
   int r = settings_parse(&s, &p, argc, argv, stdout, stderr);
+  /* A new emulator process is a power-up: its boot id must differ from the previous process's even
+   * with the same seed, or a host could not tell that a restarted emulator lost its state. Tests that
+   * need a fixed boot id pass --boot-id. */
+  if (s.boot_id == 0) s.boot_id = ((uint64_t)time(NULL) << 20) ^ (uint64_t)getpid() ^ 1u;
   if (r) return r > 0 ? 0 : 2;
 
   int slave = -1;

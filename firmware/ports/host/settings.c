@@ -54,7 +54,7 @@ static const struct knob knobs[] = {
   SIMK("reset-at-us", reset_at_us, T_DOUBLE, "reset the MCU at this virtual time (us; <0 = never)"),
   SIMK("hang-at-us", hang_at_us, T_DOUBLE, "main loop hangs at this virtual time: watchdog reset (us; <0 = never)"),
   SIMK("baud", baud, T_U32, "serial line rate host->firmware (0 = unlimited)"),
-  SIMK("boot-id", boot_id, T_I64, "mixed into the boot id (0 = from the seed only)"),
+  SIMK("boot-id", boot_id, T_I64, "mixed into the boot id (0 = new at every start of the process)"),
 };
 #define N_KNOBS (sizeof knobs / sizeof knobs[0])
 
