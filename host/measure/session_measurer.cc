@@ -76,11 +76,9 @@ FrameQuality SessionMeasurer::AddFrame(const std::string& image_id, const cv::Ma
         q.notes.push_back(point + ": code read twice");
         continue;
       }
-      if (d.circle.outer_grey >= opt_.clipped_grey) {
-        ++q.targets_rejected;
-        q.notes.push_back(point + ": clipped");
-        continue;
-      }
+      // A clipped white surround is clipped all round the circle: the mid level moves, the
+      // centre does not. Noted, kept (a saturated frame is flagged as a whole).
+      if (d.circle.outer_grey >= opt_.clipped_grey) q.notes.push_back(point + ": white clipped (kept)");
       Observation o;
       o.image = image_id;
       o.point = point;

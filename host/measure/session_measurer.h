@@ -34,7 +34,7 @@ struct MeasureOptions {
   GuidedOptions guided;              // uncoded and retro targets (guided_matcher.h)
   double black_grey = 12;            // frame is "black" if 95 % of its pixels are below this grey
   double saturated_fraction = 0.2;   // frame is "saturated" above this fraction of pixels >= 254
-  double clipped_grey = 252;         // a target whose white surround reaches this is clipped
+  double clipped_grey = 252;         // a target whose white surround reaches this is noted as clipped
   double max_blur_sigma_px = 1.6;    // frame is "blurred" if its median edge sigma exceeds this (px)
   double stop_check_fraction = 0.3;  // wrong stop: median back-projection error > this x one stop's shift
   double min_sigma_px = 0.005;       // floor for an observation's sigma (px)
