@@ -7,3 +7,13 @@ if(TARGET cib AND TARGET cib_adjust)
   add_dependencies(export_test cib)
   gtest_discover_tests(export_test)
 endif()
+
+# cibd against the emulator over loopback multicast (skipped with a message when it does not loop back).
+if(TARGET cibd AND TARGET cib AND TARGET cibfw-sim)
+  add_executable(daemon_test daemon_test.cc)
+  target_link_libraries(daemon_test PRIVATE GTest::gtest_main cib_bus)
+  target_compile_definitions(daemon_test PRIVATE CIBD_PATH="$<TARGET_FILE:cibd>" CIB_CLI_PATH="$<TARGET_FILE:cib>"
+                                                 CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>")
+  add_dependencies(daemon_test cibd cib cibfw-sim)
+  gtest_discover_tests(daemon_test PROPERTIES TIMEOUT 120)
+endif()

@@ -1,0 +1,189 @@
+// cibd against the firmware emulator, driven by the real `cib home/jog/status/stop` clients over
+// LCM on loopback multicast. Each test starts its own cibd on its own UDP port, so parallel ctest
+// runs and other engineers' daemons do not hear each other.
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+
+namespace {
+
+struct Out {
+  int rc = -1;
+  std::string text;  // stdout and stderr
+};
+
+Out Shell(const std::string& cmd) {
+  Out o;
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return o;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) o.text += buf;
+  const int st = ::pclose(p);
+  o.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return o;
+}
+
+std::string UniqueUrl(int salt) {
+  const int port = 7700 + static_cast<int>((::getpid() * 7 + salt) % 250);
+  return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
+}
+
+// True if a message published on url comes back to this process (multicast loops back).
+bool MulticastLoopsBack(const std::string& url) {
+  lcm::LCM lcm(url);
+  if (!lcm.good()) return false;
+  bool got = false;
+  struct H {
+    bool* got;
+    void On(const lcm::ReceiveBuffer*, const std::string&) { *got = true; }
+  } h{&got};
+  lcm.subscribe("CIB_LOOPBACK_PROBE", &H::On, &h);
+  const char byte = 1;
+  for (int i = 0; i < 5 && !got; ++i) {
+    lcm.publish("CIB_LOOPBACK_PROBE", &byte, 1);
+    lcm.handleTimeout(200);
+  }
+  return got;
+}
+
+class DaemonTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    url_ = UniqueUrl(::testing::UnitTest::GetInstance()->random_seed() + salt_++);
+    if (!MulticastLoopsBack(url_))
+      GTEST_SKIP() << "LCM multicast does not loop back on this machine: run `ip route add 224.0.0.0/4 dev lo`";
+  }
+  void TearDown() override {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+    if (out_fd_ >= 0) ::close(out_fd_);
+  }
+
+  // Starts cibd with the emulator near its home switch (homing takes about two seconds).
+  void StartDaemon() {
+    int fds[2];
+    ASSERT_EQ(::pipe(fds), 0);
+    pid_ = ::fork();
+    ASSERT_GE(pid_, 0);
+    if (pid_ == 0) {
+      ::dup2(fds[1], 1);
+      ::dup2(fds[1], 2);
+      ::close(fds[0]);
+      ::execl(CIBD_PATH, CIBD_PATH, "--emulator", "--emulator-program", CIB_EMULATOR_PATH, "--url", url_.c_str(),
+              "--emulator-arg=--start-position=12000", static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    ::close(fds[1]);
+    out_fd_ = fds[0];
+    // Wait for "cibd: ready" (the bus thread runs), then for the link (first status).
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (output_.find("link ready") == std::string::npos && std::chrono::steady_clock::now() < deadline) ReadSome();
+    ASSERT_NE(output_.find("cibd: ready"), std::string::npos) << output_;
+    ASSERT_NE(output_.find("link ready"), std::string::npos) << output_;
+  }
+  void ReadSome() {
+    char buf[512];
+    fd_set set;
+    FD_ZERO(&set);
+    FD_SET(out_fd_, &set);
+    timeval tv{0, 100000};
+    if (::select(out_fd_ + 1, &set, nullptr, nullptr, &tv) > 0) {
+      const ssize_t n = ::read(out_fd_, buf, sizeof buf);
+      if (n > 0) output_.append(buf, static_cast<size_t>(n));
+    }
+  }
+  Out Cib(const std::string& args) { return Shell(std::string(CIB_CLI_PATH) + " " + args + " --url '" + url_ + "'"); }
+  // Polls `cib status` until its line contains what (or the time is up).
+  Out StatusUntil(const std::string& what, int seconds) {
+    Out o;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+    do {
+      o = Cib("status");
+      if (o.text.find(what) != std::string::npos) return o;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    } while (std::chrono::steady_clock::now() < deadline);
+    return o;
+  }
+
+  static int salt_;
+  std::string url_;
+  pid_t pid_ = -1;
+  int out_fd_ = -1;
+  std::string output_;
+};
+int DaemonTest::salt_ = 0;
+
+TEST_F(DaemonTest, RefusesJogBeforeHomingThenHomesJogsAndStops) {
+  StartDaemon();
+  Out s = StatusUntil("firmware idle", 10);
+  EXPECT_EQ(s.rc, 0) << s.text;
+  EXPECT_NE(s.text.find("not homed"), std::string::npos) << s.text;
+
+  Out j = Cib("jog 10");
+  EXPECT_EQ(j.rc, 1) << j.text;  // refused by state
+  EXPECT_NE(j.text.find("not homed"), std::string::npos) << j.text;
+  Out far = Cib("jog 400");
+  EXPECT_EQ(far.rc, 2) << far.text;  // out of range: invalid input naming the field
+  EXPECT_NE(far.text.find("angle_deg"), std::string::npos) << far.text;
+
+  Out h = Cib("home");
+  ASSERT_EQ(h.rc, 0) << h.text;
+  s = StatusUntil("firmware idle, homed", 30);
+  ASSERT_NE(s.text.find("firmware idle, homed"), std::string::npos) << s.text;
+
+  Out j2 = Cib("jog 5");
+  ASSERT_EQ(j2.rc, 0) << j2.text;
+  s = StatusUntil("position 5.0000 deg", 20);
+  EXPECT_NE(s.text.find("position 5.0000 deg"), std::string::npos) << s.text;
+  Out j3 = Cib("jog -2.5 --relative");
+  ASSERT_EQ(j3.rc, 0) << j3.text;
+  s = StatusUntil("position 2.5000 deg", 20);
+  EXPECT_NE(s.text.find("position 2.5000 deg"), std::string::npos) << s.text;
+
+  Out st = Cib("stop");
+  EXPECT_EQ(st.rc, 0) << st.text;
+}
+
+TEST_F(DaemonTest, EmergencyStopLatchesAFault) {
+  StartDaemon();
+  StatusUntil("firmware idle", 10);
+  Out e = Cib("stop --estop");
+  ASSERT_EQ(e.rc, 0) << e.text;
+  Out s = StatusUntil("firmware fault", 10);
+  EXPECT_NE(s.text.find("firmware fault"), std::string::npos) << s.text;
+  // With a fault latched the firmware refuses homing: the client exits 1 with its code.
+  Out h = Cib("home");
+  EXPECT_EQ(h.rc, 1) << h.text;
+}
+
+TEST_F(DaemonTest, SigtermStopsCleanly) {
+  StartDaemon();
+  ASSERT_EQ(::kill(pid_, SIGTERM), 0);
+  int st = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+  pid_t r = 0;
+  while ((r = ::waitpid(pid_, &st, WNOHANG)) == 0 && std::chrono::steady_clock::now() < deadline) ReadSome();
+  ASSERT_EQ(r, pid_) << "cibd did not exit after SIGTERM";
+  pid_ = -1;
+  for (int i = 0; i < 5; ++i) ReadSome();
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << output_;
+  EXPECT_NE(output_.find("cibd: stopped"), std::string::npos) << output_;
+  // Nobody answers any more: the client says so and exits 1.
+  Out s = Cib("status --timeout 0.5");
+  EXPECT_EQ(s.rc, 1) << s.text;
+  EXPECT_NE(s.text.find("is cibd running"), std::string::npos) << s.text;
+}
+
+}  // namespace
