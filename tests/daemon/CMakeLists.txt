@@ -8,6 +8,14 @@ if(TARGET cib AND TARGET cib_adjust)
   gtest_discover_tests(export_test)
 endif()
 
+if(TARGET cib AND TARGET cib_link)
+  add_executable(ports_test ports_test.cc)
+  target_link_libraries(ports_test PRIVATE GTest::gtest_main)
+  target_compile_definitions(ports_test PRIVATE CIB_CLI_PATH="$<TARGET_FILE:cib>")
+  add_dependencies(ports_test cib)
+  gtest_discover_tests(ports_test)
+endif()
+
 # cibd against the emulator over loopback multicast (skipped with a message when it does not loop back).
 if(TARGET cibd AND TARGET cib AND TARGET cibfw-sim)
   add_executable(daemon_test daemon_test.cc)
