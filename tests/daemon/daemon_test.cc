@@ -186,4 +186,42 @@ TEST_F(DaemonTest, SigtermStopsCleanly) {
   EXPECT_NE(s.text.find("is cibd running"), std::string::npos) << s.text;
 }
 
+// `cib replay --listen --record` records the bus while the clients talk to cibd; `cib replay LOG`
+// decodes the file; lcm-logplayer plays it back into a listening `cib replay`.
+TEST_F(DaemonTest, ReplayRecordsDecodesAndListensToLogplayer) {
+  StartDaemon();
+  const std::string log = "/tmp/cib_replay_test_" + std::to_string(::getpid()) + ".lcm";
+  const std::string cib = CIB_CLI_PATH;
+  FILE* rec = ::popen((cib + " replay --listen --url '" + url_ + "' --record " + log + " --seconds 4 2>&1").c_str(), "r");
+  ASSERT_NE(rec, nullptr);
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  EXPECT_EQ(Cib("status").rc, 0);
+  EXPECT_EQ(Cib("jog 3").rc, 1);  // refused: not homed
+  std::string live;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, rec)) live += buf;
+  ::pclose(rec);
+  EXPECT_NE(live.find("station_command: request"), std::string::npos) << live;
+  EXPECT_NE(live.find("CIB_STATUS status: state"), std::string::npos) << live;
+
+  const Out dec = Shell(cib + " replay " + log);
+  EXPECT_EQ(dec.rc, 0) << dec.text;
+  EXPECT_NE(dec.text.find("CIB_COMMAND_RESULT command_result:"), std::string::npos) << dec.text;
+  EXPECT_NE(dec.text.find("not homed"), std::string::npos) << dec.text;  // the refusal, decoded
+
+  // lcm-logplayer into a listener on a second URL (cibd does not hear it).
+  const std::string url2 = UniqueUrl(991);
+  if (std::system("command -v lcm-logplayer > /dev/null 2>&1") == 0) {
+    FILE* lis = ::popen((cib + " replay --listen --url '" + url2 + "' --seconds 4 2>&1").c_str(), "r");
+    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+    Shell("lcm-logplayer --lcm-url='" + url2 + "' " + log);
+    std::string played;
+    while (std::fgets(buf, sizeof buf, lis)) played += buf;
+    ::pclose(lis);
+    EXPECT_NE(played.find("command_result:"), std::string::npos) << played;
+  }
+  EXPECT_EQ(Shell(cib + " replay /nonexistent.lcm").rc, 2);
+  std::remove(log.c_str());
+}
+
 }  // namespace
