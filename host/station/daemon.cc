@@ -14,6 +14,7 @@ extern "C" {
 #include "cib/emergency_stop.hpp"
 #include "cib/home.hpp"
 #include "cib/move.hpp"
+#include "cib/session_state.hpp"
 #include "link/open_port.h"
 #include "station/acquisition.h"
 
@@ -242,6 +243,14 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
           "run-block starts a whole session from block 0, stop 0 (resume with `cib resume`)");
     return;
   }
+  // The block plan comes from the station configuration (RunOptions has no field to override it):
+  // a different n_stops is refused rather than silently ignored.
+  if (c.n_stops != config_.stops_per_block) {
+    reply(CIB_ERR_BAD_ARGUMENT, "n_stops",
+          "run-block: n_stops = " + std::to_string(c.n_stops) + " but the station configuration plans " +
+              std::to_string(config_.stops_per_block) + " stops per block");
+    return;
+  }
   if (session_thread_.joinable()) session_thread_.join();  // the previous session's finished thread
   session_running_ = true;
   // The session opens the station port itself: release it (a port is exclusive). With --emulator,
@@ -256,10 +265,6 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
   ro.wait_for_operator = false;  // no terminal: the camera is turned between blocks by the block plan
   ro.progress = false;
   ro.bus = true;
-  if (c.n_stops > 0) {
-    // n_stops overrides the plan only through a config file written for the session.
-    // (RunOptions has no field for it; the config's block plan is used.)
-  }
   reply(CIB_OK, "", "session started (its progress is on " + std::string(bus::kSessionChannel) + ")");
   session_thread_ = std::thread([this, ro] {
     const RunResult r = RunSession(ro);
@@ -267,6 +272,19 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
       std::lock_guard<std::mutex> l(mu_);
       last_session_ = (r.exit_code == 0 ? "complete: " : "stopped: ") + r.message +
                       (r.session_dir.empty() ? "" : " (" + r.session_dir + ")");
+    }
+    // The end of the session on the bus: "ended", with the outcome, for scripts that started it.
+    if (bridge_) {
+      cib::session_state st{};
+      st.utime = EpochNowUs();
+      st.session = r.session_dir;
+      st.state = "ended";
+      st.block = -1;
+      st.stops_done = static_cast<int16_t>(r.summary.good_stops);
+      st.frames = r.summary.frames_stored;
+      st.reshoots = r.summary.reshoots;
+      st.message = "exit " + std::to_string(r.exit_code) + ": " + r.message;
+      bridge_->Publish(bus::kSessionChannel, st);
     }
     if (!stopping_) StartLink();
     session_running_ = false;
