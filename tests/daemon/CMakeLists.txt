@@ -21,7 +21,8 @@ if(TARGET cibd AND TARGET cib AND TARGET cibfw-sim)
   add_executable(daemon_test daemon_test.cc)
   target_link_libraries(daemon_test PRIVATE GTest::gtest_main cib_bus)
   target_compile_definitions(daemon_test PRIVATE CIBD_PATH="$<TARGET_FILE:cibd>" CIB_CLI_PATH="$<TARGET_FILE:cib>"
-                                                 CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>")
+                                                 CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>"
+                                                 CIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(daemon_test cibd cib cibfw-sim)
   gtest_discover_tests(daemon_test PROPERTIES TIMEOUT 120)
 endif()

@@ -72,7 +72,8 @@ class DaemonTest : public ::testing::Test {
   }
 
   // Starts cibd with the emulator near its home switch (homing takes about two seconds).
-  void StartDaemon() {
+  // config: a station.toml (its [bus] url must be url_, the session publishes there), or "".
+  void StartDaemon(const std::string& config = "") {
     int fds[2];
     ASSERT_EQ(::pipe(fds), 0);
     pid_ = ::fork();
@@ -81,8 +82,12 @@ class DaemonTest : public ::testing::Test {
       ::dup2(fds[1], 1);
       ::dup2(fds[1], 2);
       ::close(fds[0]);
-      ::execl(CIBD_PATH, CIBD_PATH, "--emulator", "--emulator-program", CIB_EMULATOR_PATH, "--url", url_.c_str(),
-              "--emulator-arg=--start-position=12000", static_cast<char*>(nullptr));
+      if (config.empty())
+        ::execl(CIBD_PATH, CIBD_PATH, "--emulator", "--emulator-program", CIB_EMULATOR_PATH, "--url", url_.c_str(),
+                "--emulator-arg=--start-position=12000", static_cast<char*>(nullptr));
+      else
+        ::execl(CIBD_PATH, CIBD_PATH, "--emulator", "--emulator-program", CIB_EMULATOR_PATH, "--config",
+                config.c_str(), "--emulator-arg=--start-position=12000", static_cast<char*>(nullptr));
       ::_exit(127);
     }
     ::close(fds[1]);
@@ -222,6 +227,39 @@ TEST_F(DaemonTest, ReplayRecordsDecodesAndListensToLogplayer) {
   }
   EXPECT_EQ(Shell(cib + " replay /nonexistent.lcm").rc, 2);
   std::remove(log.c_str());
+}
+
+// tools/scripts/acquire.py runs a whole (short) acquisition through cibd: status, home, run-block,
+// the session's progress until cibd publishes its end. Needs python3 with the PyPI `lcm` module
+// ($CIB_PYTHON picks the interpreter, e.g. a virtualenv's).
+TEST_F(DaemonTest, AcquirePyRunsASessionByScript) {
+  const char* py_env = std::getenv("CIB_PYTHON");
+  const std::string py = py_env && *py_env ? py_env : "python3";
+  if (Shell(py + " -c 'import lcm'").rc != 0)
+    GTEST_SKIP() << py << " cannot import the `lcm` module: pip install -r tools/requirements.txt (or set CIB_PYTHON)";
+  const std::string dir = "/tmp/cib_acquire_test_" + std::to_string(::getpid());
+  std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
+  {
+    FILE* f = std::fopen((dir + "/station.toml").c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fprintf(f, "[blocks]\nstops = 8\ncount = 1\n\n[output]\nfolder = \"%s/sessions\"\n\n[bus]\nurl = \"%s\"\n",
+                 dir.c_str(), url_.c_str());
+    std::fclose(f);
+  }
+  StartDaemon(dir + "/station.toml");
+  const Out o = Shell(py + " " + CIB_SOURCE_DIR + "/tools/scripts/acquire.py --url '" + url_ +
+                      "' --stops 8 --session-timeout 120 --gen-dir " + dir + "/gen");
+  // The flow must reach the session's end; whether 8 stops adjust is the adjustment's business.
+  EXPECT_TRUE(o.rc == 0 || o.rc == 1) << o.text;
+  EXPECT_NE(o.text.find("homed at position"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("session started"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("jog refused: a session is running"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("session [ended] block -1 8/"), std::string::npos) << o.text;  // 8 good stops
+  EXPECT_NE(o.text.find("session directory: " + dir + "/sessions/"), std::string::npos) << o.text;
+  // After the session cibd has the link back and answers again.
+  const Out s = StatusUntil("link ready", 20);
+  EXPECT_NE(s.text.find("last session"), std::string::npos) << s.text;
+  std::system(("rm -rf " + dir).c_str());
 }
 
 }  // namespace
