@@ -17,8 +17,9 @@ done
 # Convergence basin (thesis 4.5): 5 deg in omega, phi, kappa, alpha; 5 cm in r; 0.3 m in the points.
 "$CIB" simulate heikkinen --runs 200 --noise 0.2 --perturb-angles 5 --perturb-radius 0.05 --perturb-points 0.3 --quiet \
   --json "$OUT/basin5.json" > "$OUT/basin5.txt"
-for a in 8 12 20; do
-  "$CIB" simulate heikkinen --runs 100 --noise 0.2 --perturb-angles $a --perturb-radius 0.05 --perturb-points 0.3 --quiet \
+for a in 8 12 20 30 45 60 90; do
+  runs=100; [ "$a" -ge 30 ] && runs=50
+  "$CIB" simulate heikkinen --runs $runs --noise 0.2 --perturb-angles $a --perturb-radius 0.05 --perturb-points 0.3 --quiet \
     --json "$OUT/basin$a.json" > "$OUT/basin$a.txt" || true
 done
 echo "results in $OUT"
