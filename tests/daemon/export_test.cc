@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -187,6 +188,7 @@ TEST(Export, ColmapModelReprojectsObservations) {
   }
   EXPECT_EQ(n_checked, f.n_obs);
   EXPECT_LT(max_err, 1e-6) << "max reprojection error (px)";
+  std::printf("COLMAP reprojection: max error %.3g px over %d observations\n", max_err, n_checked);
   // Tracks point at the 2D points that name the same 3D point.
   for (const auto& [pid, tr] : tracks)
     for (const auto& [iid, idx] : tr) {
