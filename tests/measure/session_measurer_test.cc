@@ -122,9 +122,15 @@ TEST(SessionMeasurer, BadFramesAreReportedNotMeasured) {
     EXPECT_NE(std::find(q.flags.begin(), q.flags.end(), it->second), q.flags.end()) << q.image << " not " << it->second;
   }
   for (const auto& q : m.Qualities()) {
-    if (q.image == "I-18") EXPECT_NEAR(q.alpha_offset_deg, 12.0, 1.0);
-    if (q.image == "I-25") EXPECT_NEAR(q.alpha_offset_deg, 24.0, 1.0);
-    if (q.image == "II-10") EXPECT_NEAR(q.alpha_offset_deg, 12.0, 1.0);
+    if (q.image == "I-18") {
+      EXPECT_NEAR(q.alpha_offset_deg, 12.0, 1.0);
+    }
+    if (q.image == "I-25") {
+      EXPECT_NEAR(q.alpha_offset_deg, 24.0, 1.0);
+    }
+    if (q.image == "II-10") {
+      EXPECT_NEAR(q.alpha_offset_deg, 12.0, 1.0);
+    }
   }
   for (const auto& o : m.Observations()) EXPECT_EQ(expect.count(o.image), 0u) << o.image;
   // The project names the set-aside frames and leaves them out of the block.
