@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include "cib/command_result.hpp"
+#include "cib/session_state.hpp"
+#include "cib/station_command.hpp"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -14,6 +18,7 @@
 #include <cstdlib>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace {
 
@@ -259,6 +264,75 @@ TEST_F(DaemonTest, AcquirePyRunsASessionByScript) {
   // After the session cibd has the link back and answers again.
   const Out s = StatusUntil("link ready", 20);
   EXPECT_NE(s.text.find("last session"), std::string::npos) << s.text;
+  std::system(("rm -rf " + dir).c_str());
+}
+
+// A session started by RUN_BLOCK (published here directly, no Python): a run-block with the wrong
+// n_stops is refused naming the field; during the session motion is refused; cibd publishes the
+// session's end and takes the link back.
+TEST_F(DaemonTest, RunBlockStartsASessionAndRefusesMotionMeanwhile) {
+  const std::string dir = "/tmp/cib_runblock_test_" + std::to_string(::getpid());
+  std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
+  {
+    FILE* f = std::fopen((dir + "/station.toml").c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fprintf(f, "[blocks]\nstops = 8\ncount = 1\n\n[output]\nfolder = \"%s/sessions\"\n\n[bus]\nurl = \"%s\"\n",
+                 dir.c_str(), url_.c_str());
+    std::fclose(f);
+  }
+  StartDaemon(dir + "/station.toml");
+  lcm::LCM lcm(url_);
+  ASSERT_TRUE(lcm.good());
+  struct Sink {
+    std::vector<cib::command_result> results;
+    std::vector<cib::session_state> states;
+    void Result(const lcm::ReceiveBuffer*, const std::string&, const cib::command_result* r) { results.push_back(*r); }
+    void State(const lcm::ReceiveBuffer*, const std::string&, const cib::session_state* s) { states.push_back(*s); }
+  } sink;
+  lcm.subscribe("CIB_COMMAND_RESULT", &Sink::Result, &sink);
+  lcm.subscribe("CIB_SESSION", &Sink::State, &sink);
+  auto run_block = [&](int64_t id, int n_stops) -> const cib::command_result* {
+    cib::station_command c{};
+    c.request_id = id;
+    c.client = "daemon_test";
+    c.action = cib::station_command::RUN_BLOCK;
+    c.n_stops = static_cast<int16_t>(n_stops);
+    c.mask = -1;
+    lcm.publish("CIB_COMMAND", &c);
+    for (int i = 0; i < 50; ++i) {
+      lcm.handleTimeout(100);
+      for (const auto& r : sink.results)
+        if (r.request_id == id) return &r;
+    }
+    return nullptr;
+  };
+  const cib::command_result* wrong = run_block(4242, 30);
+  ASSERT_NE(wrong, nullptr);
+  EXPECT_NE(wrong->status, 0);
+  EXPECT_EQ(wrong->field, "n_stops");
+  const cib::command_result* ok = run_block(4243, 8);
+  ASSERT_NE(ok, nullptr);
+  ASSERT_EQ(ok->status, 0) << ok->message;
+
+  const Out jog = Cib("jog 3");
+  EXPECT_EQ(jog.rc, 1) << jog.text;
+  EXPECT_NE(jog.text.find("session is running"), std::string::npos) << jog.text;
+
+  const cib::session_state* ended = nullptr;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!ended && std::chrono::steady_clock::now() < deadline) {
+    lcm.handleTimeout(200);
+    for (const auto& s : sink.states)
+      if (s.state == "ended") ended = &s;
+  }
+  ASSERT_NE(ended, nullptr) << "no \"ended\" session_state within 120 s";
+  EXPECT_EQ(ended->stops_done, 8) << ended->message;
+  EXPECT_EQ(ended->session.rfind(dir + "/sessions/", 0), 0u) << ended->session;
+  bool saw_block = false;
+  for (const auto& s : sink.states) saw_block |= s.state == "block";
+  EXPECT_TRUE(saw_block);
+  const Out st = StatusUntil("link ready", 20);
+  EXPECT_NE(st.text.find("last session"), std::string::npos) << st.text;
   std::system(("rm -rf " + dir).c_str());
 }
 
