@@ -99,14 +99,15 @@ void Daemon::StartLink() {
     }
   };
   // After each handshake (first connection, firmware reset, reopen) the firmware needs its
-  // configuration again; sent from a helper thread, never from the link's own thread.
+  // configuration again. Sent from the callback (Send only queues: link.h allows it); the answer
+  // comes on the link's thread, which Stop() joins before the daemon goes away.
   cb.on_identified = [this](const link::IdentifyResult& r) {
     if (r.status != CIB_OK) {
       std::fprintf(stderr, "cibd: link: %s\n", r.message.c_str());
       return;
     }
     configured_ = false;
-    std::thread([this] { Configure(); }).detach();
+    Configure();
   };
   cb.on_state = [](link::LinkState s, const std::string& why) {
     std::fprintf(stderr, "cibd: link %s%s%s\n", link::LinkStateName(s), why.empty() ? "" : ": ", why.c_str());
@@ -128,18 +129,14 @@ void Daemon::StopLink() {
 }
 
 void Daemon::Configure() {
-  std::future<link::CommandResult> f;
-  {
-    std::lock_guard<std::mutex> l(mu_);
-    if (!link_) return;
-    f = link_->Send(ConfigureMessage(config_));
-  }
-  const link::CommandResult r = f.get();
-  if (r.ok()) {
-    configured_ = true;
-  } else {
-    std::fprintf(stderr, "cibd: configure refused: %s\n", r.message.c_str());
-  }
+  std::lock_guard<std::mutex> l(mu_);
+  if (!link_) return;  // being stopped or released to a session
+  link_->Send(ConfigureMessage(config_), [this](const link::CommandResult& r) {
+    if (r.ok())
+      configured_ = true;
+    else
+      std::fprintf(stderr, "cibd: configure refused: %s\n", r.message.c_str());
+  });
 }
 
 template <typename T>

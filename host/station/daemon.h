@@ -76,7 +76,7 @@ class Daemon {
   void OnCommand(const cib::station_command& c, bus::Bridge::Reply reply);
   void StartLink();
   void StopLink();
-  void Configure();  // identify and configure after (re)connection, on a helper thread
+  void Configure();  // queues the configure message after each handshake (from the link's callback)
   template <typename T>
   void Forward(const T& msg, const std::string& what, bus::Bridge::Reply reply);
   void StartSession(const cib::station_command& c, bus::Bridge::Reply reply);
@@ -94,7 +94,6 @@ class Daemon {
   std::atomic<bool> session_running_{false};
   std::string last_session_;
   std::thread session_thread_;
-  std::thread configure_thread_;
   std::atomic<bool> configured_{false};
   std::atomic<uint64_t> commands_{0};
   std::atomic<bool> stopping_{false};
