@@ -9,7 +9,11 @@
 // cib_station, so the daemon's logic is compiled into this program directly.
 #include <CLI/CLI.hpp>
 
+#include <pthread.h>
+
 #include <csignal>
+#include <cstdlib>
+#include <ctime>
 #include <cstdio>
 #include <iostream>
 
@@ -35,6 +39,15 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);  // before any thread starts: they inherit the mask
+  // A forked child (the emulator) would inherit the blocked mask through exec and then ignore the
+  // SIGTERM it is stopped with, and its parent-death signal: unblock them in every child.
+  pthread_atfork(nullptr, nullptr, [] {
+    sigset_t s;
+    sigemptyset(&s);
+    sigaddset(&s, SIGINT);
+    sigaddset(&s, SIGTERM);
+    sigprocmask(SIG_UNBLOCK, &s, nullptr);
+  });
 
   try {
     cib::station::Daemon daemon(o);
@@ -43,6 +56,21 @@ int main(int argc, char** argv) {
     int sig = 0;
     sigwait(&signals, &sig);
     std::cout << "cibd: " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping" << std::endl;
+    // A running session cannot be cancelled (RunSession has no hook): wait for it, unless a second
+    // signal comes. Leaving then is safe for the data: the session directory is written atomically
+    // and `cib resume SESSION` continues it; the emulators get SIGTERM as their parent goes away.
+    if (daemon.session_running()) {
+      std::cout << "cibd: waiting for the running session to end; signal again to leave it "
+                   "(then `cib resume SESSION` continues it)"
+                << std::endl;
+      const timespec poll{0, 200 * 1000 * 1000};
+      while (daemon.session_running()) {
+        if (sigtimedwait(&signals, nullptr, &poll) > 0) {
+          std::cout << "cibd: second signal: leaving the session unfinished" << std::endl;
+          std::_Exit(1);
+        }
+      }
+    }
     daemon.Stop();
     std::cout << "cibd: stopped" << std::endl;
     return 0;

@@ -67,6 +67,7 @@ class Daemon {
   void Stop();
 
   DaemonSnapshot Snapshot() const;
+  bool session_running() const { return session_running_; }
   // One line: "link ready, firmware idle, homed, position 12.000 deg, faults 0x0, no session".
   std::string StatusLine() const;
   const StationConfig& config() const { return config_; }

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <thread>
 #include <vector>
@@ -127,6 +128,8 @@ class DaemonTest : public ::testing::Test {
     return o;
   }
 
+  void RunBlock(bool leave_early);  // the RUN_BLOCK scenario (below)
+
   static int salt_;
   std::string url_;
   pid_t pid_ = -1;
@@ -180,6 +183,7 @@ TEST_F(DaemonTest, EmergencyStopLatchesAFault) {
 
 TEST_F(DaemonTest, SigtermStopsCleanly) {
   StartDaemon();
+  const pid_t daemon_pid = pid_;
   ASSERT_EQ(::kill(pid_, SIGTERM), 0);
   int st = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
@@ -190,6 +194,9 @@ TEST_F(DaemonTest, SigtermStopsCleanly) {
   for (int i = 0; i < 5; ++i) ReadSome();
   EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << output_;
   EXPECT_NE(output_.find("cibd: stopped"), std::string::npos) << output_;
+  // Its emulator is gone too (it is named after cibd's pid).
+  const std::string emu = "cibd-emulator-" + std::to_string(daemon_pid);
+  EXPECT_NE(Shell("pgrep -f -- '" + emu + "$'").rc, 0) << "emulator " << emu << " still runs";
   // Nobody answers any more: the client says so and exits 1.
   Out s = Cib("status --timeout 0.5");
   EXPECT_EQ(s.rc, 1) << s.text;
@@ -270,7 +277,10 @@ TEST_F(DaemonTest, AcquirePyRunsASessionByScript) {
 // A session started by RUN_BLOCK (published here directly, no Python): a run-block with the wrong
 // n_stops is refused naming the field; during the session motion is refused; cibd publishes the
 // session's end and takes the link back.
-TEST_F(DaemonTest, RunBlockStartsASessionAndRefusesMotionMeanwhile) {
+TEST_F(DaemonTest, RunBlockStartsASessionAndRefusesMotionMeanwhile) { RunBlock(false); }
+TEST_F(DaemonTest, SigtermDuringASessionWaitsThenASecondOneLeaves) { RunBlock(true); }
+
+void DaemonTest::RunBlock(bool leave_early) {
   const std::string dir = "/tmp/cib_runblock_test_" + std::to_string(::getpid());
   std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
   {
@@ -317,6 +327,26 @@ TEST_F(DaemonTest, RunBlockStartsASessionAndRefusesMotionMeanwhile) {
   const Out jog = Cib("jog 3");
   EXPECT_EQ(jog.rc, 1) << jog.text;
   EXPECT_NE(jog.text.find("session is running"), std::string::npos) << jog.text;
+  if (leave_early) {
+    // SIGTERM waits for the session; a second one leaves it (exit 1), the session directory stays.
+    ASSERT_EQ(::kill(pid_, SIGTERM), 0);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (output_.find("waiting for the running session") == std::string::npos &&
+           std::chrono::steady_clock::now() < until)
+      ReadSome();
+    ASSERT_NE(output_.find("waiting for the running session"), std::string::npos) << output_;
+    ASSERT_EQ(::kill(pid_, SIGTERM), 0);
+    int st = 0;
+    pid_t r = 0;
+    const auto until2 = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while ((r = ::waitpid(pid_, &st, WNOHANG)) == 0 && std::chrono::steady_clock::now() < until2) ReadSome();
+    ASSERT_EQ(r, pid_) << "cibd did not leave after the second signal";
+    pid_ = -1;
+    EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 1);
+    EXPECT_TRUE(std::filesystem::exists(dir + "/sessions")) << "the session directory must stay for cib resume";
+    std::system(("rm -rf " + dir).c_str());
+    return;
+  }
 
   const cib::session_state* ended = nullptr;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
