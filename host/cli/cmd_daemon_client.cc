@@ -37,30 +37,47 @@ int Ask(const std::string& name, const ClientOptions& o, cib::station_command c)
   c.utime = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
                 .count();
   c.client = "cib " + name;
-  bool answered = false;
+  // While a session started by cibd runs, the session's own bus bridge answers every command too
+  // ("a session is running: commands go to cibd"). Such an answer is kept only if cibd's does not
+  // follow within a second.
+  bool answered = false, stand_in = false;
   cib::command_result result;
   struct Handler {
     int64_t id;
     bool* answered;
+    bool* stand_in;
     cib::command_result* result;
     void On(const lcm::ReceiveBuffer*, const std::string&, const cib::command_result* r) {
-      if (r->request_id == id && !*answered) {
-        *result = *r;
-        *answered = true;
+      if (r->request_id != id || *answered) return;
+      const bool from_session = r->message.find("commands go to cibd") != std::string::npos;
+      if (from_session) {
+        if (!*stand_in) *result = *r;
+        *stand_in = true;
+        return;
       }
+      *result = *r;
+      *answered = true;
     }
-  } handler{c.request_id, &answered, &result};
+  } handler{c.request_id, &answered, &stand_in, &result};
   lcm.subscribe(cib::bus::kCommandResultChannel, &Handler::On, &handler);
   if (lcm.publish(cib::bus::kCommandChannel, &c) != 0) {
     std::cerr << "cib " << name << ": cannot publish on " << o.url << "\n";
     return cib::cli::kExitNotConverged;
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(o.timeout_s * 1000));
+  auto stand_in_since = std::chrono::steady_clock::time_point::max();
   while (!answered) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto now = std::chrono::steady_clock::now();
+    if (stand_in && stand_in_since == std::chrono::steady_clock::time_point::max()) stand_in_since = now;
+    if (stand_in && now - stand_in_since > std::chrono::seconds(1)) {
+      answered = true;  // only the session answered: take its refusal
+      break;
+    }
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now);
     if (left.count() <= 0) break;
     lcm.handleTimeout(static_cast<int>(std::min<int64_t>(left.count(), 100)));
   }
+  if (!answered && stand_in) answered = true;
   if (!answered) {
     std::cerr << "cib " << name << ": no answer from cibd on " << o.url << " within " << o.timeout_s
               << " s (is cibd running?)\n";

@@ -326,7 +326,10 @@ void DaemonTest::RunBlock(bool leave_early) {
 
   const Out jog = Cib("jog 3");
   EXPECT_EQ(jog.rc, 1) << jog.text;
-  EXPECT_NE(jog.text.find("session is running"), std::string::npos) << jog.text;
+  EXPECT_NE(jog.text.find("jog refused: a session is running"), std::string::npos) << jog.text;  // cibd's answer
+  const Out during = Cib("status");
+  EXPECT_EQ(during.rc, 0) << during.text;
+  EXPECT_NE(during.text.find("session running"), std::string::npos) << during.text;
   if (leave_early) {
     // SIGTERM waits for the session; a second one leaves it (exit 1), the session directory stays.
     ASSERT_EQ(::kill(pid_, SIGTERM), 0);
