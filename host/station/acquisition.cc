@@ -34,6 +34,19 @@ const char* BlockName(int b) { return b == 0 ? "I" : b == 1 ? "II" : "III"; }
 
 }  // namespace
 
+double PhysicalLimitSeconds(const StationConfig& c, const std::vector<int32_t>& stops) {
+  // Each move is a trapezoid (or a triangle when too short to reach cruise): t = d/v + v/a, or
+  // 2 sqrt(d/a); then the settle time and the shutter pulse. The first stop is where homing left it.
+  const double v = c.max_speed_deg_s, a = c.acceleration_deg_s2;
+  double t = 0;
+  for (size_t k = 0; k < stops.size(); ++k) {
+    const double d = k == 0 ? 0.0 : std::abs(c.drive.Degrees(stops[k]) - c.drive.Degrees(stops[k - 1]));
+    if (d > 0) t += d >= v * v / a ? d / v + v / a : 2.0 * std::sqrt(d / a);
+    t += (c.settle_ms + c.trigger_pulse_ms) / 1000.0;
+  }
+  return t;
+}
+
 // ---- Inbox ------------------------------------------------------------------------------------
 
 link::Link::Callbacks Inbox::Callbacks() {
@@ -472,7 +485,9 @@ void Acquisition::RunBlock(int block) {
     }
     if (!again) break;
   }
-  summary_.block_seconds[std::min(block, 1)] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  block_end_ = std::chrono::steady_clock::now();
+  summary_.block_seconds[std::min(block, 1)] = std::chrono::duration<double>(block_end_ - t0).count();
+  summary_.block_limit_seconds[std::min(block, 1)] = PhysicalLimitSeconds(config_, plan_.stops[static_cast<size_t>(block)]);
   for (const Stop& s : stops) summary_.good_stops += s.state == StopState::kGood;
 }
 
@@ -497,6 +512,7 @@ void Acquisition::AdjustCompleted(int block) {
   try {
     BlockSolution s = AdjustBlocks(project, ids, warm, config_.drive.ResolutionDeg());
     store_.WriteResult(s.blocks, s.result);
+    s.latency_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - block_end_).count();
     if (cb_.on_solution) cb_.on_solution(s);
     summary_.solutions.push_back(std::move(s));
   } catch (const std::exception& e) {

@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -93,8 +94,12 @@ struct AcquisitionSummary {
   int missed_exposures = 0;  // trigger attempts without flash-sync feedback
   double pairing_lag_ms = 0;       // learnt shutter-to-frame lag
   double block_seconds[2] = {0, 0};  // wall time of each block's shooting
+  double block_limit_seconds[2] = {0, 0};  // its physical limit: moves + settle + trigger pulse (MCU time)
   std::vector<BlockSolution> solutions;
 };
+
+// The shortest time a block can take on the MCU clock: its moves, settle times and shutter pulses.
+double PhysicalLimitSeconds(const StationConfig& config, const std::vector<int32_t>& stops);
 
 // The configure message of a station configuration (degrees converted to microsteps).
 cib::configure ConfigureMessage(const StationConfig& config);
@@ -157,6 +162,7 @@ class Acquisition {
   bool homing_done_ = false;
   int homing_status_ = 0;
   int64_t epoch_offset_us_ = 0;  // host monotonic -> Unix time
+  std::chrono::steady_clock::time_point block_end_;  // when the current block's last frame was in
   AcquisitionSummary summary_;
 };
 

@@ -20,6 +20,7 @@ struct BlockSolution {
   int n_points = 0, n_observations = 0, n_rejected = 0;
   double mean_point_sigma_m = 0.0;  // mean of sqrt(sx^2 + sy^2 + sz^2)
   double seconds = 0.0;             // solve and statistics (wall time)
+  double latency_s = 0.0;           // from the block's last frame to this solution, written and published (s)
   std::string message;              // one line: "I+II: converged, sigma0 0.231, 1644 obs, 3 rejected"
 };
 

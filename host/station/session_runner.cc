@@ -21,6 +21,7 @@
 #include "link/open_port.h"
 #include "render/default_scene.h"
 #include "render/scene_io.h"
+#include "station/bus_recorder.h"
 #include "station/emulator_process.h"
 #include "station/session_plan.h"
 
@@ -77,7 +78,7 @@ class Progress {
 };
 
 void WriteReport(const std::string& path, const std::string& session_dir, const AcquisitionSummary& s,
-                 const std::string& outcome) {
+                 const std::string& outcome, double speed) {
   std::ostringstream r;
   r << "CIB Station session report\n"
     << "session: " << session_dir << "\n"
@@ -91,10 +92,14 @@ void WriteReport(const std::string& path, const std::string& session_dir, const 
     << "  missed exposures:          " << s.missed_exposures << "\n"
     << "  firmware resets survived:  " << s.resets << "\n"
     << "  shutter-to-frame lag:      " << s.pairing_lag_ms << " ms\n"
-    << "  block shooting time:       I " << s.block_seconds[0] << " s, II " << s.block_seconds[1] << " s\n\n"
+    << "  block shooting time:       I " << s.block_seconds[0] << " s, II " << s.block_seconds[1]
+    << " s wall = " << s.block_seconds[0] * speed << " s, " << s.block_seconds[1] * speed
+    << " s on the MCU clock (x" << speed << "); physical limit " << s.block_limit_seconds[0]
+    << " s (moves + settle + shutter)\n\n"
     << "adjustments\n";
   for (const BlockSolution& b : s.solutions)
-    r << "  " << b.message << " (" << b.seconds << " s) -> results/" << b.blocks << ".json\n";
+    r << "  " << b.message << " (solve " << b.seconds << " s, " << b.latency_s
+      << " s after the block's last frame) -> results/" << b.blocks << ".json\n";
   if (s.solutions.empty()) r << "  none\n";
   WriteFileAtomic(path, r.str());
 }
@@ -156,6 +161,7 @@ RunResult RunSession(const RunOptions& o) {
 
     // The LCM bus: optional, a bus that cannot start is reported and the session goes on.
     std::unique_ptr<bus::Bridge> bridge;
+    std::unique_ptr<BusRecorder> recorder;
     if (o.bus) {
       try {
         bridge = std::make_unique<bus::Bridge>(
@@ -165,6 +171,12 @@ RunResult RunSession(const RunOptions& o) {
             },
             [&](const std::string& e) { progress.Line("bus: " + e); });
         bridge->Start();
+        // The session's bus recorded beside its frames, for lcm-logplayer and `cib replay`.
+        try {
+          recorder = std::make_unique<BusRecorder>(config.lcm_url, store->dir() + "/bus.lcmlog");
+        } catch (const std::exception& e) {
+          progress.Line(std::string("bus: not recorded (") + e.what() + ")");
+        }
       } catch (const std::exception& e) {
         progress.Line(std::string("bus: not available (") + e.what() + "); continuing without it");
         bridge.reset();
@@ -268,9 +280,10 @@ RunResult RunSession(const RunOptions& o) {
       result.exit_code = 1;
     }
     lnk.Stop();
+    recorder.reset();
     if (bridge) bridge->Stop();
     result.report_path = store->dir() + "/report.txt";
-    WriteReport(result.report_path, store->dir(), result.summary, outcome);
+    WriteReport(result.report_path, store->dir(), result.summary, outcome, speed);
     const bool converged = !result.summary.solutions.empty() && result.summary.solutions.back().converged;
     if (result.exit_code == 0 && !converged) result.exit_code = 1;
     result.message = outcome;

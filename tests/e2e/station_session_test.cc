@@ -13,11 +13,13 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <set>
 #include <sstream>
 #include <thread>
 
+#include <lcm/lcm-cpp.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -121,7 +123,9 @@ class StationSession : public ::testing::Test {
 };
 
 TEST_F(StationSession, CompleteSessionPairsEveryFrameWithItsStopAndAdjusts) {
-  const RunResult r = RunSession(Options());
+  RunOptions o = Options();
+  o.bus = true;  // and the bus is recorded with the session
+  const RunResult r = RunSession(o);
   ASSERT_EQ(r.exit_code, 0) << r.message;
   EXPECT_EQ(r.summary.good_stops, 60);
   EXPECT_EQ(r.summary.flagged, 0);
@@ -139,6 +143,21 @@ TEST_F(StationSession, CompleteSessionPairsEveryFrameWithItsStopAndAdjusts) {
   EXPECT_TRUE(fs::exists(r.report_path));
   EXPECT_TRUE(fs::exists(fs::path(r.session_dir) / "results" / "I+II.json"));
   EXPECT_TRUE(fs::exists(fs::path(r.session_dir) / "project.json"));
+  // The LCM log of the session holds the firmware's trigger events, republished unchanged.
+  const fs::path log = fs::path(r.session_dir) / "bus.lcmlog";
+  if (!fs::exists(log) || fs::file_size(log) == 0) {
+    std::cerr << "note: no bus log (LCM multicast unavailable here? try: ip route add 224.0.0.0/4 dev lo)\n";
+    return;
+  }
+  lcm::LogFile file(log.string(), "r");
+  ASSERT_TRUE(file.good());
+  int triggers = 0, solutions = 0;
+  while (const lcm::LogEvent* e = file.readNextEvent()) {
+    triggers += std::string(e->channel) == "CIB_TRIGGER";
+    solutions += std::string(e->channel) == "CIB_SOLUTION";
+  }
+  EXPECT_GE(triggers, 60);
+  EXPECT_EQ(solutions, 2);
 }
 
 TEST_F(StationSession, LinkByteErrorsAndDropsLoseNothing) {
