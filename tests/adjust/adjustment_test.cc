@@ -195,6 +195,16 @@ TEST(Snooping, RejectsAGrossError) {
   for (const Term& t : adj.terms())
     if (t.kind == TermKind::kImage && t.index == 40) found = !t.active;
   EXPECT_TRUE(found);
+  // The result evaluates the rejected observation's residual against the final solution (its cost
+  // function must outlive the removed residual block). How much of the 3 px error shows depends on
+  // how well the point's other rays fix it; it must be a real, non-zero residual.
+  const nlohmann::json j = nlohmann::json::parse(adj.ResultJson(SolveReport{}));
+  const nlohmann::json& o = j["observations"][40];
+  EXPECT_TRUE(o["rejected"].get<bool>());
+  EXPECT_TRUE(o["r"].is_null());
+  const double v = std::hypot(o["vx"].get<double>(), o["vy"].get<double>());
+  EXPECT_TRUE(std::isfinite(v));
+  EXPECT_GT(v, 0.1);
 }
 
 TEST(WarmStart, ReadsBackAResult) {
