@@ -48,8 +48,16 @@ class Bus:
         self.lc.subscribe("CIB_STATUS", lambda ch, d: setattr(self, "status", status.decode(d)))
 
     @staticmethod
-    def _keep(table, r):
-        table.setdefault(r.request_id, r)
+    def _stand_in(r):
+        # While a session runs, its own bus bridge answers every command with this refusal; cibd's
+        # answer follows and is the one that counts.
+        return "commands go to cibd" in r.message
+
+    @classmethod
+    def _keep(cls, table, r):
+        old = table.get(r.request_id)
+        if old is None or (cls._stand_in(old) and not cls._stand_in(r)):
+            table[r.request_id] = r
 
     def spin(self, seconds):
         end = time.monotonic() + seconds
@@ -70,7 +78,15 @@ class Bus:
             setattr(c, k, v)
         self.lc.publish("CIB_COMMAND", c.encode())
         end = time.monotonic() + timeout_s
-        while c.request_id not in self.results and time.monotonic() < end:
+        stand_in_until = None
+        while time.monotonic() < end:
+            r = self.results.get(c.request_id)
+            if r is not None and not self._stand_in(r):
+                break
+            if r is not None:
+                stand_in_until = stand_in_until or time.monotonic() + 1.0
+                if time.monotonic() > stand_in_until:
+                    break
             self.lc.handle_timeout(100)
         return self.results.get(c.request_id)
 
