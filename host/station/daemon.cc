@@ -115,7 +115,22 @@ void Daemon::StartLink() {
   std::lock_guard<std::mutex> l(mu_);
   configured_ = false;
   have_status_ = false;
-  link_ = std::make_unique<link::Link>([sel] { return link::OpenStationPort(sel); }, lo, cb);
+  // The opener keeps why the port could not be opened (the link only says "closed"), for STATUS
+  // and refusals; a new reason is logged once.
+  auto opener = [this, sel]() -> std::unique_ptr<link::SerialPort> {
+    try {
+      auto port = link::OpenStationPort(sel);
+      std::lock_guard<std::mutex> l(reason_mu_);
+      open_error_.clear();
+      return port;
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> l(reason_mu_);
+      if (open_error_ != e.what()) std::fprintf(stderr, "cibd: station port: %s\n", e.what());
+      open_error_ = e.what();
+      throw;
+    }
+  };
+  link_ = std::make_unique<link::Link>(opener, lo, cb);
   link_->Start();
 }
 
@@ -148,7 +163,7 @@ void Daemon::Forward(const T& msg, const std::string& what, bus::Bridge::Reply r
   }
   if (link_->state() != link::LinkState::kReady) {
     reply(CIB_LINK_CLOSED, "action",
-          what + " refused: the link to the station is " + link::LinkStateName(link_->state()));
+          what + " refused: the link to the station is " + link::LinkStateName(link_->state()) + OpenError());
     return;
   }
   link_->Send(msg, [what, reply](const link::CommandResult& r) {
@@ -288,6 +303,11 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
   });
 }
 
+std::string Daemon::OpenError() const {
+  std::lock_guard<std::mutex> l(reason_mu_);
+  return open_error_.empty() ? "" : " (" + open_error_ + ")";
+}
+
 DaemonSnapshot Daemon::Snapshot() const {
   DaemonSnapshot s;
   std::lock_guard<std::mutex> l(mu_);
@@ -304,6 +324,7 @@ std::string Daemon::StatusLine() const {
   const DaemonSnapshot s = Snapshot();
   std::ostringstream o;
   o << "link " << (s.session_running ? "released to the session" : link::LinkStateName(s.link_state));
+  if (!s.session_running && s.link_state == link::LinkState::kClosed) o << OpenError();
   if (s.have_status) {
     char buf[160];
     std::snprintf(buf, sizeof buf, ", firmware %s, %s, position %.4f deg, faults 0x%x",

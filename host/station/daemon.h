@@ -81,6 +81,7 @@ class Daemon {
   template <typename T>
   void Forward(const T& msg, const std::string& what, bus::Bridge::Reply reply);
   void StartSession(const cib::station_command& c, bus::Bridge::Reply reply);
+  std::string OpenError() const;  // " (why the port did not open)" or ""
 
   DaemonOptions options_;
   StationConfig config_;
@@ -98,6 +99,8 @@ class Daemon {
   std::atomic<bool> configured_{false};
   std::atomic<uint64_t> commands_{0};
   std::atomic<bool> stopping_{false};
+  mutable std::mutex reason_mu_;  // guards open_error_ (written on the link's thread)
+  std::string open_error_;        // last reason the station port could not be opened
 };
 
 }  // namespace cib::station

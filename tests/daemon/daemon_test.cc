@@ -79,7 +79,7 @@ class DaemonTest : public ::testing::Test {
 
   // Starts cibd with the emulator near its home switch (homing takes about two seconds).
   // config: a station.toml (its [bus] url must be url_, the session publishes there), or "".
-  void StartDaemon(const std::string& config = "") {
+  void StartDaemon(const std::string& config = "", bool emulator = true) {
     int fds[2];
     ASSERT_EQ(::pipe(fds), 0);
     pid_ = ::fork();
@@ -88,7 +88,9 @@ class DaemonTest : public ::testing::Test {
       ::dup2(fds[1], 1);
       ::dup2(fds[1], 2);
       ::close(fds[0]);
-      if (config.empty())
+      if (!emulator)
+        ::execl(CIBD_PATH, CIBD_PATH, "--config", config.c_str(), "--url", url_.c_str(), static_cast<char*>(nullptr));
+      else if (config.empty())
         ::execl(CIBD_PATH, CIBD_PATH, "--emulator", "--emulator-program", CIB_EMULATOR_PATH, "--url", url_.c_str(),
                 "--emulator-arg=--start-position=12000", static_cast<char*>(nullptr));
       else
@@ -100,9 +102,10 @@ class DaemonTest : public ::testing::Test {
     out_fd_ = fds[0];
     // Wait for "cibd: ready" (the bus thread runs), then for the link (first status).
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    while (output_.find("link ready") == std::string::npos && std::chrono::steady_clock::now() < deadline) ReadSome();
+    const std::string wait_for = emulator ? "link ready" : "cibd: ready";
+    while (output_.find(wait_for) == std::string::npos && std::chrono::steady_clock::now() < deadline) ReadSome();
     ASSERT_NE(output_.find("cibd: ready"), std::string::npos) << output_;
-    ASSERT_NE(output_.find("link ready"), std::string::npos) << output_;
+    ASSERT_NE(output_.find(wait_for), std::string::npos) << output_;
   }
   void ReadSome() {
     char buf[512];
@@ -367,6 +370,33 @@ void DaemonTest::RunBlock(bool leave_early) {
   const Out st = StatusUntil("link ready", 20);
   EXPECT_NE(st.text.find("last session"), std::string::npos) << st.text;
   std::system(("rm -rf " + dir).c_str());
+}
+
+// Without a usable station port cibd stays up and says why in STATUS and in refusals; a config that
+// names /dev/ttyS0 (the console on these machines) is refused before anything is opened.
+TEST_F(DaemonTest, NoStationPortIsReportedNotFatal) {
+  const std::string cfg = "/tmp/cib_noport_test_" + std::to_string(::getpid()) + ".toml";
+  auto write = [&](const std::string& port) {
+    FILE* f = std::fopen(cfg.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fprintf(f, "[station]\nport = \"%s\"\n", port.c_str());
+    std::fclose(f);
+  };
+  write("/dev/ttyS0");
+  const Out console = Shell(std::string(CIBD_PATH) + " --config " + cfg + " --url '" + url_ + "'");
+  EXPECT_EQ(console.rc, 2) << console.text;
+  EXPECT_NE(console.text.find("station.port"), std::string::npos) << console.text;
+
+  write("/tmp/cib-no-such-port");
+  ASSERT_NO_FATAL_FAILURE(StartDaemon(cfg, /*emulator=*/false));
+  const Out s = StatusUntil("no-such-port", 10);
+  EXPECT_EQ(s.rc, 0) << s.text;
+  EXPECT_NE(s.text.find("link closed ("), std::string::npos) << s.text;
+  EXPECT_NE(s.text.find("cib-no-such-port"), std::string::npos) << s.text;
+  const Out h = Cib("home");
+  EXPECT_EQ(h.rc, 1) << h.text;
+  EXPECT_NE(h.text.find("home refused: the link to the station is closed ("), std::string::npos) << h.text;
+  std::remove(cfg.c_str());
 }
 
 }  // namespace
