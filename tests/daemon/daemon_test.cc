@@ -367,6 +367,15 @@ void DaemonTest::RunBlock(bool leave_early) {
   bool saw_block = false;
   for (const auto& s : sink.states) saw_block |= s.state == "block";
   EXPECT_TRUE(saw_block);
+  // The session recorded its bus; `cib replay` decodes that log.
+  const std::string log = ended->session + "/bus.lcmlog";
+  EXPECT_TRUE(std::filesystem::exists(log)) << log;
+  if (std::filesystem::exists(log)) {
+    const Out rep = Shell(std::string(CIB_CLI_PATH) + " replay " + log);
+    EXPECT_EQ(rep.rc, 0) << rep.text.substr(0, 2000);
+    EXPECT_NE(rep.text.find("trigger_event: block 0 stop 7"), std::string::npos) << rep.text.substr(0, 4000);
+    EXPECT_NE(rep.text.find("session_state:"), std::string::npos) << rep.text.substr(0, 2000);
+  }
   const Out st = StatusUntil("link ready", 20);
   EXPECT_NE(st.text.find("last session"), std::string::npos) << st.text;
   std::system(("rm -rf " + dir).c_str());
