@@ -4,9 +4,6 @@
 //
 // Shutdown: SIGINT and SIGTERM are blocked in every thread and taken by sigwait() in main, so the
 // daemon stops its bus, link and emulator in order instead of dying in a signal handler.
-//
-// Build note: host/station/CMakeLists.txt (not this part's file) does not list daemon.cc in
-// cib_station, so the daemon's logic is compiled into this program directly.
 #include <CLI/CLI.hpp>
 
 #include <pthread.h>
@@ -17,7 +14,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "station/daemon.cc"  // NOLINT(bugprone-suspicious-include): see the build note above
+#include "station/daemon.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"cibd: CIB Station daemon (link to the station, LCM bus, commands)"};

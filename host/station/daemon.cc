@@ -1,6 +1,8 @@
 // cibd's logic: see daemon.h for the state rules.
 #include "station/daemon.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -277,6 +279,7 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
   ro.wait_for_operator = false;  // no terminal: the camera is turned between blocks by the block plan
   ro.progress = false;
   ro.bus = true;
+  ro.answer_commands = false;  // this daemon answers them
   reply(CIB_OK, "", "session started (its progress is on " + std::string(bus::kSessionChannel) + ")");
   session_thread_ = std::thread([this, ro] {
     const RunResult r = RunSession(ro);

@@ -78,7 +78,8 @@ class Progress {
 };
 
 void WriteReport(const std::string& path, const std::string& session_dir, const AcquisitionSummary& s,
-                 const std::string& outcome, double speed) {
+                 const std::string& outcome, double speed, const link::ClockFit& clock,
+                 const link::LinkStats& link_stats) {
   std::ostringstream r;
   r << "CIB Station session report\n"
     << "session: " << session_dir << "\n"
@@ -96,6 +97,13 @@ void WriteReport(const std::string& path, const std::string& session_dir, const 
     << " s wall = " << s.block_seconds[0] * speed << " s, " << s.block_seconds[1] * speed
     << " s on the MCU clock (x" << speed << "); physical limit " << s.block_limit_seconds[0]
     << " s (moves + settle + shutter)\n\n"
+    << "link\n"
+    << "  clock sync: residual " << clock.residual_us << " us, drift " << clock.drift_ppm()
+    << " ppm, shortest round trip " << clock.min_rtt_us << " us\n"
+    << "  frames: " << link_stats.frames_ok << " good, " << link_stats.crc_errors << " CRC errors, "
+    << link_stats.cobs_errors << " COBS errors; commands " << link_stats.commands_sent << ", retransmits "
+    << link_stats.retransmits << "; event gaps " << link_stats.gaps << ", resend requests " << link_stats.resend_requests
+    << "\n\n"
     << "adjustments\n";
   for (const BlockSolution& b : s.solutions)
     r << "  " << b.message << " (solve " << b.seconds << " s, " << b.latency_s
@@ -166,8 +174,8 @@ RunResult RunSession(const RunOptions& o) {
       try {
         bridge = std::make_unique<bus::Bridge>(
             config.lcm_url,
-            [](const cib::station_command&, bus::Bridge::Reply reply) {
-              reply(CIB_ERR_BUSY, "", "a session is running: commands go to cibd");
+            [answer = o.answer_commands](const cib::station_command&, bus::Bridge::Reply reply) {
+              if (answer) reply(CIB_ERR_BUSY, "", "a session is running: commands go to cibd");
             },
             [&](const std::string& e) { progress.Line("bus: " + e); });
         bridge->Start();
@@ -279,11 +287,13 @@ RunResult RunSession(const RunOptions& o) {
       store->RecordEvent("stopped", {{"message", e.what()}, {"code", e.code()}});
       result.exit_code = 1;
     }
+    const link::ClockFit clock = lnk.clock();
+    const link::LinkStats link_stats = lnk.stats();
     lnk.Stop();
     recorder.reset();
     if (bridge) bridge->Stop();
     result.report_path = store->dir() + "/report.txt";
-    WriteReport(result.report_path, store->dir(), result.summary, outcome, speed);
+    WriteReport(result.report_path, store->dir(), result.summary, outcome, speed, clock, link_stats);
     const bool converged = !result.summary.solutions.empty() && result.summary.solutions.back().converged;
     if (result.exit_code == 0 && !converged) result.exit_code = 1;
     result.message = outcome;

@@ -24,6 +24,8 @@ struct RunOptions {
   bool wait_for_operator = true;         // prompt before block II (false: the camera is turned already)
   double camera_drop_rate = 0.0;         // synthetic camera: share of exposures without a frame
   bool bus = true;                       // publish on the LCM bus (a bus that cannot start is a warning)
+  bool answer_commands = true;           // answer CIB_COMMAND with "busy" (false when cibd, which runs
+                                         // the session, answers them itself)
   bool progress = true;                  // terminal progress bars
 };
 

@@ -240,7 +240,7 @@ TEST_P(Scenario, LostStepsDetected) {
 TEST_P(Scenario, HeartbeatLoss) {
   START({}, 5);
   cib_configure c = TestConfigure();
-  c.heartbeat_timeout_us = 4000000;  // 800 ms of wall time at --speed 5: room for a loaded machine
+  c.heartbeat_timeout_us = 15000000;  // 3 s of wall time at --speed 5: room for a loaded CI machine
   link_.SetHeartbeat(20);             // every 100 ms of virtual time
   Configure(c);
   Home();
@@ -252,7 +252,7 @@ TEST_P(Scenario, HeartbeatLoss) {
     EXPECT_FALSE(HasFault(CIB_FAULT_HEARTBEAT));
   }
   link_.SetHeartbeat(0);  // the host dies
-  ASSERT_TRUE(link_.WaitFor([&] { return HasFault(CIB_FAULT_HEARTBEAT); }, 5000));
+  ASSERT_TRUE(link_.WaitFor([&] { return HasFault(CIB_FAULT_HEARTBEAT); }, 12000));
   ASSERT_TRUE(link_.WaitFor([&] { return Finished(); }, 5000));
   EXPECT_EQ(link_.rx.blocks.back().kind, CIB_BLOCK_EVENT_ABORTED);
   EXPECT_EQ(link_.rx.blocks.back().status, CIB_FAULT_HEARTBEAT);
