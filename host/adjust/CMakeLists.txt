@@ -24,7 +24,7 @@ if(OpenCV_FOUND)  # report plots (PNG); without OpenCV the report is text only
   target_link_libraries(cib_adjust PRIVATE ${OpenCV_LIBS})
 endif()
 
-# Speed benchmark (tools/bench/adjust, docs/bench/adjust.md).
+# Speed benchmark (tools/bench/adjust, docs/benchmarks.md).
 if(EXISTS ${PROJECT_SOURCE_DIR}/tools/bench/adjust/CMakeLists.txt)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tools/bench/adjust ${CMAKE_BINARY_DIR}/tools/bench/adjust)
 endif()

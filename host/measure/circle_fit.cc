@@ -263,7 +263,7 @@ CircleFit FitCircle(const cv::Mat& grey, const CircleGuide& g) {
   out.v = ev - out.bias_v;
   // Independent edge samples: the bilinear profiles of neighbouring rays share pixels, so the
   // crossings decorrelate only over ~2 px of edge length (checked against rendered truth:
-  // docs/bench/measure.md). N_eff = perimeter / 2 px, never more than the points used.
+  // docs/benchmarks.md). N_eff = perimeter / 2 px, never more than the points used.
   double perimeter = 0;
   for (size_t i = 0; i < used.size(); ++i) perimeter += cv::norm(used[(i + 1) % used.size()] - used[i]);
   const double n_eff = std::clamp(0.5 * perimeter, 6.0, static_cast<double>(n));

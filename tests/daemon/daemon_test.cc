@@ -40,7 +40,8 @@ Out Shell(const std::string& cmd) {
 }
 
 std::string UniqueUrl(int salt) {
-  const int port = 7700 + static_cast<int>((::getpid() * 7 + salt) % 250);
+  // Tests run in parallel processes: spread them over 20000 ports so that two never share a bus.
+  const int port = 40000 + static_cast<int>((static_cast<long>(::getpid()) * 131 + salt * 7919L) % 20000);
   return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
 }
 

@@ -124,7 +124,10 @@ class StationSession : public ::testing::Test {
 
 TEST_F(StationSession, CompleteSessionPairsEveryFrameWithItsStopAndAdjusts) {
   RunOptions o = Options();
-  o.bus = true;  // and the bus is recorded with the session
+  o.bus = true;  // and the bus is recorded with the session, on a bus of this test alone
+  const int port = 60000 + static_cast<int>(::getpid() % 5000);
+  std::ofstream(root_ / "station.toml") << "[bus]\nurl = \"udpm://239.255.76.67:" << port << "?ttl=0\"\n";
+  o.config_path = (root_ / "station.toml").string();
   const RunResult r = RunSession(o);
   ASSERT_EQ(r.exit_code, 0) << r.message;
   EXPECT_EQ(r.summary.good_stops, 60);

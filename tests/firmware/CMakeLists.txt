@@ -55,7 +55,7 @@ endif()
 cib_sanitize(fw_scenario_tests)
 gtest_discover_tests(fw_scenario_tests TEST_PREFIX "fw." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 90)
 
-# Benchmarks (tools/bench/firmware): measure, not test; docs/bench/firmware.md has the numbers.
+# Benchmarks (tools/bench/firmware): measure, not test; docs/benchmarks.md has the numbers.
 add_executable(fw_bench ${CMAKE_SOURCE_DIR}/tools/bench/firmware/fw_bench.cc)
 target_link_libraries(fw_bench PRIVATE cibfw_sim)
 target_include_directories(fw_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -240,7 +240,7 @@ TEST_P(Scenario, LostStepsDetected) {
 TEST_P(Scenario, HeartbeatLoss) {
   START({}, 5);
   cib_configure c = TestConfigure();
-  c.heartbeat_timeout_us = 15000000;  // 3 s of wall time at --speed 5: room for a loaded CI machine
+  c.heartbeat_timeout_us = 8000000;  // 1.6 s of wall time at --speed 5: room for a loaded CI machine
   link_.SetHeartbeat(20);             // every 100 ms of virtual time
   Configure(c);
   Home();

@@ -25,7 +25,7 @@ if(TARGET cibfw-sim)
 endif()
 gtest_discover_tests(link_sim_test PROPERTIES TIMEOUT 120)
 
-# Benchmark (measures, not a test; results in docs/bench/link.md).
+# Benchmark (measures, not a test; results in docs/benchmarks.md).
 add_executable(bench_link_rtt bench_link_rtt.cc)
 target_link_libraries(bench_link_rtt PRIVATE cib_fake_firmware)
 if(TARGET cibfw-sim)

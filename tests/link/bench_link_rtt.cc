@@ -1,4 +1,4 @@
-// Benchmark of the host link (not a test: it measures, docs/bench/link.md reports):
+// Benchmark of the host link (not a test: it measures, docs/benchmarks.md reports):
 //  * command round trip, Send() -> ack callback, over the emulator's pty (cibfw-sim, when built)
 //    and over the fake firmware's pty: median, p90, p99, max;
 //  * clock-sync fit over the same links: residual, shortest round trip, drift;

@@ -122,7 +122,7 @@ TEST(OkamotoReference, NoiseFreeAdjustmentRecoversTheTruth) {
 
 TEST(OkamotoReference, NoisyAdjustmentHasUnitSigma0AndPaperLikeAccuracy) {
   // One run at 10 m depth: sigma0 ~ 1 (10 um = 1 px given), check points at the paper's level
-  // (Table 3: 0.037, 0.046, 0.135 m; the Monte Carlo over 20 runs is in docs/bench/refraction.md).
+  // (Table 3: 0.037, 0.046, 0.135 m; the Monte Carlo over 20 runs is in docs/benchmarks.md).
   OkamotoOptions o;
   o.seed = 3;
   const OkamotoAdjustmentResult r = AdjustOkamotoReference(MakeOkamotoScenario(o));

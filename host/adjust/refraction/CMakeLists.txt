@@ -23,7 +23,7 @@ add_library(cib_refraction STATIC
 target_include_directories(cib_refraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CIB_REFRACTION_REPO}/host)
 target_link_libraries(cib_refraction PUBLIC Eigen3::Eigen Ceres::ceres nlohmann_json::nlohmann_json)
 
-# Speed benchmark (tools/bench/refraction, docs/bench/refraction.md).
+# Speed benchmark (tools/bench/refraction, docs/benchmarks.md).
 if(EXISTS ${CIB_REFRACTION_REPO}/tools/bench/refraction/CMakeLists.txt)
   add_subdirectory(${CIB_REFRACTION_REPO}/tools/bench/refraction ${CMAKE_BINARY_DIR}/tools/bench/refraction)
 endif()

@@ -1,4 +1,4 @@
-// Speed and precision of one adjustment, for the comparison with pycolmap (docs/bench/adjust.md).
+// Speed and precision of one adjustment, for the comparison with pycolmap (docs/benchmarks.md).
 //   bench_adjust PROJECT.json TRUTH.json [--repeat N]
 // Prints one JSON object: timings of the circular adjustment (solve only; solve with the rank check and
 // all statistics), the same observations as free blocks, and the RMS point error of each after a

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Firmware benchmarks: every number of docs/bench/firmware.md, rerunnable.
+# Firmware benchmarks: every number of docs/benchmarks.md, rerunnable.
 #   tools/bench/firmware/run.sh [native build dir] [arm build dir]
 # The native build needs the target fw_bench; the arm build the two images (preset "arm").
 set -euo pipefail

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The numbers of docs/bench/measure.md:
+# The numbers of docs/benchmarks.md:
 #   1. end to end (render 2 x 30, measure, adjust) on the default scene at noise 2, seeds 1..N,
 #      and on the mixed scene (uncoded and retro targets), seeds 1..3
 #   2. measurement accuracy at other noise and blur levels (seed 1)

@@ -1,6 +1,6 @@
 // Speed of the ray models on one core: time per observation of the forward refraction point with its
 // IFT derivatives (flat, wave, flat port), and of a whole residual evaluation with AutoDiff Jets
-// against the same residual without refraction. Results go to docs/bench/refraction.md.
+// against the same residual without refraction. Results go to docs/benchmarks.md.
 //
 //   taskset -c 0 build/<dir>/tools/bench/refraction/bench_refraction [--quick]
 //
