@@ -18,6 +18,9 @@ add_library(cib_adjust STATIC
 )
 target_include_directories(cib_adjust PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cib_adjust PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json)
+# Ray models through a water surface (points with "medium": "water" and an `interface`);
+# host/CMakeLists.txt adds adjust/refraction before adjust.
+target_link_libraries(cib_adjust PUBLIC cib_refraction)
 if(OpenCV_FOUND)  # report plots (PNG); without OpenCV the report is text only
   target_compile_definitions(cib_adjust PRIVATE CIB_HAVE_OPENCV)
   target_include_directories(cib_adjust PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -172,6 +172,7 @@ class Adjustment {
   friend struct ProblemBuilder;
   void Build(const bool* release_block = nullptr);
   void CheckDatumStructure() const;
+  void CheckRefraction() const;  // interface features and refracted rays at the initial values
   void CheckDatumNumeric();
   SolveReport RunCeres(int max_iterations);
   SolveReport RunSchurLm(int max_iterations);

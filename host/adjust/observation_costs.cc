@@ -1,6 +1,7 @@
 #include "observation_costs.h"
 
 #include "circular_analytic_cost.h"
+#include "refracted_ray.h"
 #include "residuals.h"
 
 namespace cib::adjust {
@@ -13,21 +14,57 @@ void CorrectedImageCoordinates(const CameraIntrinsics& camera, double u_px, doub
   CorrectObservation(dist, x, y, x_corr, y_corr);
 }
 
-ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx) {
+namespace {
+
+// Autodiff functors of residuals.h with the given ray policy.
+template <typename Ray>
+ceres::CostFunction* MakeAutoDiffCost(const ImageObservationContext& ctx, const Ray& ray) {
   const CameraIntrinsics& cam = *ctx.camera;
-  // Ray model choice: only straight rays exist so far (a "water" point is treated as in air; the
-  // parser warns when an interface is given).
-  using Ray = StraightRay;
   if (ctx.self_calibrating) {
     const SelfCalibration cal{ctx.u_px, ctx.v_px, cam.a, cam.b, cam.k3, cam.p1, cam.p2};
-    if (ctx.circular) return CircularObservationSelfCalCost<Ray>::Create(cal, ctx.sigma_px, ctx.order);
-    return FreeObservationSelfCalCost<Ray>::Create(cal, ctx.sigma_px);
+    if (ctx.circular) return CircularObservationSelfCalCost<Ray>::Create(cal, ctx.sigma_px, ctx.order, ray);
+    return FreeObservationSelfCalCost<Ray>::Create(cal, ctx.sigma_px, ray);
   }
+  double xc, yc;
+  CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);
+  if (ctx.circular) return CircularObservationCost<Ray>::Create(xc, yc, cam.c, ctx.sigma_px, ctx.order, ray);
+  return FreeObservationCost<Ray>::Create(xc, yc, cam.c, ctx.sigma_px, ray);
+}
+
+}  // namespace
+
+bool IsRefracted(const ImageObservationContext& ctx) {
+  return ctx.medium == "water" && ctx.interface && ctx.interface->type != refraction::InterfaceType::kNone;
+}
+
+refraction::RefractionStatus CheckImageObservation(const ImageObservationContext& ctx, const double center[3],
+                                                   const double point[3]) {
+  if (!IsRefracted(ctx)) return refraction::RefractionStatus::kOk;
+  if (ctx.interface->type == refraction::InterfaceType::kPlane)
+    return refraction::CheckPlaneObservation(ctx.interface->plane, center, point);
+  return refraction::CheckWaveObservation(ctx.interface->wave, center, point);
+}
+
+ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx) {
+  const CameraIntrinsics& cam = *ctx.camera;
+  // Ray model choice: a point in water with an interface sees the camera through the surface (the
+  // policy holds the fixed surface); everything else is a straight ray.
+  if (IsRefracted(ctx)) {
+    if (ctx.interface->type == refraction::InterfaceType::kPlane) {
+      refraction::PlaneRay ray;
+      ray.plane = ctx.interface->plane;
+      return MakeAutoDiffCost(ctx, ray);
+    }
+    refraction::WaveRay ray;
+    ray.wave = ctx.interface->wave;
+    return MakeAutoDiffCost(ctx, ray);
+  }
+  if (ctx.self_calibrating) return MakeAutoDiffCost(ctx, StraightRay());
   double xc, yc;
   CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);
   // Straight rays, fixed camera: the analytic Jacobian (same values as the autodiff functor, faster).
   if (ctx.circular) return new CircularObservationAnalyticCost(xc, yc, cam.c, ctx.sigma_px, ctx.order);
-  return FreeObservationCost<Ray>::Create(xc, yc, cam.c, ctx.sigma_px);
+  return FreeObservationCost<StraightRay>::Create(xc, yc, cam.c, ctx.sigma_px);
 }
 
 }  // namespace cib::adjust

@@ -1,7 +1,7 @@
 // The one place where the cost function of an image observation is chosen. This is the seam for
 // other ray models: a point's medium (and the project's interface) decide which Ray policy of
-// residuals.h the functor uses. Today every ray is straight (StraightRay); the refraction module
-// (host/adjust/refraction/) adds its policy and its interface parameter blocks here.
+// residuals.h the functor uses: straight rays (StraightRay) in air, and for a point in water with an
+// `interface` the refracted ray of host/adjust/refraction/ (PlaneRay, WaveRay) carrying the surface.
 #ifndef CIB_ADJUST_OBSERVATION_COSTS_H
 #define CIB_ADJUST_OBSERVATION_COSTS_H
 
@@ -10,6 +10,8 @@
 #include <ceres/ceres.h>
 
 #include "camera_model.h"
+#include "interface_io.h"
+#include "refraction_status.h"
 
 namespace cib::adjust {
 
@@ -21,7 +23,17 @@ struct ImageObservationContext {
   const CameraIntrinsics* camera = nullptr;
   RotationOrder order = RotationOrder::kBlockThenImage;
   std::string medium = "air";  // the point's medium: "air" or "water"
+  // The project's interface (null or kNone: none). Rays to "water" points are refracted through it.
+  const refraction::InterfaceModel* interface = nullptr;
 };
+
+// True when the observation's ray is refracted (point in water and an interface present).
+bool IsRefracted(const ImageObservationContext& ctx);
+
+// Status of the refracted ray from the projection centre to the point (object frame, m) at these
+// values; kOk for a straight ray. The builder rejects observations whose status is not kOk.
+refraction::RefractionStatus CheckImageObservation(const ImageObservationContext& ctx, const double center[3],
+                                                   const double point[3]);
 
 // New cost function (caller/ceres::Problem owns it). Residuals: 2, whitened by sigma_px.
 ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx);

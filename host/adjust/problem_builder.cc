@@ -91,6 +91,7 @@ Adjustment::Adjustment(Project project, AdjustOptions options)
                        "point \"" + p.points[k].id + "\" has no coordinates and its rays do not intersect");
     for (int i = 0; i < 3; ++i) points_[k][i] = x(i);
   }
+  CheckRefraction();
   Build();
   if (options_.numeric_rank_check) CheckDatumNumeric();
 }
@@ -110,6 +111,32 @@ Pose<double> Adjustment::ImagePose(int b, int i) const {
 int Adjustment::ParamIndex(const double* data) const {
   auto it = param_of_data_.find(data);
   return it == param_of_data_.end() ? -1 : it->second;
+}
+
+// Refraction: what the engine supports of the interface, and every refracted observation's ray
+// model answering at the initial values (else the observation is refused, naming the reason).
+void Adjustment::CheckRefraction() const {
+  const Project& p = project_;
+  const refraction::InterfaceModel& m = p.interface;
+  if (m.type == refraction::InterfaceType::kNone) return;
+  if (m.per_image) throw InputError("interface.per_image", "per-image wave coefficients are not supported by the engine yet");
+  if (m.estimate_offset || m.estimate_n || m.estimate_a || m.estimate_b || m.estimate_normal)
+    throw InputError("interface.estimate", "estimating interface parameters is not supported by the engine yet");
+  for (size_t o = 0; o < p.observations.size(); ++o) {
+    const ObservationSpec& ob = p.observations[o];
+    const int pt = point_index_.at(ob.point);
+    if (p.points[pt].medium != "water") continue;
+    const ImageRef ref = image_index_.at(ob.image);
+    const Pose<double> pose = ImagePose(ref.block, ref.image);
+    ImageObservationContext ctx;
+    ctx.medium = p.points[pt].medium;
+    ctx.interface = &m;
+    const refraction::RefractionStatus st = CheckImageObservation(ctx, pose.center, points_[pt].data());
+    if (st != refraction::RefractionStatus::kOk)
+      throw InputError("observations[" + std::to_string(o) + "]",
+                       "ray from image \"" + ob.image + "\" to point \"" + ob.point +
+                           "\" through the interface: " + refraction::RefractionStatusName(st));
+  }
 }
 
 // Builds the Ceres problem from the current values. release_block (4 flags: omega, phi, kappa, r)
@@ -263,6 +290,7 @@ void Adjustment::Build(const bool* release_block) {
     ctx.camera = &p.camera;
     ctx.order = p.rotation_order;
     ctx.medium = p.points[pt].medium;
+    ctx.interface = &p.interface;
     std::vector<double*> blocks;
     if (bs.circular) blocks = {blocks_[ref.block].data(), heights_[ref.block].data()};
     blocks.push_back(images_[image_offset_[ref.block] + ref.image].data());

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "camera_model.h"
+#include "interface_io.h"  // cib_refraction: the parsed `interface`
 
 namespace cib::adjust {
 
@@ -84,7 +85,8 @@ struct Project {
   std::vector<PointSpec> points;
   std::vector<ObservationSpec> observations;
   std::vector<DistanceSpec> distances;
-  std::string interface_json = "null";  // kept verbatim; refraction is another module's work
+  std::string interface_json = "null";  // kept verbatim (written back unchanged)
+  refraction::InterfaceModel interface;  // parsed from interface_json (kNone when null or absent)
   std::vector<std::string> warnings;    // unknown fields and other non-fatal remarks
 };
 

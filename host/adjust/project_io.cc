@@ -308,7 +308,15 @@ Project ParseProject(const std::string& json_text) {
   }
   if (r.Has("interface")) {
     p.interface_json = r.Raw("interface").dump();
-    p.warnings.push_back("interface: refraction is not implemented yet; rays are treated as straight");
+    try {
+      p.interface = refraction::ParseInterface(r.Raw("interface"), &p.warnings);
+    } catch (const std::invalid_argument& e) {
+      // The parser's messages read "interface.<field>: <problem>".
+      const std::string msg = e.what();
+      const size_t colon = msg.find(": ");
+      if (colon == std::string::npos) throw InputError("interface", msg);
+      throw InputError(msg.substr(0, colon), msg.substr(colon + 2));
+    }
   }
   r.WarnUnknown();
   return p;

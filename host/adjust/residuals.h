@@ -5,7 +5,8 @@
 // Ray-model seam: the image observation functors are templated on a Ray policy that maps a point
 // in the object frame and an image pose to ideal image coordinates (pixels, y up). StraightRay is
 // the collinearity of eq. (15). A refracted ray (host/adjust/refraction/, another module) plugs in
-// as a second policy, chosen per observation in observation_costs.cc from the point's medium.
+// as a second policy, chosen per observation in observation_costs.cc from the point's medium. The
+// functors hold the policy as a member (a refracted ray carries its surface).
 #ifndef CIB_ADJUST_RESIDUALS_H
 #define CIB_ADJUST_RESIDUALS_H
 
@@ -38,28 +39,31 @@ Pose<T> CircularPoseFromBlocks(const T* block, const T* height, const T* image, 
 // 20) into (x_corr, y_corr) because no camera parameter is estimated. Residual (2): eq. (31)/(49).
 template <typename Ray = StraightRay>
 struct CircularObservationCost {
-  CircularObservationCost(double x_corr, double y_corr, double c_px, double sigma_px, RotationOrder order)
-      : x_corr(x_corr), y_corr(y_corr), c_px(c_px), inv_sigma(1.0 / sigma_px), order(order) {}
+  CircularObservationCost(double x_corr, double y_corr, double c_px, double sigma_px, RotationOrder order,
+                          const Ray& ray = Ray())
+      : x_corr(x_corr), y_corr(y_corr), c_px(c_px), inv_sigma(1.0 / sigma_px), order(order), ray(ray) {}
 
   template <typename T>
   bool operator()(const T* block, const T* height, const T* image, const T* point, T* residual) const {
     const Pose<T> pose = CircularPoseFromBlocks(block, height, image, order);
     T x, y;
-    if (!Ray()(pose, point, T(c_px), &x, &y)) return false;
+    if (!ray(pose, point, T(c_px), &x, &y)) return false;
     residual[0] = (x - x_corr) * inv_sigma;
     residual[1] = (y - y_corr) * inv_sigma;
     return true;
   }
 
-  static ceres::CostFunction* Create(double x_corr, double y_corr, double c_px, double sigma_px, RotationOrder order) {
+  static ceres::CostFunction* Create(double x_corr, double y_corr, double c_px, double sigma_px, RotationOrder order,
+                                     const Ray& ray = Ray()) {
     return new ceres::AutoDiffCostFunction<CircularObservationCost, 2, 4, 1, 3, 3>(
-        new CircularObservationCost(x_corr, y_corr, c_px, sigma_px, order));
+        new CircularObservationCost(x_corr, y_corr, c_px, sigma_px, order, ray));
   }
 
   double x_corr, y_corr;  // corrected observation (px, y up)
   double c_px;            // camera constant (px)
   double inv_sigma;       // 1 / sigma of the observation (1/px)
   RotationOrder order;
+  Ray ray;                // ray policy (a refracted ray carries its surface)
 };
 
 // The observation correction with self-calibration: intr[5] = (c, cx, cy, k1, k2) (px, px, px,
@@ -79,76 +83,80 @@ struct SelfCalibration {
 // Image observation in a circular block with self-calibration of (c, cx, cy, k1, k2).
 template <typename Ray = StraightRay>
 struct CircularObservationSelfCalCost {
-  CircularObservationSelfCalCost(SelfCalibration cal, double sigma_px, RotationOrder order)
-      : cal(cal), inv_sigma(1.0 / sigma_px), order(order) {}
+  CircularObservationSelfCalCost(SelfCalibration cal, double sigma_px, RotationOrder order, const Ray& ray = Ray())
+      : cal(cal), inv_sigma(1.0 / sigma_px), order(order), ray(ray) {}
 
   template <typename T>
   bool operator()(const T* block, const T* height, const T* image, const T* point, const T* intr, T* residual) const {
     const Pose<T> pose = CircularPoseFromBlocks(block, height, image, order);
     T x, y, xc, yc;
-    if (!Ray()(pose, point, intr[0], &x, &y)) return false;
+    if (!ray(pose, point, intr[0], &x, &y)) return false;
     cal.Correct(intr, &xc, &yc);
     residual[0] = (x - xc) * inv_sigma;
     residual[1] = (y - yc) * inv_sigma;
     return true;
   }
 
-  static ceres::CostFunction* Create(SelfCalibration cal, double sigma_px, RotationOrder order) {
+  static ceres::CostFunction* Create(SelfCalibration cal, double sigma_px, RotationOrder order, const Ray& ray = Ray()) {
     return new ceres::AutoDiffCostFunction<CircularObservationSelfCalCost, 2, 4, 1, 3, 3, 5>(
-        new CircularObservationSelfCalCost(cal, sigma_px, order));
+        new CircularObservationSelfCalCost(cal, sigma_px, order, ray));
   }
 
   SelfCalibration cal;
   double inv_sigma;
   RotationOrder order;
+  Ray ray;
 };
 
 // Image observation in a free block: pose[6] = (omega, phi, kappa (rad), X0, Y0, Z0 (m)).
 template <typename Ray = StraightRay>
 struct FreeObservationCost {
-  FreeObservationCost(double x_corr, double y_corr, double c_px, double sigma_px)
-      : x_corr(x_corr), y_corr(y_corr), c_px(c_px), inv_sigma(1.0 / sigma_px) {}
+  FreeObservationCost(double x_corr, double y_corr, double c_px, double sigma_px, const Ray& ray = Ray())
+      : x_corr(x_corr), y_corr(y_corr), c_px(c_px), inv_sigma(1.0 / sigma_px), ray(ray) {}
 
   template <typename T>
   bool operator()(const T* pose6, const T* point, T* residual) const {
     const Pose<T> pose = FreePose(pose6[0], pose6[1], pose6[2], pose6[3], pose6[4], pose6[5]);
     T x, y;
-    if (!Ray()(pose, point, T(c_px), &x, &y)) return false;
+    if (!ray(pose, point, T(c_px), &x, &y)) return false;
     residual[0] = (x - x_corr) * inv_sigma;
     residual[1] = (y - y_corr) * inv_sigma;
     return true;
   }
 
-  static ceres::CostFunction* Create(double x_corr, double y_corr, double c_px, double sigma_px) {
+  static ceres::CostFunction* Create(double x_corr, double y_corr, double c_px, double sigma_px, const Ray& ray = Ray()) {
     return new ceres::AutoDiffCostFunction<FreeObservationCost, 2, 6, 3>(
-        new FreeObservationCost(x_corr, y_corr, c_px, sigma_px));
+        new FreeObservationCost(x_corr, y_corr, c_px, sigma_px, ray));
   }
 
   double x_corr, y_corr, c_px, inv_sigma;
+  Ray ray;
 };
 
 template <typename Ray = StraightRay>
 struct FreeObservationSelfCalCost {
-  FreeObservationSelfCalCost(SelfCalibration cal, double sigma_px) : cal(cal), inv_sigma(1.0 / sigma_px) {}
+  FreeObservationSelfCalCost(SelfCalibration cal, double sigma_px, const Ray& ray = Ray())
+      : cal(cal), inv_sigma(1.0 / sigma_px), ray(ray) {}
 
   template <typename T>
   bool operator()(const T* pose6, const T* point, const T* intr, T* residual) const {
     const Pose<T> pose = FreePose(pose6[0], pose6[1], pose6[2], pose6[3], pose6[4], pose6[5]);
     T x, y, xc, yc;
-    if (!Ray()(pose, point, intr[0], &x, &y)) return false;
+    if (!ray(pose, point, intr[0], &x, &y)) return false;
     cal.Correct(intr, &xc, &yc);
     residual[0] = (x - xc) * inv_sigma;
     residual[1] = (y - yc) * inv_sigma;
     return true;
   }
 
-  static ceres::CostFunction* Create(SelfCalibration cal, double sigma_px) {
+  static ceres::CostFunction* Create(SelfCalibration cal, double sigma_px, const Ray& ray = Ray()) {
     return new ceres::AutoDiffCostFunction<FreeObservationSelfCalCost, 2, 6, 3, 5>(
-        new FreeObservationSelfCalCost(cal, sigma_px));
+        new FreeObservationSelfCalCost(cal, sigma_px, ray));
   }
 
   SelfCalibration cal;
   double inv_sigma;
+  Ray ray;
 };
 
 // Scale, eq. (32): |P_i - P_j| - d over sigma (m).

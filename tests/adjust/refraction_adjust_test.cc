@@ -1,0 +1,240 @@
+// The engine with refraction (spec "Refraction (two media)"): a free block of six images looking
+// down into a tank through a flat water surface, targets in air (control, on the rim) and under
+// water (check points). Exact observations come from the refraction library's forward projection.
+// Adjusted with the interface the points come back and sigma0 ~ 1; without it (straight rays) the
+// underwater points come out clearly too shallow; n = 1 is the straight-ray adjustment exactly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "adjustment.h"
+#include "project.h"
+#include "refraction_jet.h"
+#include "residuals.h"
+
+namespace cib::adjust {
+namespace {
+
+constexpr double kSurface = 0.0;  // water surface Z = 0 (Z up, normal [0, 0, 1])
+constexpr double kIndex = 1.333;
+
+struct Scene {
+  Project project;
+  std::vector<std::array<double, 3>> truth;  // per point
+};
+
+std::string PlaneInterface(double n) {
+  nlohmann::json j = {{"type", "plane"}, {"normal", {0.0, 0.0, 1.0}}, {"offset", kSurface}, {"n", n}};
+  return j.dump();
+}
+
+// noise_px: observation noise (and sigma); n_sim: index used to generate the observations.
+Scene MakeTankScene(double noise_px, double n_sim, uint64_t seed = 7) {
+  Scene s;
+  Project& p = s.project;
+  p.camera.width = 1280;
+  p.camera.height = 1024;
+  p.camera.c = 1400.0;
+  p.camera.cx = 639.5;
+  p.camera.cy = 511.5;
+  p.sigma_px = noise_px > 0.0 ? noise_px : 1.0;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+
+  // Points: 8 control targets on the rim (in air, fixed), a 5 x 5 grid of targets on a sloping floor.
+  for (int k = 0; k < 8; ++k) {
+    const double a = 2.0 * M_PI * k / 8.0;
+    PointSpec ps;
+    ps.id = "R" + std::to_string(k);
+    ps.has_xyz = true;
+    ps.control = true;
+    const double z = 0.1 + 0.05 * (k % 3);
+    s.truth.push_back({0.75 * std::cos(a), 0.75 * std::sin(a), z});
+    for (int c = 0; c < 3; ++c) ps.xyz_m[c] = s.truth.back()[c];
+    p.points.push_back(ps);
+  }
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 5; ++j) {
+      PointSpec ps;
+      ps.id = "W" + std::to_string(i) + std::to_string(j);
+      ps.has_xyz = true;
+      ps.medium = "water";
+      const double x = -0.5 + 0.25 * i, y = -0.5 + 0.25 * j;
+      s.truth.push_back({x, y, -0.4 - 0.3 * (x + 0.5)});  // 0.4 ... 0.7 m deep
+      for (int c = 0; c < 3; ++c) ps.xyz_m[c] = s.truth.back()[c] + 0.02 * gauss(rng);  // initial values
+      p.points.push_back(ps);
+    }
+  }
+  // Images: a free block of six, 2.2-2.5 m above the water, tilted towards the centre.
+  BlockSpec b;
+  b.id = "F";
+  b.circular = false;
+  std::vector<std::array<double, 6>> poses;  // omega, phi, kappa (deg), X0, Y0, Z0 (m): truth
+  const double xy[6][2] = {{-0.5, -0.4}, {0.0, -0.5}, {0.5, -0.4}, {-0.5, 0.4}, {0.0, 0.5}, {0.5, 0.4}};
+  for (int i = 0; i < 6; ++i) {
+    const double x0 = xy[i][0], y0 = xy[i][1], z0 = 2.2 + 0.06 * i;
+    // Looking towards the centre: omega turns about X (camera y), phi about Y.
+    const double omega = -std::atan2(y0, z0) * 180.0 / M_PI, phi = std::atan2(x0, z0) * 180.0 / M_PI;
+    poses.push_back({omega, phi, 10.0 * i, x0, y0, z0});
+    ImageSpec im;
+    im.id = "F" + std::to_string(i);
+    im.omega_deg = omega + 0.3 * gauss(rng);
+    im.phi_deg = phi + 0.3 * gauss(rng);
+    im.kappa_deg = 10.0 * i + 0.3 * gauss(rng);
+    im.x0_m = x0 + 0.01 * gauss(rng);
+    im.y0_m = y0 + 0.01 * gauss(rng);
+    im.z0_m = z0 + 0.01 * gauss(rng);
+    b.images.push_back(im);
+  }
+  p.blocks.push_back(b);
+  // Observations through the surface (the library's forward projection) or straight.
+  const Eigen::Vector3d normal(0.0, 0.0, 1.0);
+  for (int i = 0; i < 6; ++i) {
+    const std::array<double, 6>& t = poses[i];
+    const Pose<double> pose =
+        FreePose(DegToRad(t[0]), DegToRad(t[1]), DegToRad(t[2]), t[3], t[4], t[5]);
+    for (size_t k = 0; k < p.points.size(); ++k) {
+      double x, y;
+      bool ok;
+      if (p.points[k].medium == "water") {
+        refraction::RefractionStatus st;
+        ok = refraction::ProjectThroughPlane(pose, s.truth[k].data(), kSurface, n_sim, normal, p.camera.c, &x, &y, &st);
+      } else {
+        ok = StraightRay()(pose, s.truth[k].data(), p.camera.c, &x, &y);
+      }
+      if (!ok) continue;
+      double u, v;
+      ImageToPixel(p.camera, x, y, &u, &v);
+      u += noise_px * gauss(rng);
+      v += noise_px * gauss(rng);
+      if (u < 0 || v < 0 || u > p.camera.width - 1 || v > p.camera.height - 1) continue;
+      ObservationSpec ob;
+      ob.image = b.images[i].id;
+      ob.point = p.points[k].id;
+      ob.u_px = u;
+      ob.v_px = v;
+      ob.sigma_px = p.sigma_px;
+      p.observations.push_back(ob);
+    }
+  }
+  return s;
+}
+
+// Through the file format: interface_json (or none) parsed by project_io.
+Project WithInterface(Project p, const std::string& interface_json) {
+  p.interface_json = interface_json;
+  return ParseProject(ProjectToJson(p));
+}
+
+AdjustOptions Options() {
+  AdjustOptions o;
+  o.staged_fallback = false;
+  return o;
+}
+
+TEST(RefractionAdjust, AllObservationsInsideTheFrame) {
+  const Scene s = MakeTankScene(0.0, kIndex);
+  EXPECT_EQ(s.project.observations.size(), 6u * s.project.points.size());
+}
+
+TEST(RefractionAdjust, FlatSurfaceRecoversUnderwaterPoints) {
+  const Scene s = MakeTankScene(0.2, kIndex);
+  Adjustment adj(WithInterface(s.project, PlaneInterface(kIndex)), Options());
+  const SolveReport rep = adj.Solve();
+  ASSERT_TRUE(rep.converged) << rep.message;
+  EXPECT_GT(adj.statistics().sigma0, 0.8);
+  EXPECT_LT(adj.statistics().sigma0, 1.25);
+  double worst = 0.0;
+  for (size_t k = 0; k < s.truth.size(); ++k)
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(adj.point_params(k)[c] - s.truth[k][c]));
+  EXPECT_LT(worst, 0.003);  // m; 0.2 px at 2.5 m is 0.36 mm across the ray
+}
+
+TEST(RefractionAdjust, ExactObservationsGiveTheTruth) {
+  const Scene s = MakeTankScene(0.0, kIndex);
+  Adjustment adj(WithInterface(s.project, PlaneInterface(kIndex)), Options());
+  ASSERT_TRUE(adj.Solve().converged);
+  for (size_t k = 0; k < s.truth.size(); ++k)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(adj.point_params(k)[c], s.truth[k][c], 1e-7) << s.project.points[k].id;
+}
+
+TEST(RefractionAdjust, WithoutTheInterfaceUnderwaterPointsAreBiased) {
+  const Scene s = MakeTankScene(0.2, kIndex);
+  Adjustment adj(WithInterface(s.project, "null"), Options());
+  adj.Solve();
+  double mean_dz = 0.0;
+  int n = 0;
+  for (size_t k = 0; k < s.truth.size(); ++k) {
+    if (s.project.points[k].medium != "water") continue;
+    mean_dz += adj.point_params(k)[2] - s.truth[k][2];
+    ++n;
+  }
+  mean_dz /= n;
+  // Straight rays see the floor too shallow, roughly by (1 - 1/n) of the depth (0.4-0.7 m).
+  EXPECT_GT(mean_dz, 0.05) << "mean Z error " << mean_dz;
+  // Most of the error goes into the points (a flat surface acts nearly as a depth scale), the rest
+  // stays in the residuals: sigma0 clearly above the 0.8-1.25 of the refracted adjustment.
+  EXPECT_GT(adj.statistics().sigma0, 1.5);
+  std::cout << "straight rays: mean Z error " << mean_dz << " m, sigma0 " << adj.statistics().sigma0 << "\n";
+}
+
+TEST(RefractionAdjust, IndexOneIsTheStraightRayAdjustment) {
+  const Scene s = MakeTankScene(0.2, 1.0);
+  Adjustment with(WithInterface(s.project, PlaneInterface(1.0)), Options());
+  Adjustment without(WithInterface(s.project, "null"), Options());
+  ASSERT_TRUE(with.Solve().converged);
+  ASSERT_TRUE(without.Solve().converged);
+  EXPECT_NEAR(with.statistics().sigma0, without.statistics().sigma0, 1e-9);
+  for (size_t k = 0; k < s.truth.size(); ++k)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(with.point_params(k)[c], without.point_params(k)[c], 1e-9);
+  for (int i = 0; i < 6; ++i)
+    for (int c = 0; c < 6; ++c) EXPECT_NEAR(with.image_params(0, i)[c], without.image_params(0, i)[c], 1e-9);
+}
+
+TEST(RefractionAdjust, InterfaceErrorsNameTheField) {
+  const Scene s = MakeTankScene(0.0, kIndex);
+  try {
+    WithInterface(s.project, R"({"type": "plane", "normal": [0, 0, 1], "offset": 0, "n": -2})");
+    FAIL() << "a negative index must be refused";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field().rfind("interface", 0), 0u) << e.what();
+  }
+  try {
+    WithInterface(s.project, R"({"type": "bowl"})");
+    FAIL() << "an unknown type must be refused";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field().rfind("interface", 0), 0u) << e.what();
+  }
+}
+
+TEST(RefractionAdjust, UnsupportedEstimateIsRefused) {
+  const Scene s = MakeTankScene(0.0, kIndex);
+  const std::string iface =
+      R"({"type": "plane", "normal": [0, 0, 1], "offset": 0, "n": 1.333, "estimate": ["offset"]})";
+  try {
+    Adjustment adj(WithInterface(s.project, iface), Options());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "interface.estimate");
+  }
+}
+
+TEST(RefractionAdjust, PointAboveTheSurfaceInWaterIsRefusedNamingTheObservation) {
+  Scene s = MakeTankScene(0.0, kIndex);
+  for (PointSpec& ps : s.project.points)
+    if (ps.id == "W22") ps.xyz_m[2] = 0.3;  // initial value above the water
+  try {
+    Adjustment adj(WithInterface(s.project, PlaneInterface(kIndex)), Options());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field().rfind("observations[", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("W22"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace cib::adjust
