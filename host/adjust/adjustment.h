@@ -135,6 +135,8 @@ class Adjustment {
   double* image_params(int b, int i) { return images_[image_offset_[b] + i].data(); }  // (alpha, theta, nu) or 6
   double* point_params(int p) { return points_[p].data(); }
   double* intrinsics() { return intrinsics_.data(); }  // c, cx, cy, k1, k2
+  // Estimated interface block ([H, n] or [H, n, a..., b...]), nullptr when the interface is fixed.
+  double* interface_params() { return interface_.empty() ? nullptr : interface_.data(); }
   const double* point_params(int p) const { return points_[p].data(); }
 
   // Index of the parameter block holding `data`, or -1.
@@ -189,6 +191,7 @@ class Adjustment {
   std::vector<int> image_offset_;
   std::vector<std::array<double, 3>> points_;
   std::array<double, 5> intrinsics_{};
+  std::vector<double> interface_;  // interface parameter block (interface_io.h), empty unless estimated
   std::unordered_map<std::string, ImageRef> image_index_;
   std::unordered_map<std::string, int> point_index_;
   std::vector<ParamBlock> params_;

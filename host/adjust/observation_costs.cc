@@ -31,6 +31,27 @@ ceres::CostFunction* MakeAutoDiffCost(const ImageObservationContext& ctx, const 
   return FreeObservationCost<Ray>::Create(xc, yc, cam.c, ctx.sigma_px, ray);
 }
 
+template <typename Ray, int kIface>
+ceres::CostFunction* MakeIfaceCost(const ImageObservationContext& ctx, const Ray& ray) {
+  const CameraIntrinsics& cam = *ctx.camera;
+  double xc, yc;
+  CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);
+  if (ctx.circular)
+    return CircularObservationIfaceCost<Ray, kIface>::Create(xc, yc, cam.c, ctx.sigma_px, ctx.order, ray);
+  return FreeObservationIfaceCost<Ray, kIface>::Create(xc, yc, cam.c, ctx.sigma_px, ray);
+}
+
+// A wave of m harmonics has a block of 2 + 2m entries (m <= kMaxWaves = 8).
+template <int M>
+ceres::CostFunction* MakeWaveIfaceCost(const ImageObservationContext& ctx, const refraction::WaveRay& ray) {
+  if constexpr (M > refraction::kMaxWaves) {
+    return nullptr;
+  } else {
+    if (ray.wave.count == M) return MakeIfaceCost<refraction::WaveRay, 2 + 2 * M>(ctx, ray);
+    return MakeWaveIfaceCost<M + 1>(ctx, ray);
+  }
+}
+
 }  // namespace
 
 bool IsRefracted(const ImageObservationContext& ctx) {
@@ -53,10 +74,12 @@ ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx
     if (ctx.interface->type == refraction::InterfaceType::kPlane) {
       refraction::PlaneRay ray;
       ray.plane = ctx.interface->plane;
+      if (ctx.interface_block) return MakeIfaceCost<refraction::PlaneRay, 2>(ctx, ray);
       return MakeAutoDiffCost(ctx, ray);
     }
     refraction::WaveRay ray;
     ray.wave = ctx.interface->wave;
+    if (ctx.interface_block) return MakeWaveIfaceCost<1>(ctx, ray);
     return MakeAutoDiffCost(ctx, ray);
   }
   if (ctx.self_calibrating) return MakeAutoDiffCost(ctx, StraightRay());

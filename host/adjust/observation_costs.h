@@ -25,6 +25,9 @@ struct ImageObservationContext {
   std::string medium = "air";  // the point's medium: "air" or "water"
   // The project's interface (null or kNone: none). Rays to "water" points are refracted through it.
   const refraction::InterfaceModel* interface = nullptr;
+  // The interface parameters are a parameter block (estimate): a refracted observation then takes
+  // it after the point (interface_io.h layout). Not with self-calibration.
+  bool interface_block = false;
 };
 
 // True when the observation's ray is refracted (point in water and an interface present).

@@ -91,6 +91,12 @@ Adjustment::Adjustment(Project project, AdjustOptions options)
                        "point \"" + p.points[k].id + "\" has no coordinates and its rays do not intersect");
     for (int i = 0; i < 3; ++i) points_[k][i] = x(i);
   }
+  {
+    const refraction::InterfaceModel& m = p.interface;
+    if (m.type != refraction::InterfaceType::kNone &&
+        (m.estimate_offset || m.estimate_n || m.estimate_a || m.estimate_b))
+      interface_ = refraction::InterfaceBlock(m);
+  }
   CheckRefraction();
   Build();
   if (options_.numeric_rank_check) CheckDatumNumeric();
@@ -120,8 +126,10 @@ void Adjustment::CheckRefraction() const {
   const refraction::InterfaceModel& m = p.interface;
   if (m.type == refraction::InterfaceType::kNone) return;
   if (m.per_image) throw InputError("interface.per_image", "per-image wave coefficients are not supported by the engine yet");
-  if (m.estimate_offset || m.estimate_n || m.estimate_a || m.estimate_b || m.estimate_normal)
-    throw InputError("interface.estimate", "estimating interface parameters is not supported by the engine yet");
+  if (m.estimate_normal)
+    throw InputError("interface.estimate", "estimating the normal is not supported by the engine yet");
+  if (!interface_.empty() && !p.camera_estimate.empty())
+    throw InputError("interface.estimate", "estimating the interface together with the camera is not supported yet");
   for (size_t o = 0; o < p.observations.size(); ++o) {
     const ObservationSpec& ob = p.observations[o];
     const int pt = point_index_.at(ob.point);
@@ -232,6 +240,18 @@ void Adjustment::Build(const bool* release_block) {
         free_local.push_back(k);
     add_param("camera", intrinsics_.data(), 5, free_local, {"c", "cx", "cy", "k1", "k2"}, -1);
   }
+  if (!interface_.empty()) {
+    const std::vector<int> fixed = refraction::InterfaceBlockConstantIndices(p.interface);
+    std::vector<int> free_local;
+    std::vector<std::string> names = {"offset", "n"};
+    for (int j = 2; j < static_cast<int>(interface_.size()); ++j) {
+      const int m = (static_cast<int>(interface_.size()) - 2) / 2;
+      names.push_back((j - 2 < m ? "a" : "b") + std::to_string((j - 2) % m + 1));
+    }
+    for (int k = 0; k < static_cast<int>(interface_.size()); ++k)
+      if (std::find(fixed.begin(), fixed.end(), k) == fixed.end()) free_local.push_back(k);
+    add_param("interface", interface_.data(), static_cast<int>(interface_.size()), free_local, names, -1);
+  }
   // Points: which are tied to another point by a distance (not eliminated: the eliminated blocks
   // of the Schur complement must not be coupled to each other).
   std::set<int> coupled;
@@ -291,10 +311,12 @@ void Adjustment::Build(const bool* release_block) {
     ctx.order = p.rotation_order;
     ctx.medium = p.points[pt].medium;
     ctx.interface = &p.interface;
+    ctx.interface_block = !interface_.empty();
     std::vector<double*> blocks;
     if (bs.circular) blocks = {blocks_[ref.block].data(), heights_[ref.block].data()};
     blocks.push_back(images_[image_offset_[ref.block] + ref.image].data());
     blocks.push_back(points_[pt].data());
+    if (ctx.interface_block && IsRefracted(ctx)) blocks.push_back(interface_.data());
     if (selfcal) blocks.push_back(intrinsics_.data());
     add_term(TermKind::kImage, static_cast<int>(o), ob.image + "/" + ob.point, MakeImageObservationCost(ctx), blocks);
   }

@@ -159,6 +159,61 @@ struct FreeObservationSelfCalCost {
   Ray ray;
 };
 
+// Image observation of a point in water through an interface whose parameters are estimated: the
+// extra block iface of refraction/interface_io.h ([H, n] for a plane, [H, n, a..., b...] for a wave;
+// kIface entries) goes to the Ray's iface call. Camera fixed (corrected observation).
+template <typename Ray, int kIface>
+struct CircularObservationIfaceCost {
+  CircularObservationIfaceCost(double x_corr, double y_corr, double c_px, double sigma_px, RotationOrder order,
+                               const Ray& ray)
+      : x_corr(x_corr), y_corr(y_corr), c_px(c_px), inv_sigma(1.0 / sigma_px), order(order), ray(ray) {}
+
+  template <typename T>
+  bool operator()(const T* block, const T* height, const T* image, const T* point, const T* iface,
+                  T* residual) const {
+    const Pose<T> pose = CircularPoseFromBlocks(block, height, image, order);
+    T x, y;
+    if (!ray(pose, point, iface, T(c_px), &x, &y)) return false;
+    residual[0] = (x - x_corr) * inv_sigma;
+    residual[1] = (y - y_corr) * inv_sigma;
+    return true;
+  }
+
+  static ceres::CostFunction* Create(double x_corr, double y_corr, double c_px, double sigma_px, RotationOrder order,
+                                     const Ray& ray) {
+    return new ceres::AutoDiffCostFunction<CircularObservationIfaceCost, 2, 4, 1, 3, 3, kIface>(
+        new CircularObservationIfaceCost(x_corr, y_corr, c_px, sigma_px, order, ray));
+  }
+
+  double x_corr, y_corr, c_px, inv_sigma;
+  RotationOrder order;
+  Ray ray;
+};
+
+template <typename Ray, int kIface>
+struct FreeObservationIfaceCost {
+  FreeObservationIfaceCost(double x_corr, double y_corr, double c_px, double sigma_px, const Ray& ray)
+      : x_corr(x_corr), y_corr(y_corr), c_px(c_px), inv_sigma(1.0 / sigma_px), ray(ray) {}
+
+  template <typename T>
+  bool operator()(const T* pose6, const T* point, const T* iface, T* residual) const {
+    const Pose<T> pose = FreePose(pose6[0], pose6[1], pose6[2], pose6[3], pose6[4], pose6[5]);
+    T x, y;
+    if (!ray(pose, point, iface, T(c_px), &x, &y)) return false;
+    residual[0] = (x - x_corr) * inv_sigma;
+    residual[1] = (y - y_corr) * inv_sigma;
+    return true;
+  }
+
+  static ceres::CostFunction* Create(double x_corr, double y_corr, double c_px, double sigma_px, const Ray& ray) {
+    return new ceres::AutoDiffCostFunction<FreeObservationIfaceCost, 2, 6, 3, kIface>(
+        new FreeObservationIfaceCost(x_corr, y_corr, c_px, sigma_px, ray));
+  }
+
+  double x_corr, y_corr, c_px, inv_sigma;
+  Ray ray;
+};
+
 // Scale, eq. (32): |P_i - P_j| - d over sigma (m).
 struct DistanceCost {
   DistanceCost(double d_m, double sigma_m) : d_m(d_m), inv_sigma(1.0 / sigma_m) {}

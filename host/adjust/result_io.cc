@@ -139,6 +139,29 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
     doc["observations"].push_back(jo);
   }
   doc["interface"] = json::parse(p.interface_json);
+  if (!interface_.empty() && doc["interface"].is_object()) {
+    // Estimated interface: the adjusted values replace the initial ones, with their sigmas.
+    json& ji = doc["interface"];
+    const double* d = interface_.data();
+    const bool with_sigma = st.valid && ParamIndex(d) >= 0;
+    auto sigma = [&](int k) { return with_sigma ? json(Sigma(d, k)) : json(nullptr); };
+    ji["offset"] = interface_[0];
+    ji["n"] = interface_[1];
+    json sig = {{"offset", sigma(0)}, {"n", sigma(1)}};
+    if (p.interface.type == refraction::InterfaceType::kWave && ji.contains("waves") && ji["waves"].is_array()) {
+      const int m = p.interface.wave.count;
+      json sa = json::array(), sb = json::array();
+      for (int j = 0; j < m && j < static_cast<int>(ji["waves"].size()); ++j) {
+        ji["waves"][j]["a"] = interface_[2 + j];
+        ji["waves"][j]["b"] = interface_[2 + m + j];
+        sa.push_back(sigma(2 + j));
+        sb.push_back(sigma(2 + m + j));
+      }
+      sig["a"] = sa;
+      sig["b"] = sb;
+    }
+    ji["sigma"] = sig;
+  }
   doc["warnings"] = p.warnings;
   doc["seconds"] = report.seconds;
   return doc.dump(1);

@@ -2,7 +2,8 @@
 // down into a tank through a flat water surface, targets in air (control, on the rim) and under
 // water (check points). Exact observations come from the refraction library's forward projection.
 // Adjusted with the interface the points come back and sigma0 ~ 1; without it (straight rays) the
-// underwater points come out clearly too shallow; n = 1 is the straight-ray adjustment exactly.
+// underwater points come out clearly too shallow; n = 1 is the straight-ray adjustment exactly;
+// offset and index estimated as an interface parameter block.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -195,6 +196,57 @@ TEST(RefractionAdjust, IndexOneIsTheStraightRayAdjustment) {
     for (int c = 0; c < 6; ++c) EXPECT_NEAR(with.image_params(0, i)[c], without.image_params(0, i)[c], 1e-9);
 }
 
+TEST(RefractionAdjust, EstimatesOffsetAndIndex) {
+  Scene s = MakeTankScene(0.2, kIndex);
+  // Four floor targets measured (fixed control), the other 21 unknown.
+  for (size_t k = 0; k < s.project.points.size(); ++k) {
+    PointSpec& ps = s.project.points[k];
+    if (ps.id == "W00" || ps.id == "W04" || ps.id == "W40" || ps.id == "W44") {
+      ps.control = true;
+      for (int c = 0; c < 3; ++c) ps.xyz_m[c] = s.truth[k][c];
+    }
+  }
+  const std::string iface =
+      R"({"type": "plane", "normal": [0, 0, 1], "offset": 0.02, "n": 1.30, "estimate": ["offset", "n"]})";
+  Adjustment adj(WithInterface(s.project, iface), Options());
+  ASSERT_NE(adj.interface_params(), nullptr);
+  const SolveReport rep = adj.Solve();
+  ASSERT_TRUE(rep.converged) << rep.message;
+  EXPECT_GT(adj.statistics().sigma0, 0.8);
+  EXPECT_LT(adj.statistics().sigma0, 1.25);
+  const double* f = adj.interface_params();
+  const double s_h = adj.Sigma(f, 0), s_n = adj.Sigma(f, 1);
+  EXPECT_GT(s_h, 0.0);
+  EXPECT_GT(s_n, 0.0);
+  EXPECT_LT(std::abs(f[0] - kSurface), std::max(4.0 * s_h, 1e-4)) << "H " << f[0] << " +- " << s_h;
+  EXPECT_LT(std::abs(f[1] - kIndex), std::max(4.0 * s_n, 1e-4)) << "n " << f[1] << " +- " << s_n;
+  double worst = 0.0;
+  for (size_t k = 0; k < s.truth.size(); ++k)
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(adj.point_params(k)[c] - s.truth[k][c]));
+  EXPECT_LT(worst, 0.004);
+  const nlohmann::json res = nlohmann::json::parse(adj.ResultJson(rep));
+  EXPECT_NEAR(res["interface"]["offset"].get<double>(), f[0], 1e-12);
+  EXPECT_NEAR(res["interface"]["sigma"]["n"].get<double>(), s_n, 1e-12);
+  std::cout << "estimated H " << f[0] << " +- " << s_h << " m, n " << f[1] << " +- " << s_n << "\n";
+}
+
+TEST(RefractionAdjust, ExactObservationsGiveTheTrueInterface) {
+  Scene s = MakeTankScene(0.0, kIndex);
+  for (size_t k = 0; k < s.project.points.size(); ++k) {
+    PointSpec& ps = s.project.points[k];
+    if (ps.id == "W00" || ps.id == "W04" || ps.id == "W40" || ps.id == "W44") {
+      ps.control = true;
+      for (int c = 0; c < 3; ++c) ps.xyz_m[c] = s.truth[k][c];
+    }
+  }
+  const std::string iface =
+      R"({"type": "plane", "normal": [0, 0, 1], "offset": 0.02, "n": 1.30, "estimate": ["offset", "n"]})";
+  Adjustment adj(WithInterface(s.project, iface), Options());
+  ASSERT_TRUE(adj.Solve().converged);
+  EXPECT_NEAR(adj.interface_params()[0], kSurface, 1e-7);
+  EXPECT_NEAR(adj.interface_params()[1], kIndex, 1e-7);
+}
+
 TEST(RefractionAdjust, InterfaceErrorsNameTheField) {
   const Scene s = MakeTankScene(0.0, kIndex);
   try {
@@ -214,7 +266,7 @@ TEST(RefractionAdjust, InterfaceErrorsNameTheField) {
 TEST(RefractionAdjust, UnsupportedEstimateIsRefused) {
   const Scene s = MakeTankScene(0.0, kIndex);
   const std::string iface =
-      R"({"type": "plane", "normal": [0, 0, 1], "offset": 0, "n": 1.333, "estimate": ["offset"]})";
+      R"({"type": "plane", "normal": [0, 0, 1], "offset": 0, "n": 1.333, "estimate": ["offset", "normal"]})";
   try {
     Adjustment adj(WithInterface(s.project, iface), Options());
     FAIL();
