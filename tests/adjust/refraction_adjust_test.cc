@@ -34,7 +34,8 @@ std::string PlaneInterface(double n) {
 }
 
 // noise_px: observation noise (and sigma); n_sim: index used to generate the observations.
-Scene MakeTankScene(double noise_px, double n_sim, uint64_t seed = 7) {
+// wave: when given (type wave), the observations of water points are generated through it instead.
+Scene MakeTankScene(double noise_px, double n_sim, uint64_t seed = 7, const refraction::InterfaceModel* wave = nullptr) {
   Scene s;
   Project& p = s.project;
   p.camera.width = 1280;
@@ -103,7 +104,16 @@ Scene MakeTankScene(double noise_px, double n_sim, uint64_t seed = 7) {
       bool ok;
       if (p.points[k].medium == "water") {
         refraction::RefractionStatus st;
-        ok = refraction::ProjectThroughPlane(pose, s.truth[k].data(), kSurface, n_sim, normal, p.camera.c, &x, &y, &st);
+        if (wave) {
+          const refraction::WaveSurface& w = wave->wave;
+          double a[refraction::kMaxWaves], bb[refraction::kMaxWaves];
+          for (int j = 0; j < w.count; ++j) a[j] = w.waves[j].a_m, bb[j] = w.waves[j].b_m;
+          ok = refraction::ProjectThroughWave(pose, s.truth[k].data(), w.offset_m, w.n, a, bb, w, p.camera.c, &x, &y,
+                                              &st);
+        } else {
+          ok = refraction::ProjectThroughPlane(pose, s.truth[k].data(), kSurface, n_sim, normal, p.camera.c, &x, &y,
+                                               &st);
+        }
       } else {
         ok = StraightRay()(pose, s.truth[k].data(), p.camera.c, &x, &y);
       }
@@ -245,6 +255,34 @@ TEST(RefractionAdjust, ExactObservationsGiveTheTrueInterface) {
   ASSERT_TRUE(adj.Solve().converged);
   EXPECT_NEAR(adj.interface_params()[0], kSurface, 1e-7);
   EXPECT_NEAR(adj.interface_params()[1], kIndex, 1e-7);
+}
+
+// A wave of 1 m length and 6 mm amplitude across the tank (Okamoto's model at tank scale).
+std::string WaveInterface(double a, double b, const char* estimate) {
+  nlohmann::json j = {{"type", "wave"},   {"normal", {0.0, 0.0, 1.0}}, {"offset", kSurface}, {"n", kIndex},
+                      {"direction", {0.0, 1.0, 0.0}}, {"waves", {{{"k", 2.0 * M_PI}, {"a", a}, {"b", b}}}}};
+  if (estimate) j["estimate"] = nlohmann::json::parse(estimate);
+  return j.dump();
+}
+
+TEST(RefractionAdjust, WaveSurfaceFixedAndEstimated) {
+  const refraction::InterfaceModel truth = refraction::ParseInterface(nlohmann::json::parse(WaveInterface(0.002, 0.006, nullptr)));
+  Scene s = MakeTankScene(0.0, kIndex, 7, &truth);
+  ASSERT_EQ(s.project.observations.size(), 6u * s.project.points.size());
+  {  // known wave: exact observations give the truth
+    Adjustment adj(WithInterface(s.project, WaveInterface(0.002, 0.006, nullptr)), Options());
+    ASSERT_TRUE(adj.Solve().converged);
+    for (size_t k = 0; k < s.truth.size(); ++k)
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(adj.point_params(k)[c], s.truth[k][c], 1e-7) << s.project.points[k].id;
+  }
+  {  // a, b estimated from a flat start
+    Adjustment adj(WithInterface(s.project, WaveInterface(0.0, 0.0, R"(["a", "b"])")), Options());
+    ASSERT_NE(adj.interface_params(), nullptr);
+    ASSERT_TRUE(adj.Solve().converged);
+    EXPECT_NEAR(adj.interface_params()[2], 0.002, 1e-7);
+    EXPECT_NEAR(adj.interface_params()[3], 0.006, 1e-7);
+    EXPECT_EQ(adj.interface_params()[0], kSurface);  // offset held
+  }
 }
 
 TEST(RefractionAdjust, InterfaceErrorsNameTheField) {
