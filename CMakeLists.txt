@@ -32,6 +32,14 @@ endif()
 
 # Sanitizer flags for the targets that opt in (firmware core, framing library and their tests).
 set(CIB_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+# Every program that links a sanitized (or fuzz-instrumented) library needs the runtimes at link
+# time, also those that do not opt in themselves (benchmarks built beside the tests).
+if(CIB_SANITIZE)
+  add_link_options(${CIB_SANITIZER_FLAGS})
+endif()
+if(CIB_FUZZ)
+  add_link_options(-fsanitize=fuzzer-no-link)
+endif()
 function(cib_sanitize target)
   if(CIB_SANITIZE)
     target_compile_options(${target} PRIVATE ${CIB_SANITIZER_FLAGS})
