@@ -57,6 +57,9 @@ class LinkClient {
   // Send heartbeats every period_ms while pumping (0 = off).
   void SetHeartbeat(int period_ms) { hb_period_ms_ = period_ms; }
 
+  // What the host side's deframer dropped (damage on the firmware -> host direction).
+  const cib_frame_stats& frame_stats() const { return df_.stats; }
+
   Received rx;                    // events delivered exactly once; acks, statuses as received
   std::vector<int64_t> boot_ids;  // every distinct boot id seen, in order
   uint32_t gaps_requested = 0;    // resend requests sent

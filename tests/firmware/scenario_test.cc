@@ -272,8 +272,18 @@ TEST_P(Scenario, LinkCorruptionBlockStillComplete) {
   for (const auto& t : link_.rx.triggers) stops.push_back(t.stop);
   std::sort(stops.begin(), stops.end());
   for (int k = 0; k < 10; k++) EXPECT_EQ(stops[k], k);
+  // The damage was counted on both sides. A short block under QEMU sends few bytes towards the
+  // firmware, so keep the line busy with pings (about 20 bytes each at 0.15 % damage per byte) until
+  // the firmware reports a link error: 400 pings leave a chance of about 1e-5 that none was hit.
+  cib_ping ping{};
+  for (int i = 0; i < 400 && link_.rx.statuses.back().link_errors == 0; i++) {
+    link_.SendPlain(Encode(ping));
+    link_.Pump(i % 20 == 19 ? 300 : 5);  // statuses come periodically: give one time to arrive
+  }
   link_.Pump(500);
   EXPECT_GT(link_.rx.statuses.back().link_errors, 0);
+  const cib_frame_stats& host = link_.frame_stats();
+  EXPECT_GT(host.crc_errors + host.cobs_errors + host.too_long + host.too_short, 0u);
 }
 
 TEST_P(Scenario, ResetMidBlockChangesBootId) {
