@@ -481,9 +481,16 @@ void Link::Service(int64_t now) {
 }
 
 void Link::CheckBoot(int64_t boot_id) {
+  // boot_id() answers at once, not at the next PublishStats: a caller woken by an identify reply
+  // or a status must see the boot id that came with it.
+  const auto share = [&] {
+    std::lock_guard<std::mutex> l(mu_);
+    boot_id_shared_ = boot_id_;
+  };
   if (!have_boot_) {
     have_boot_ = true;
     boot_id_ = boot_id;
+    share();
     return;
   }
   if (boot_id == boot_id_) return;
@@ -492,6 +499,7 @@ void Link::CheckBoot(int64_t boot_id) {
   info.old_boot_id = boot_id_;
   info.new_boot_id = boot_id;
   boot_id_ = boot_id;
+  share();
   uint16_t dropped[CIB_TX_WINDOW];
   cib_rel_tx_resync(&tx_, dropped, CIB_TX_WINDOW);
   FailAll(CIB_LINK_CLOSED, "firmware reset (boot id changed) while in flight: unknown whether it ran", true, &info.dropped);
