@@ -23,12 +23,16 @@
 #include <sstream>
 
 #include "bus/channels.h"
+#include "cib/ack.hpp"
 #include "cib/block_event.hpp"
 #include "cib/block_solution.hpp"
 #include "cib/command_result.hpp"
 #include "cib/fault_event.hpp"
 #include "cib/frame_meta.hpp"
 #include "cib/homing_result.hpp"
+#include "cib/identify_reply.hpp"
+#include "cib/link_status.hpp"
+#include "cib/pong.hpp"
 #include "cib/session_state.hpp"
 #include "cib/station_command.hpp"
 #include "cib/status.hpp"
@@ -98,6 +102,21 @@ const std::map<int64_t, Printer>& Decoders() {
     t.insert(Decoder<cib::command_result>([](const cib::command_result& m) {
       return Fmt("request %" PRId64 " action %d status %d %s%s%s", m.request_id, m.action, m.status, m.field.c_str(),
                  m.field.empty() ? "" : ": ", m.message.c_str());
+    }));
+    t.insert(Decoder<cib::pong>([](const cib::pong& m) {
+      return Fmt("id %d mcu %" PRId64 " us host %" PRId64 " us", m.id, m.mcu_time_us, m.host_time_us);
+    }));
+    t.insert(Decoder<cib::ack>([](const cib::ack& m) {
+      return Fmt("seq %d status %d detail %d", m.command_seq, m.status, m.detail);
+    }));
+    t.insert(Decoder<cib::identify_reply>([](const cib::identify_reply& m) {
+      return Fmt("port %d firmware %d protocol %d boot id %" PRId64, m.port, m.firmware_version, m.protocol_version,
+                 m.boot_id);
+    }));
+    t.insert(Decoder<cib::link_status>([](const cib::link_status& m) {
+      return Fmt("%s [%s] clock residual %.0f us, %d commands, %d retransmits, %d crc errors, %d resets",
+                 m.port.c_str(), m.state.c_str(), m.clock_residual_us, m.commands_sent, m.retransmits, m.crc_errors,
+                 m.resets);
     }));
     return t;
   }();
@@ -186,6 +205,8 @@ cib::cli::CommandRegistrar reg("replay", [](CLI::App& app) {
       }
     }};
     lcm.subscribe(*channel, &Sink::On, &sink);
+    // On stderr, so a script (or lcm-logplayer started after it) knows nothing is missed from here on.
+    std::cerr << "cib replay: listening on " << *url << std::endl;
     std::signal(SIGINT, [](int) { g_stop = 1; });
     std::signal(SIGTERM, [](int) { g_stop = 1; });
     const auto start = std::chrono::steady_clock::now();

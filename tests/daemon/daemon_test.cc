@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -213,12 +214,21 @@ TEST_F(DaemonTest, ReplayRecordsDecodesAndListensToLogplayer) {
   StartDaemon();
   const std::string log = "/tmp/cib_replay_test_" + std::to_string(::getpid()) + ".lcm";
   const std::string cib = CIB_CLI_PATH;
-  FILE* rec = ::popen((cib + " replay --listen --url '" + url_ + "' --record " + log + " --seconds 4 2>&1").c_str(), "r");
+  // Each listener says when it is subscribed; the test goes on only then (no guessed sleeps).
+  const auto wait_listening = [](FILE* f, std::string* text) {
+    char line[512];
+    while (std::fgets(line, sizeof line, f)) {
+      *text += line;
+      if (std::strstr(line, "cib replay: listening on")) return true;
+    }
+    return false;
+  };
+  FILE* rec = ::popen((cib + " replay --listen --url '" + url_ + "' --record " + log + " --seconds 6 2>&1").c_str(), "r");
   ASSERT_NE(rec, nullptr);
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  std::string live;
+  ASSERT_TRUE(wait_listening(rec, &live)) << live;
   EXPECT_EQ(Cib("status").rc, 0);
   EXPECT_EQ(Cib("jog 3").rc, 1);  // refused: not homed
-  std::string live;
   char buf[512];
   while (std::fgets(buf, sizeof buf, rec)) live += buf;
   ::pclose(rec);
@@ -233,10 +243,11 @@ TEST_F(DaemonTest, ReplayRecordsDecodesAndListensToLogplayer) {
   // lcm-logplayer into a listener on a second URL (cibd does not hear it).
   const std::string url2 = UniqueUrl(991);
   if (std::system("command -v lcm-logplayer > /dev/null 2>&1") == 0) {
-    FILE* lis = ::popen((cib + " replay --listen --url '" + url2 + "' --seconds 4 2>&1").c_str(), "r");
-    std::this_thread::sleep_for(std::chrono::milliseconds(700));
-    Shell("lcm-logplayer --lcm-url='" + url2 + "' " + log);
+    // Listens longer than the log lasts (6 s), so a slow start of lcm-logplayer loses nothing.
+    FILE* lis = ::popen((cib + " replay --listen --url '" + url2 + "' --seconds 12 2>&1").c_str(), "r");
     std::string played;
+    ASSERT_TRUE(wait_listening(lis, &played)) << played;
+    Shell("lcm-logplayer --lcm-url='" + url2 + "' " + log);
     while (std::fgets(buf, sizeof buf, lis)) played += buf;
     ::pclose(lis);
     EXPECT_NE(played.find("command_result:"), std::string::npos) << played;
