@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -270,15 +271,20 @@ TEST(LinkSim, EveryTriggerOfABlockArrivesOnceOverADamagedLine) {
     return false;
   };
   ASSERT_TRUE(WaitFor(finished, 60s));
-  std::this_thread::sleep_for(300ms);  // a trigger recovered by resend may come after the finish
   std::vector<int> count(12, 0);
-  {
+  auto count_triggers = [&] {
+    std::fill(count.begin(), count.end(), 0);
     std::lock_guard<std::mutex> l(s.mu);
     for (const Incoming& in : s.messages) {
       cib::trigger_event e;
       if (in.Decode(&e) && e.block == 0 && e.stop >= 0 && e.stop < 12 && e.attempt == 0) count[static_cast<size_t>(e.stop)]++;
     }
-  }
+    return std::all_of(count.begin(), count.end(), [](int c) { return c >= 1; });
+  };
+  // A trigger recovered by resend may come after the finish (the next status reveals the gap).
+  WaitFor(count_triggers, 20s);
+  std::this_thread::sleep_for(300ms);  // and let any duplicate show itself
+  count_triggers();
   for (int k = 0; k < 12; ++k) EXPECT_EQ(count[static_cast<size_t>(k)], 1) << "first trigger of stop " << k;
   std::printf("line damage: host CRC %u COBS %u short %u, firmware drops %d, retransmits %u, gaps %u, resend requests %u\n",
               s.link->stats().crc_errors, s.link->stats().cobs_errors, s.link->stats().too_short,
