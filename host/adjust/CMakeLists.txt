@@ -13,6 +13,7 @@ add_library(cib_adjust STATIC
   solver.cc
   statistics.cc
   result_io.cc
+  self_calibration.cc
   simulate_heikkinen.cc
   report.cc
 )

@@ -92,6 +92,20 @@ struct Reliability {
   double sensitivity = 0.0;      // lambda = sqrt((1 - r) / r) delta0
 };
 
+// Self-calibration result: the estimated camera parameters (Project::camera_estimate, in the order of
+// CameraParameterNames: c, cx, cy, a, b, k1, k2, k3, p1, p2), their values, a-posteriori sigma
+// (sigma0 * sqrt(Q_jj), same units as the values) and correlation matrix. Empty names when nothing is
+// estimated; sigma and correlation are zero-sized until statistics are computed.
+struct CameraEstimate {
+  std::vector<std::string> names;
+  Eigen::VectorXd values, sigma;
+  Eigen::MatrixXd correlation;  // names.size() square
+  CameraIntrinsics camera;      // the whole adjusted camera (estimated and fixed parameters)
+  // Pairs of estimated parameters with |rho| > kHighCorrelation, one line each ("p1 and cx: rho = 0.97").
+  std::vector<std::string> warnings;
+  static constexpr double kHighCorrelation = 0.9;
+};
+
 struct SolveReport {
   bool converged = false;
   int iterations = 0;
@@ -134,7 +148,15 @@ class Adjustment {
   double* block_height(int b) { return heights_[b].data(); }
   double* image_params(int b, int i) { return images_[image_offset_[b] + i].data(); }  // (alpha, theta, nu) or 6
   double* point_params(int p) { return points_[p].data(); }
-  double* intrinsics() { return intrinsics_.data(); }  // c, cx, cy, k1, k2
+  // The camera block (self-calibration): c, cx, cy, a, b, k1, k2, k3, p1, p2 (px, px, px, 1, 1, px^-2,
+  // px^-4, px^-6, px^-1, px^-1; camera_model.h CameraParameterNames). Holds the project's camera when
+  // nothing is estimated; the entries not in Project::camera_estimate are held fixed.
+  double* intrinsics() { return intrinsics_.data(); }
+  const double* intrinsics() const { return intrinsics_.data(); }
+  // The adjusted camera (the project's camera with the current values of the camera block).
+  CameraIntrinsics camera() const;
+  // The estimated camera parameters with their a-posteriori sigma and correlations (self_calibration.cc).
+  CameraEstimate CameraSolution() const;
   // Estimated interface block ([H, n] or [H, n, a..., b...]), nullptr when the interface is fixed.
   double* interface_params() { return interface_.empty() ? nullptr : interface_.data(); }
   const double* point_params(int p) const { return points_[p].data(); }
@@ -190,7 +212,7 @@ class Adjustment {
   std::vector<std::array<double, 6>> images_;
   std::vector<int> image_offset_;
   std::vector<std::array<double, 3>> points_;
-  std::array<double, 5> intrinsics_{};
+  std::array<double, kCameraParameterCount> intrinsics_{};
   std::vector<double> interface_;  // interface parameter block (interface_io.h), empty unless estimated
   std::unordered_map<std::string, ImageRef> image_index_;
   std::unordered_map<std::string, int> point_index_;

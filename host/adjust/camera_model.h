@@ -11,6 +11,7 @@
 #define CIB_ADJUST_CAMERA_MODEL_H
 
 #include <cmath>
+#include <cstring>  // strcmp
 
 namespace cib::adjust {
 
@@ -116,6 +117,24 @@ Pose<T> FreePose(const T& omega, const T& phi, const T& kappa, const T& x0, cons
   return pose;
 }
 
+// Angles (omega, phi, kappa) of eq. (16) of an object-to-camera rotation (radians): R[2][0] = sin phi,
+// R[2][1] = -sin omega cos phi, R[2][2] = cos omega cos phi, R[0][0] = cos phi cos kappa,
+// R[1][0] = -cos phi sin kappa. At phi = +-90 deg (cos phi = 0) only omega + kappa (phi = 90) or
+// omega - kappa (phi = -90) is defined; kappa is then returned as 0.
+inline void OpkFromRotation(const Mat3<double>& r, double* omega, double* phi, double* kappa) {
+  const double s = r.m[2][0] > 1.0 ? 1.0 : (r.m[2][0] < -1.0 ? -1.0 : r.m[2][0]);
+  const double cp = std::hypot(r.m[2][1], r.m[2][2]);
+  *phi = std::atan2(s, cp);
+  if (cp > 1e-12) {
+    *omega = std::atan2(-r.m[2][1], r.m[2][2]);
+    *kappa = std::atan2(-r.m[1][0], r.m[0][0]);
+  } else {
+    // Gimbal lock: with kappa = 0, row 1 is (0, cos omega, sin omega).
+    *kappa = 0.0;
+    *omega = std::atan2(r.m[1][2], r.m[1][1]);
+  }
+}
+
 // Point in camera coordinates: R (P - C).
 template <typename T>
 void PointInCamera(const Pose<T>& pose, const T point_in_object[3], T point_in_camera[3]) {
@@ -179,6 +198,86 @@ inline void DistortionArray(const CameraIntrinsics& cam, double dist[7]) {
   dist[4] = cam.k3;
   dist[5] = cam.p1;
   dist[6] = cam.p2;
+}
+
+// Self-calibration: the ten interior parameters of the spec's camera in one parameter block, in this
+// order (c, cx, cy in px; a, b dimensionless; k1, k2, k3 in px^-2, px^-4, px^-6; p1, p2 in px^-1).
+// Entries 3..9 are the dist[7] of CorrectObservation.
+constexpr int kCameraParameterCount = 10;
+inline const char* const* CameraParameterNames() {
+  static const char* const kNames[kCameraParameterCount] = {"c", "cx", "cy", "a", "b", "k1", "k2", "k3", "p1", "p2"};
+  return kNames;
+}
+// Index of a camera parameter name in that order, or -1.
+inline int CameraParameterIndex(const char* name) {
+  for (int k = 0; k < kCameraParameterCount; ++k)
+    if (std::strcmp(CameraParameterNames()[k], name) == 0) return k;
+  return -1;
+}
+inline void CameraToArray(const CameraIntrinsics& cam, double intr[kCameraParameterCount]) {
+  intr[0] = cam.c;
+  intr[1] = cam.cx;
+  intr[2] = cam.cy;
+  DistortionArray(cam, intr + 3);
+}
+inline void CameraFromArray(const double intr[kCameraParameterCount], CameraIntrinsics* cam) {
+  cam->c = intr[0];
+  cam->cx = intr[1];
+  cam->cy = intr[2];
+  cam->a = intr[3];
+  cam->b = intr[4];
+  cam->k1 = intr[5];
+  cam->k2 = intr[6];
+  cam->k3 = intr[7];
+  cam->p1 = intr[8];
+  cam->p2 = intr[9];
+}
+
+// The observation correction of a raw pixel (u, v) as a function of the interior parameters
+// intr[10] (order above), with its analytic Jacobian d(x_corr, y_corr) / d(intr): row-major 2 x 10
+// (column 0, c, is zero: c enters the projection, not the correction). Derivation: x = u - cx,
+// y = cy - v, x_l = x + b y, y_l = a y (eq. 17), then eq. (20) with r^2 = x_l^2 + y_l^2.
+inline void CorrectPixelWithJacobian(const double intr[kCameraParameterCount], double u_px, double v_px,
+                                     double* x_corr, double* y_corr, double jac[2 * kCameraParameterCount]) {
+  const double a = intr[3], b = intr[4], k1 = intr[5], k2 = intr[6], k3 = intr[7], p1 = intr[8], p2 = intr[9];
+  const double x = u_px - intr[1], y = intr[2] - v_px;
+  const double xl = x + b * y, yl = a * y;
+  const double r2 = xl * xl + yl * yl;
+  const double radial = (k1 + (k2 + k3 * r2) * r2) * r2;
+  const double d_radial = k1 + (2.0 * k2 + 3.0 * k3 * r2) * r2;  // d(radial)/d(r^2)
+  *x_corr = xl * (1.0 + radial) + p1 * (r2 + 2.0 * xl * xl) + 2.0 * p2 * xl * yl;
+  *y_corr = yl * (1.0 + radial) + p2 * (r2 + 2.0 * yl * yl) + 2.0 * p1 * xl * yl;
+  if (!jac) return;
+  // Partials with respect to the affine coordinates (x_l, y_l).
+  const double fx_xl = 1.0 + radial + 2.0 * xl * xl * d_radial + 6.0 * p1 * xl + 2.0 * p2 * yl;
+  const double fx_yl = 2.0 * xl * yl * d_radial + 2.0 * p1 * yl + 2.0 * p2 * xl;
+  const double fy_xl = 2.0 * xl * yl * d_radial + 2.0 * p2 * xl + 2.0 * p1 * yl;
+  const double fy_yl = 1.0 + radial + 2.0 * yl * yl * d_radial + 6.0 * p2 * yl + 2.0 * p1 * xl;
+  double* jx = jac;
+  double* jy = jac + kCameraParameterCount;
+  jx[0] = jy[0] = 0.0;
+  // cx: x_l -= 1.  cy: x_l += b, y_l += a.
+  jx[1] = -fx_xl;
+  jy[1] = -fy_xl;
+  jx[2] = fx_xl * b + fx_yl * a;
+  jy[2] = fy_xl * b + fy_yl * a;
+  // a: y_l += y.  b: x_l += y.
+  jx[3] = fx_yl * y;
+  jy[3] = fy_yl * y;
+  jx[4] = fx_xl * y;
+  jy[4] = fy_xl * y;
+  // k1, k2, k3: x_l r^2n, y_l r^2n.  p1, p2: the decentring terms.
+  const double r4 = r2 * r2;
+  jx[5] = xl * r2;
+  jy[5] = yl * r2;
+  jx[6] = xl * r4;
+  jy[6] = yl * r4;
+  jx[7] = xl * r4 * r2;
+  jy[7] = yl * r4 * r2;
+  jx[8] = r2 + 2.0 * xl * xl;
+  jy[8] = 2.0 * xl * yl;
+  jx[9] = 2.0 * xl * yl;
+  jy[9] = r2 + 2.0 * yl * yl;
 }
 
 // Inverse of CorrectObservation, for rendering: the observed (x, y) whose correction is

@@ -3,6 +3,7 @@
 #include "circular_analytic_cost.h"
 #include "refracted_ray.h"
 #include "residuals.h"
+#include "self_calibrated_cost.h"
 
 namespace cib::adjust {
 
@@ -21,7 +22,7 @@ template <typename Ray>
 ceres::CostFunction* MakeAutoDiffCost(const ImageObservationContext& ctx, const Ray& ray) {
   const CameraIntrinsics& cam = *ctx.camera;
   if (ctx.self_calibrating) {
-    const SelfCalibration cal{ctx.u_px, ctx.v_px, cam.a, cam.b, cam.k3, cam.p1, cam.p2};
+    const SelfCalibration cal{ctx.u_px, ctx.v_px};
     if (ctx.circular) return CircularObservationSelfCalCost<Ray>::Create(cal, ctx.sigma_px, ctx.order, ray);
     return FreeObservationSelfCalCost<Ray>::Create(cal, ctx.sigma_px, ray);
   }
@@ -82,7 +83,15 @@ ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx
     if (ctx.interface_block) return MakeWaveIfaceCost<1>(ctx, ray);
     return MakeAutoDiffCost(ctx, ray);
   }
-  if (ctx.self_calibrating) return MakeAutoDiffCost(ctx, StraightRay());
+  if (ctx.self_calibrating) {
+    // Straight rays, camera estimated: the unit-camera projection (c = 1, zero observation, sigma 1)
+    // wrapped by the analytic camera Jacobian (self_calibrated_cost.h).
+    ceres::CostFunction* unit = ctx.circular
+                                    ? static_cast<ceres::CostFunction*>(
+                                          new CircularObservationAnalyticCost(0.0, 0.0, 1.0, 1.0, ctx.order))
+                                    : FreeObservationCost<StraightRay>::Create(0.0, 0.0, 1.0, 1.0);
+    return new SelfCalibratedObservationCost(unit, ctx.u_px, ctx.v_px, ctx.sigma_px);
+  }
   double xc, yc;
   CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);
   // Straight rays, fixed camera: the analytic Jacobian (same values as the autodiff functor, faster).

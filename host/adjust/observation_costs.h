@@ -17,7 +17,7 @@ namespace cib::adjust {
 
 struct ImageObservationContext {
   bool circular = true;        // circular block (block4, height1, image3, point3) or free (pose6, point3)
-  bool self_calibrating = false;  // adds the intrinsics block (c, cx, cy, k1, k2) last
+  bool self_calibrating = false;  // adds the camera block intr[10] (camera_model.h) last
   double u_px = 0.0, v_px = 0.0;  // raw pixel observation
   double sigma_px = 1.0;
   const CameraIntrinsics* camera = nullptr;

@@ -59,7 +59,7 @@ Adjustment::Adjustment(Project project, AdjustOptions options)
       image_index_[im.id] = ImageRef{static_cast<int>(b), static_cast<int>(i)};
     }
   }
-  intrinsics_ = {p.camera.c, p.camera.cx, p.camera.cy, p.camera.k1, p.camera.k2};
+  CameraToArray(p.camera, intrinsics_.data());
   for (size_t k = 0; k < p.points.size(); ++k) {
     point_index_[p.points[k].id] = static_cast<int>(k);
     points_.push_back({p.points[k].xyz_m[0], p.points[k].xyz_m[1], p.points[k].xyz_m[2]});
@@ -233,12 +233,12 @@ void Adjustment::Build(const bool* release_block) {
     if (bs.circular) first_circular = false;
   }
   if (selfcal) {
-    static const char* kNames[5] = {"c", "cx", "cy", "k1", "k2"};
+    // The whole camera model of the spec in one block; the coordinates not listed are held.
     std::vector<int> free_local;
-    for (int k = 0; k < 5; ++k)
-      if (std::find(p.camera_estimate.begin(), p.camera_estimate.end(), kNames[k]) != p.camera_estimate.end())
-        free_local.push_back(k);
-    add_param("camera", intrinsics_.data(), 5, free_local, {"c", "cx", "cy", "k1", "k2"}, -1);
+    for (const std::string& name : p.camera_estimate) free_local.push_back(CameraParameterIndex(name.c_str()));
+    std::sort(free_local.begin(), free_local.end());
+    add_param("camera", intrinsics_.data(), kCameraParameterCount, free_local,
+              std::vector<std::string>(CameraParameterNames(), CameraParameterNames() + kCameraParameterCount), -1);
   }
   if (!interface_.empty()) {
     const std::vector<int> fixed = refraction::InterfaceBlockConstantIndices(p.interface);

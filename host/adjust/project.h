@@ -77,7 +77,9 @@ struct DistanceSpec {
 
 struct Project {
   CameraIntrinsics camera;
-  std::vector<std::string> camera_estimate;  // subset of {"c", "cx", "cy", "k1", "k2"}: self-calibration
+  // Self-calibration: the camera parameters to estimate, any subset of {"c", "cx", "cy", "a", "b", "k1",
+  // "k2", "k3", "p1", "p2"} (camera "estimate" list); the others are held at their given values.
+  std::vector<std::string> camera_estimate;
   BlockModel model = BlockModel::kBasic;
   RotationOrder rotation_order = RotationOrder::kBlockThenImage;  // optional extension "rotation_order"
   double sigma_px = 1.0;

@@ -1,5 +1,6 @@
 // cib-project/1 <-> Project. Every error names the JSON path of the field; unknown fields become
 // warnings (the spec: "unknown fields are ignored with a warning, never an error").
+#include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -109,11 +110,13 @@ void ParseCamera(const json& j, Project* p) {
   c.p1 = r.Number("p1", 0.0);
   c.p2 = r.Number("p2", 0.0);
   const json& est = r.Array("estimate", false);
-  static const std::set<std::string> kAllowed = {"c", "cx", "cy", "k1", "k2"};
   for (size_t i = 0; i < est.size(); ++i) {
-    if (!est[i].is_string() || !kAllowed.count(est[i].get<std::string>()))
-      throw InputError(Indexed("camera.estimate", i), "must be one of c, cx, cy, k1, k2");
-    p->camera_estimate.push_back(est[i].get<std::string>());
+    if (!est[i].is_string() || CameraParameterIndex(est[i].get<std::string>().c_str()) < 0)
+      throw InputError(Indexed("camera.estimate", i), "must be one of c, cx, cy, a, b, k1, k2, k3, p1, p2");
+    const std::string name = est[i].get<std::string>();
+    if (std::find(p->camera_estimate.begin(), p->camera_estimate.end(), name) != p->camera_estimate.end())
+      throw InputError(Indexed("camera.estimate", i), "\"" + name + "\" listed twice");
+    p->camera_estimate.push_back(name);
   }
   r.WarnUnknown();
 }

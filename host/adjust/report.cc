@@ -97,6 +97,18 @@ std::string ReportText(const Adjustment& adj, const SolveReport& rep) {
     std::snprintf(line, sizeof line, "  sigma alpha: mean %.5f deg, min %.5f, max %.5f\n", sa.Mean(), sa.min, sa.max);
     o << line;
   }
+  // Self-calibration: the estimated camera parameters, their sigma and the highly correlated pairs.
+  const CameraEstimate cam = adj.CameraSolution();
+  if (!cam.names.empty()) {
+    o << "camera (self-calibration):";
+    for (size_t i = 0; i < cam.names.size(); ++i) {
+      std::snprintf(line, sizeof line, " %s %.6g +- %.3g;", cam.names[i].c_str(), cam.values(i),
+                    cam.sigma.size() > static_cast<int>(i) ? cam.sigma(i) : 0.0);
+      o << line;
+    }
+    o << "\n";
+    for (const std::string& w : cam.warnings) o << "  warning: " << w << "\n";
+  }
   // Residuals and reliability of the image observations (thesis Tables 15-18).
   RowStats vx, vy, wx, wy, ctrl, sens, red;
   int rejected = 0;

@@ -66,21 +66,21 @@ struct CircularObservationCost {
   Ray ray;                // ray policy (a refracted ray carries its surface)
 };
 
-// The observation correction with self-calibration: intr[5] = (c, cx, cy, k1, k2) (px, px, px,
-// px^-2, px^-4); the other interior parameters (a, b, k3, p1, p2) stay fixed.
+// The observation correction with self-calibration: intr[10] = (c, cx, cy, a, b, k1, k2, k3, p1, p2)
+// (camera_model.h, CameraParameterNames); the entries not estimated are held by the parameter
+// block's manifold, not here. Used by the autodiff functors (refracted rays); straight rays use the
+// analytic SelfCalibratedObservationCost of self_calibrated_cost.h.
 struct SelfCalibration {
-  double u_px, v_px;             // raw pixel observation
-  double a, b, k3, p1, p2;       // fixed interior parameters
+  double u_px, v_px;  // raw pixel observation
   template <typename T>
   void Correct(const T* intr, T* x_corr, T* y_corr) const {
     const T x = T(u_px) - intr[1];
     const T y = intr[2] - T(v_px);
-    const T dist[7] = {T(a), T(b), intr[3], intr[4], T(k3), T(p1), T(p2)};
-    CorrectObservation(dist, x, y, x_corr, y_corr);
+    CorrectObservation(intr + 3, x, y, x_corr, y_corr);
   }
 };
 
-// Image observation in a circular block with self-calibration of (c, cx, cy, k1, k2).
+// Image observation in a circular block with self-calibration of the camera block intr[10].
 template <typename Ray = StraightRay>
 struct CircularObservationSelfCalCost {
   CircularObservationSelfCalCost(SelfCalibration cal, double sigma_px, RotationOrder order, const Ray& ray = Ray())
@@ -98,7 +98,7 @@ struct CircularObservationSelfCalCost {
   }
 
   static ceres::CostFunction* Create(SelfCalibration cal, double sigma_px, RotationOrder order, const Ray& ray = Ray()) {
-    return new ceres::AutoDiffCostFunction<CircularObservationSelfCalCost, 2, 4, 1, 3, 3, 5>(
+    return new ceres::AutoDiffCostFunction<CircularObservationSelfCalCost, 2, 4, 1, 3, 3, kCameraParameterCount>(
         new CircularObservationSelfCalCost(cal, sigma_px, order, ray));
   }
 
@@ -150,7 +150,7 @@ struct FreeObservationSelfCalCost {
   }
 
   static ceres::CostFunction* Create(SelfCalibration cal, double sigma_px, const Ray& ray = Ray()) {
-    return new ceres::AutoDiffCostFunction<FreeObservationSelfCalCost, 2, 6, 3, 5>(
+    return new ceres::AutoDiffCostFunction<FreeObservationSelfCalCost, 2, 6, 3, kCameraParameterCount>(
         new FreeObservationSelfCalCost(cal, sigma_px, ray));
   }
 

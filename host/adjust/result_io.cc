@@ -93,15 +93,29 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
     }
     doc["blocks"].push_back(jb);
   }
+  // Self-calibration (optional field): all ten camera values, the estimated names, their sigma and
+  // correlation matrix; pairs with |rho| > 0.9 also go to "warnings".
+  std::vector<std::string> warnings = p.warnings;
   if (!p.camera_estimate.empty()) {
-    static const char* kNames[5] = {"c", "cx", "cy", "k1", "k2"};
-    json cam, sig;
-    for (int k = 0; k < 5; ++k) {
-      cam[kNames[k]] = intrinsics_[k];
-      sig[kNames[k]] = Sigma(intrinsics_.data(), k);
-    }
+    const CameraEstimate est = CameraSolution();
+    json cam;
+    for (int k = 0; k < kCameraParameterCount; ++k) cam[CameraParameterNames()[k]] = intrinsics_[k];
+    cam["estimated"] = est.names;
+    json sig = json::object();
+    const bool with_stats = est.sigma.size() == static_cast<int>(est.names.size());
+    for (size_t i = 0; i < est.names.size(); ++i) sig[est.names[i]] = with_stats ? json(est.sigma(i)) : json(nullptr);
     cam["sigma"] = sig;
+    if (with_stats) {
+      json m = json::array();
+      for (int i = 0; i < est.correlation.rows(); ++i) {
+        json row = json::array();
+        for (int j = 0; j < est.correlation.cols(); ++j) row.push_back(est.correlation(i, j));
+        m.push_back(row);
+      }
+      cam["correlation"] = {{"names", est.names}, {"matrix", m}};
+    }
     doc["camera"] = cam;
+    warnings.insert(warnings.end(), est.warnings.begin(), est.warnings.end());
   }
   doc["points"] = json::array();
   for (size_t k = 0; k < p.points.size(); ++k) {
@@ -162,7 +176,7 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
     }
     ji["sigma"] = sig;
   }
-  doc["warnings"] = p.warnings;
+  doc["warnings"] = warnings;
   doc["seconds"] = report.seconds;
   return doc.dump(1);
 }

@@ -79,10 +79,10 @@ TEST(SelfCalibration, CorrectsLikeTheFixedCamera) {
   DistortionArray(cam, dist);
   CorrectObservation(dist, x, y, &xc, &yc);
   CircularObservationCost<> fixed(xc, yc, cam.c, 1.0, RotationOrder::kBlockThenImage);
-  CircularObservationSelfCalCost<> selfcal(SelfCalibration{u, v, 1.0, 0.0, 0.0, 0.0, 0.0}, 1.0,
-                                           RotationOrder::kBlockThenImage);
+  CircularObservationSelfCalCost<> selfcal(SelfCalibration{u, v}, 1.0, RotationOrder::kBlockThenImage);
   const double block[4] = {0.01, 0.02, 0.03, 0.5}, height[1] = {0}, image[3] = {0.3, 0, 0}, point[3] = {-1, 0.5, -6};
-  const double intr[5] = {cam.c, cam.cx, cam.cy, cam.k1, cam.k2};
+  double intr[kCameraParameterCount];
+  CameraToArray(cam, intr);
   double r1[2], r2[2];
   ASSERT_TRUE(fixed(block, height, image, point, r1));
   ASSERT_TRUE(selfcal(block, height, image, point, intr, r2));
