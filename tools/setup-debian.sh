@@ -39,3 +39,18 @@ if [ ${#missing[@]} -gt 0 ]; then
 else
   echo "setup: all ${#DEBIAN_PACKAGES[@]} Debian packages present"
 fi
+
+# The Python tools' PyPI packages (tools/requirements.txt) in a virtualenv at .venv/ of the tree
+# (Debian 12's pip refuses system-wide installs, PEP 668); tests/daemon runs tools/scripts/acquire.py
+# with .venv/bin/python. Idempotent: nothing is installed when the packages import already. A pip
+# that cannot reach PyPI is a warning, not a failure: the test that needs `lcm` then skips, saying so.
+root=$(cd "$(dirname "$0")/.." && pwd)
+venv="$root/.venv"
+[ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+if "$venv/bin/python" -c 'import lcm' 2>/dev/null; then
+  echo "setup: Python packages present in $venv"
+elif "$venv/bin/python" -m pip install -q --disable-pip-version-check -r "$root/tools/requirements.txt"; then
+  echo "setup: Python packages installed in $venv ($(grep -v '^#' "$root/tools/requirements.txt" | cut -d'#' -f1 | xargs))"
+else
+  echo "setup: warning: pip could not install tools/requirements.txt into $venv (no PyPI?); the acquire.py test will skip"
+fi

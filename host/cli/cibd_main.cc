@@ -24,6 +24,10 @@ int main(int argc, char** argv) {
   app.add_flag("--emulator", o.emulator, "start the firmware emulator cibfw-sim and use it as the station");
   app.add_option("--emulator-program", o.emulator_program, "path of cibfw-sim");
   app.add_option("--emulator-arg", o.emulator_args, "extra --name=value setting for the emulator (repeatable)");
+  app.add_flag("--qemu", [&o](int64_t) { o.emulator = o.qemu = true; },
+               "run the firmware's mps2-an385 image under qemu-system-arm instead of cibfw-sim (real time)");
+  app.add_option("--qemu-image", o.qemu_image, "the mps2-an385 image (default: the arm build's cibfw-mps2.elf)");
+  app.add_option("--qemu-program", o.qemu_program, "qemu-system-arm to use (default: from PATH, or $CIB_QEMU)");
   app.add_option("--output", o.output, "sessions folder (overrides [output] folder)");
   try {
     app.parse(argc, argv);
@@ -53,12 +57,13 @@ int main(int argc, char** argv) {
     int sig = 0;
     sigwait(&signals, &sig);
     std::cout << "cibd: " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping" << std::endl;
-    // A running session cannot be cancelled (RunSession has no hook): wait for it, unless a second
-    // signal comes. Leaving then is safe for the data: the session directory is written atomically
-    // and `cib resume SESSION` continues it; the emulators get SIGTERM as their parent goes away.
-    if (daemon.session_running()) {
-      std::cout << "cibd: waiting for the running session to end; signal again to leave it "
-                   "(then `cib resume SESSION` continues it)"
+    // A running session is aborted (a controlled stop: the frames in flight are stored, the
+    // session stays resumable with `cib resume SESSION`) and waited for, unless a second signal
+    // comes. Leaving then is safe for the data too: the session directory is written atomically;
+    // the emulators get SIGTERM as their parent goes away.
+    if (daemon.AbortSession()) {
+      std::cout << "cibd: stopping the running session (controlled; `cib resume SESSION` continues it); "
+                   "signal again to leave at once"
                 << std::endl;
       const timespec poll{0, 200 * 1000 * 1000};
       while (daemon.session_running()) {

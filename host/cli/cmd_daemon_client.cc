@@ -1,4 +1,6 @@
-// `cib home`, `cib jog ANGLE [--relative]`, `cib status`, `cib stop [--estop]`: clients of cibd. Each
+// `cib home`, `cib jog ANGLE [--relative]`, `cib status`, `cib stop [--estop]`, and for a running
+// session `cib pause`, `cib continue`, `cib abort`: clients of cibd (or of the session `cib run` runs,
+// which answers pause, continue, abort, stop and estop itself). Each
 // publishes one station_command on CIB_COMMAND and waits for the command_result with its request_id
 // on CIB_COMMAND_RESULT. Output: the daemon's one-line message. Exit codes: 0 accepted; 1 refused by
 // the daemon's state or the firmware, or no answer (is cibd running?); 2 invalid input (a field out
@@ -136,8 +138,27 @@ cib::cli::CommandRegistrar reg_status("status", [](CLI::App& app) {
   return [=]() -> int { return Ask("status", *o, Blank(cib::station_command::STATUS)); };
 });
 
+// Pause, continue and abort a running session (started by cibd's RUN_BLOCK, or by `cib run`).
+void SessionClient(const char* name, const char* help, int8_t action) {
+  cib::cli::CommandRegistrar(name, [=](CLI::App& app) {
+    auto* cmd = app.add_subcommand(name, help);
+    auto o = std::make_shared<ClientOptions>();
+    AddCommon(cmd, o.get());
+    return [=]() -> int { return Ask(name, *o, Blank(action)); };
+  });
+}
+
+const bool session_clients = [] {
+  SessionClient("pause", "pause the running session after its current stop", cib::station_command::PAUSE);
+  SessionClient("continue", "continue a paused session", cib::station_command::RESUME);
+  SessionClient("abort", "stop the running session in a controlled way; `cib resume SESSION` continues it later",
+                cib::station_command::ABORT);
+  return true;
+}();
+
 cib::cli::CommandRegistrar reg_stop("stop", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("stop", "stop the motion (controlled), or --estop (through cibd)");
+  auto* cmd = app.add_subcommand("stop",
+                                 "stop the motion (controlled; a running session is aborted, resumable), or --estop");
   auto o = std::make_shared<ClientOptions>();
   auto estop = std::make_shared<bool>(false);
   AddCommon(cmd, o.get());

@@ -10,6 +10,8 @@
 extern "C" {
 #include "cib/codes.h"
 }
+#include "cib/controlled_stop.hpp"
+#include "cib/program_control.hpp"
 #include "station/session_plan.h"
 
 namespace cib::station {
@@ -178,6 +180,7 @@ void Acquisition::WaitHoming() {
     if (std::chrono::steady_clock::now() > deadline) throw AcquisitionError("homing did not end within 5 minutes");
     if (auto m = inbox_.Pop(50)) HandleMessage(*m, -1);
     if (!inbox_.TakeResets().empty()) throw FirmwareReset();
+    if (control_ && control_->stop_requested() != SessionControl::Stop::kNone) ApplyControl(-1);
   }
   if (homing_status_ != CIB_OK) throw AcquisitionError("homing failed: " + CodeText(homing_status_), homing_status_);
 }
@@ -254,14 +257,17 @@ void Acquisition::HandleMessage(const link::Incoming& m, int block) {
       pairer_.AddShot(shot);
     }
   } else if (m.Decode(&be)) {
+    if (be.block == block && be.kind == cib::block_event::PAUSED) program_held_ = true;
+    if (be.block == block && be.kind == cib::block_event::RESUMED) program_held_ = false;
     if (be.block == block && (be.kind == cib::block_event::FINISHED || be.kind == cib::block_event::ABORTED)) {
       program_running_ = false;
-      if (be.kind == cib::block_event::ABORTED)
+      if (be.kind == cib::block_event::ABORTED && !aborting_)
         throw AcquisitionError("block " + std::string(BlockName(block)) + " aborted by the firmware: " + CodeText(be.status),
                                be.status);
     }
   } else if (m.Decode(&fe)) {
     if (fe.code == CIB_FAULT_EXPOSURE_MISSED || fe.code == CIB_FAULT_EXPOSURE_FAILED) return;  // handled per trigger
+    if (fe.code == CIB_FAULT_ESTOP_COMMAND) RecordEmergencyStop(block);
     store_.RecordEvent("fault", {{"code", cib_code_name(fe.code) ? cib_code_name(fe.code) : "?"},
                                  {"detail", fe.detail},
                                  {"position", fe.position}});
@@ -435,19 +441,27 @@ void Acquisition::RunBlock(int block) {
   auto& stops = stops_[static_cast<size_t>(block)];
   const int total = static_cast<int>(stops.size());
   State("block", std::string("block ") + BlockName(block) + ": " + std::to_string(total) + " stops");
+  HoldWhilePaused(block);  // a pause asked before the block: it does not start until resumed
   StartProgram(block);
   int last_done = -1;
   while (true) {
     if (auto m = inbox_.Pop(10)) HandleMessage(*m, block);
     HandleResets(block, &program_running_);
     HandleFrames(block);
+    ApplyControl(block);
     const int done = DoneStops(block);
     if (done != last_done && cb_.on_progress) cb_.on_progress(block, done, total);
     last_done = done;
-    if (program_running_) continue;
     bool waiting = false;
     for (const Stop& s : stops) waiting |= s.awaiting > 0;
-    if (waiting) continue;
+    // Paused: the station holds once the program holds (or is over) and the last frame is in.
+    if (paused_ && !holding_ && (!program_running_ || program_held_) && !waiting) {
+      holding_ = true;
+      if (control_) control_->SetHolding(true);
+      State("paused", "block " + std::string(BlockName(block)) + " holds (" + std::to_string(DoneStops(block)) + " of " +
+                          std::to_string(total) + " stops done)");
+    }
+    if (program_running_ || waiting || paused_) continue;
     // The program is over and nothing is in flight: re-shoot, one stop at a time.
     bool shot = false;
     for (int k = 0; k < total && !shot; ++k) {
@@ -465,6 +479,7 @@ void Acquisition::RunBlock(int block) {
         if (auto m = inbox_.Pop(10)) HandleMessage(*m, block);
         HandleResets(block, &program_running_);
         if (program_running_) break;
+        if (control_ && control_->stop_requested() != SessionControl::Stop::kNone) ApplyControl(block);
       }
     }
     if (shot) continue;
@@ -491,6 +506,120 @@ void Acquisition::RunBlock(int block) {
   for (const Stop& s : stops) summary_.good_stops += s.state == StopState::kGood;
 }
 
+// ---- Operator control (session_control.h) ------------------------------------------------------
+
+void Acquisition::SendProgramControl(int8_t action) {
+  cib::program_control pc{};
+  pc.host_time_us = MonotonicUs();
+  pc.action = action;
+  try {
+    Command(pc, action == cib::program_control::PAUSE    ? "pause"
+                : action == cib::program_control::RESUME ? "resume"
+                                                         : "abort");
+  } catch (const FirmwareReset&) {
+    // The program is gone with the reset; HandleResets restarts it (or the abort ends the session).
+  } catch (const AcquisitionError& e) {
+    // The program ended between our look and the command: nothing to pause, resume or abort.
+    if (e.code() != CIB_ERR_NOT_RUNNING) throw;
+  }
+}
+
+void Acquisition::ApplyControl(int block) {
+  if (!control_) return;
+  const SessionControl::Stop stop = control_->stop_requested();
+  if (stop == SessionControl::Stop::kEmergency) EmergencyStopped(block);
+  if (stop == SessionControl::Stop::kAbort) AbortSession(block);
+  if (block < 0) return;
+  const bool want = control_->pause_requested();
+  if (want && !paused_) {
+    paused_ = true;
+    holding_ = false;
+    store_.RecordEvent("paused", {{"block", block}, {"done", DoneStops(block)}});
+    State("pausing", std::string("block ") + BlockName(block) + ": pausing after the current stop");
+    if (program_running_) SendProgramControl(cib::program_control::PAUSE);
+  } else if (!want && paused_) {
+    paused_ = false;
+    holding_ = false;
+    program_held_ = false;
+    control_->SetHolding(false);
+    store_.RecordEvent("resumed", {{"block", block}, {"done", DoneStops(block)}});
+    State("block", std::string("block ") + BlockName(block) + ": resumed");
+    if (program_running_) SendProgramControl(cib::program_control::RESUME);
+  }
+}
+
+void Acquisition::HoldWhilePaused(int block) {
+  ApplyControl(block);
+  if (!paused_) return;
+  holding_ = true;
+  if (control_) control_->SetHolding(true);
+  State("paused", std::string("block ") + BlockName(block) + " holds before its first stop");
+  while (paused_) {
+    if (auto m = inbox_.Pop(20)) HandleMessage(*m, block);
+    if (!inbox_.TakeResets().empty()) {
+      ++summary_.resets;
+      store_.RecordEvent("firmware_reset", {{"during", "pause"}});
+      Prepare(true);
+    }
+    ApplyControl(block);
+  }
+}
+
+void Acquisition::AbortSession(int block) {
+  State("stopping", "aborted by the operator: controlled stop");
+  aborting_ = true;
+  if (program_running_) {
+    SendProgramControl(cib::program_control::ABORT);
+  } else {
+    cib::controlled_stop cs{};
+    cs.host_time_us = MonotonicUs();
+    try {
+      Command(cs, "controlled stop");
+    } catch (const FirmwareReset&) {
+    }
+  }
+  // The program's end, and the frames of shots in flight (each comes or times out in the pairer).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(config_.frame_timeout_ms) + 30000);
+  while (std::chrono::steady_clock::now() < deadline && block >= 0) {
+    if (auto m = inbox_.Pop(10)) {
+      try {
+        HandleMessage(*m, block);
+      } catch (const AcquisitionError&) {
+        // a fault while stopping (e.g. the heartbeat): recorded by HandleMessage; we are stopping anyway
+      }
+    }
+    HandleFrames(block);
+    bool waiting = false;
+    for (const Stop& s : stops_[static_cast<size_t>(block)]) waiting |= s.awaiting > 0;
+    if (!program_running_ && !waiting) break;
+  }
+  int done = 0, total = 0;
+  for (const auto& b : stops_)
+    for (const Stop& s : b) {
+      done += s.state == StopState::kGood;
+      ++total;
+    }
+  store_.RecordEvent("aborted", {{"block", block}, {"good_stops", done}, {"stops", total}});
+  summary_.good_stops = done;
+  throw SessionAborted("aborted by the operator with " + std::to_string(done) + " of " + std::to_string(total) +
+                       " stops done: continue with `cib resume " + store_.dir() + "`");
+}
+
+void Acquisition::RecordEmergencyStop(int block) {
+  if (estop_recorded_ || !control_ || control_->stop_requested() != SessionControl::Stop::kEmergency) return;
+  estop_recorded_ = true;
+  store_.RecordEvent("emergency_stop", {{"by", "operator"}, {"block", block}});
+}
+
+void Acquisition::EmergencyStopped(int block) {
+  RecordEmergencyStop(block);
+  // The e-stop went to the firmware from the operator's thread; its fault event is the record.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (std::chrono::steady_clock::now() < deadline)
+    if (auto m = inbox_.Pop(10)) HandleMessage(*m, block);  // throws on the fault event
+  throw AcquisitionError("emergency stop by the operator: " + CodeText(CIB_FAULT_ESTOP_COMMAND), CIB_FAULT_ESTOP_COMMAND);
+}
+
 void Acquisition::WriteDescription() {
   json d = description_;
   for (json& b : d["blocks"])
@@ -510,7 +639,12 @@ void Acquisition::AdjustCompleted(int block) {
   State("adjust", "adjusting " + std::string(block == 0 ? "block I" : "blocks I and II"));
   const json* warm = summary_.solutions.empty() ? nullptr : &summary_.solutions.back().result;
   try {
-    BlockSolution s = AdjustBlocks(project, ids, warm, config_.drive.ResolutionDeg());
+    std::string label;
+    for (const std::string& id : ids) label += (label.empty() ? "" : "+") + id;
+    AdjustProgress progress;
+    if (cb_.on_adjust_progress)
+      progress = [&](int step, int steps, const std::string& what) { cb_.on_adjust_progress(label, step, steps, what); };
+    BlockSolution s = AdjustBlocks(project, ids, warm, config_.drive.ResolutionDeg(), progress);
     store_.WriteResult(s.blocks, s.result);
     s.latency_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - block_end_).count();
     if (cb_.on_solution) cb_.on_solution(s);
@@ -549,6 +683,7 @@ AcquisitionSummary Acquisition::Run(const SessionState* resume) {
     }
     RunBlock(b);
     AdjustCompleted(b);
+    ApplyControl(-1);  // an abort asked during the adjustment ends the session before the next block
   }
   summary_.pairing_lag_ms = pairer_.lag_us() / 1000.0;
   State("done", "session complete");

@@ -37,6 +37,7 @@
 #include "link/link.h"
 #include "measure/session_measurer.h"
 #include "station/block_adjuster.h"
+#include "station/session_control.h"
 #include "station/session_store.h"
 #include "station/station_config.h"
 
@@ -50,6 +51,13 @@ class AcquisitionError : public std::runtime_error {
 
  private:
   int code_;
+};
+
+// The operator aborted the session (SessionControl::Abort): it stopped in a controlled way and
+// `cib resume` continues it.
+class SessionAborted : public AcquisitionError {
+ public:
+  using AcquisitionError::AcquisitionError;
 };
 
 // Where the link's I/O thread leaves firmware messages and resets for the acquisition thread.
@@ -80,6 +88,8 @@ struct AcquisitionCallbacks {
   std::function<void(int block, int done, int total)> on_progress;
   std::function<void(const FrameRecord&, const measure::FrameQuality&)> on_frame;
   std::function<void(const BlockSolution&)> on_solution;
+  // Progress of the adjustment of blocks ("I", "I+II"): step of steps, what it does (block_adjuster.h).
+  std::function<void(const std::string& blocks, int step, int steps, const std::string& what)> on_adjust_progress;
   // The operator turns the camera 180 deg on the bar before block `block`; false aborts the session.
   std::function<bool(int block)> wait_for_turn;
 };
@@ -112,6 +122,8 @@ class Acquisition {
   // Runs the session; from `resume` (what SessionStore::Load found) if given: its good frames are
   // measured again and only the stops without one are shot. Throws AcquisitionError.
   AcquisitionSummary Run(const SessionState* resume = nullptr);
+  // Pause, resume, abort and emergency stop from other threads (see session_control.h); optional.
+  void SetControl(SessionControl* control) { control_ = control; }
 
  private:
   enum class StopState { kPending, kGood, kFlagged };
@@ -143,6 +155,12 @@ class Acquisition {
   int DoneStops(int block) const;
   int64_t HostTime(int64_t mcu_us, int64_t fallback) const;
   void State(const std::string& state, const std::string& message);
+  void ApplyControl(int block);
+  void HoldWhilePaused(int block);
+  [[noreturn]] void AbortSession(int block);
+  [[noreturn]] void EmergencyStopped(int block);
+  void RecordEmergencyStop(int block);
+  void SendProgramControl(int8_t action);
 
   StationConfig config_;
   link::Link& link_;
@@ -158,6 +176,12 @@ class Acquisition {
   std::vector<std::vector<Stop>> stops_;
   std::map<uint64_t, cv::Mat> images_;  // frames waiting for their pairing, by camera_seq
   std::map<std::string, std::string> files_;  // image id -> stored file of its good frame
+  SessionControl* control_ = nullptr;
+  bool paused_ = false;     // the operator's pause is in force (sent to the program if it runs)
+  bool holding_ = false;    // ... and the station holds (the program's PAUSED event, or nothing in flight)
+  bool program_held_ = false;  // the firmware's program said PAUSED
+  bool aborting_ = false;   // the program's ABORTED event is ours
+  bool estop_recorded_ = false;
   bool program_running_ = false;
   bool homing_done_ = false;
   int homing_status_ = 0;

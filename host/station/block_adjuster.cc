@@ -58,11 +58,16 @@ json Restrict(const json& project, const std::vector<std::string>& block_ids, do
 }  // namespace
 
 BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& block_ids, const json* warm_start,
-                           double alpha_prior_deg) {
+                           double alpha_prior_deg, const AdjustProgress& progress) {
   using namespace cib::adjust;
   const auto t0 = std::chrono::steady_clock::now();
+  constexpr int kSteps = 4;
+  auto step = [&](int k, const char* what) {
+    if (progress) progress(k, kSteps, what);
+  };
   BlockSolution s;
   for (const std::string& b : block_ids) s.blocks += (s.blocks.empty() ? "" : "+") + b;
+  step(0, "building the problem");
   const json restricted = Restrict(project, block_ids, alpha_prior_deg);
   const bool scale_from_radius = restricted["distances"].empty();
   Project p = ParseProject(restricted.dump());
@@ -70,8 +75,11 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
   AdjustOptions options;
   options.snooping = true;
   Adjustment adj(std::move(p), options);
+  step(1, "solving");
   SolveReport rep = adj.Solve();
+  step(2, "data snooping");
   if (rep.converged) adj.Snoop();
+  step(3, "statistics and result");
   s.result = json::parse(adj.ResultJson(rep));
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.converged = s.result.value("converged", false);
@@ -98,6 +106,7 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
     << " rejected, mean point sigma " << s.mean_point_sigma_m * 1000.0 << " mm"
     << (scale_from_radius ? " (scale from the radius prior: no distance seen)" : "");
   s.message = m.str();
+  if (progress) progress(kSteps, kSteps, "done");
   return s;
 }
 

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,8 +31,12 @@ struct BlockSolution {
 // microsteps) as a weighted observation with that sigma, as the station knows it to the drive's
 // resolution. Data snooping rejects gross errors. Throws adjust::InputError for a project the engine
 // refuses (e.g. no scale), with the engine's one-line message.
+// progress, if given, is told of each step as it starts: (step 0 .. steps-1, steps, what), and
+// (steps, steps, "done") at the end.
+using AdjustProgress = std::function<void(int step, int steps, const std::string& what)>;
 BlockSolution AdjustBlocks(const nlohmann::json& project, const std::vector<std::string>& block_ids,
-                           const nlohmann::json* warm_start, double alpha_prior_deg);
+                           const nlohmann::json* warm_start, double alpha_prior_deg,
+                           const AdjustProgress& progress = nullptr);
 
 }  // namespace cib::station
 

@@ -59,9 +59,14 @@ void Daemon::Start() {
     args.insert(args.end(), options_.emulator_args.begin(), options_.emulator_args.end());
     const std::string link_path =
         (std::filesystem::temp_directory_path() / ("cibd-emulator-" + std::to_string(::getpid()))).string();
-    emulator_ = std::make_unique<EmulatorProcess>(
-        options_.emulator_program.empty() ? EmulatorProcess::DefaultProgram() : options_.emulator_program, args,
-        link_path);
+    if (options_.qemu)
+      emulator_ = EmulatorProcess::Qemu(options_.qemu_program.empty() ? EmulatorProcess::DefaultQemu() : options_.qemu_program,
+                                        options_.qemu_image.empty() ? EmulatorProcess::DefaultQemuImage() : options_.qemu_image,
+                                        args, link_path);
+    else
+      emulator_ = std::make_unique<EmulatorProcess>(
+          options_.emulator_program.empty() ? EmulatorProcess::DefaultProgram() : options_.emulator_program, args,
+          link_path);
     emulator_->Start();
     config_.port = emulator_->link_path();
   }
@@ -75,10 +80,16 @@ void Daemon::Start() {
 void Daemon::Stop() {
   if (stopping_.exchange(true)) return;
   if (bridge_) bridge_->Stop();
-  if (session_thread_.joinable()) session_thread_.join();  // RunSession has no cancel hook: it runs to its end
+  if (session_thread_.joinable()) session_thread_.join();  // cibd_main aborts it first (AbortSession)
   StopLink();
   emulator_.reset();
   bridge_.reset();
+}
+
+bool Daemon::AbortSession() {
+  if (!session_running_ || !session_control_) return false;
+  session_control_->Abort();
+  return true;
 }
 
 void Daemon::StartLink() {
@@ -179,6 +190,7 @@ void Daemon::Forward(const T& msg, const std::string& what, bus::Bridge::Reply r
 void Daemon::OnCommand(const cib::station_command& c, bus::Bridge::Reply reply) {
   commands_++;
   const bool session = session_running_;
+  if (session && session_control_ && AnswerSessionCommand(*session_control_, c, reply)) return;
   auto refuse_in_session = [&](const char* what) {
     if (!session) return false;
     reply(CIB_ERR_BUSY, "action", std::string(what) + " refused: a session is running");
@@ -244,9 +256,14 @@ void Daemon::OnCommand(const cib::station_command& c, bus::Bridge::Reply reply) 
       if (refuse_in_session("run-block")) return;
       StartSession(c, reply);
       return;
+    case cib::station_command::PAUSE:
+    case cib::station_command::RESUME:
+    case cib::station_command::ABORT:
+      reply(CIB_ERR_NOT_RUNNING, "action", bus::ActionName(c.action) + " refused: no session is running");
+      return;
     default:
       reply(CIB_ERR_BAD_ARGUMENT, "action",
-            bus::ActionName(c.action) + " is not supported by this cibd (RunSession has no hook for it)");
+            bus::ActionName(c.action) + " is not supported by cibd (a session re-shoots its stops by itself)");
       return;
   }
 }
@@ -273,13 +290,15 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
   RunOptions ro;
   ro.config_path = options_.config_path;
   ro.output = config_.output_folder;
-  ro.emulator = options_.emulator;
-  ro.emulator_program = options_.emulator_program;
-  ro.emulator_args = options_.emulator_args;
+  // The session uses the station the daemon has: its port, or its emulator (no second one).
+  ro.port = config_.port;
+  ro.emulator_args = options_.emulator_args;  // the emulator's --speed scales the heartbeat timeout
   ro.wait_for_operator = false;  // no terminal: the camera is turned between blocks by the block plan
   ro.progress = false;
   ro.bus = true;
   ro.answer_commands = false;  // this daemon answers them
+  session_control_ = std::make_unique<SessionControl>();
+  ro.control = session_control_.get();
   reply(CIB_OK, "", "session started (its progress is on " + std::string(bus::kSessionChannel) + ")");
   session_thread_ = std::thread([this, ro] {
     const RunResult r = RunSession(ro);
@@ -337,7 +356,8 @@ std::string Daemon::StatusLine() const {
   } else {
     o << ", no firmware status yet";
   }
-  o << (s.session_running ? ", session running" : ", no session");
+  const bool paused = s.session_running && session_control_ && session_control_->holding();
+  o << (paused ? ", session paused" : s.session_running ? ", session running" : ", no session");
   if (!s.last_session.empty()) o << ", last session " << s.last_session;
   return o.str();
 }

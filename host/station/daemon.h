@@ -10,9 +10,12 @@
 //   * STOP and ESTOP are always forwarded while the daemon holds the link;
 //   * STATUS is answered by the daemon itself (link state, firmware state, position, faults, session).
 //   * RUN_BLOCK starts a whole session (station/session_runner.h) in a worker thread. RunSession
-//     opens its own link (and, with --emulator, its own emulator), so the daemon releases its link
-//     for the session and takes it back after; while it runs, motion commands are refused.
-//   * PAUSE, RESUME, ABORT, SHOOT are refused with a message: RunSession has no hook for them yet.
+//     opens its own link, on the daemon's station port (or the daemon's emulator's pty), so the
+//     daemon releases its link for the session and takes it back after; while it runs, motion
+//     commands are refused;
+//   * during a session PAUSE, RESUME, ABORT, STOP (= abort: controlled, resumable) and ESTOP go to
+//     the session (station/session_control.h); without one PAUSE, RESUME, ABORT are refused;
+//   * SHOOT is refused: the session re-shoots by itself.
 #ifndef CIB_STATION_DAEMON_H
 #define CIB_STATION_DAEMON_H
 
@@ -39,6 +42,9 @@ struct DaemonOptions {
   bool emulator = false;                   // start cibfw-sim and connect to it instead of [station] port
   std::string emulator_program;            // "" = EmulatorProcess::DefaultProgram()
   std::vector<std::string> emulator_args;  // extra --name=value settings for it
+  bool qemu = false;                       // with emulator: the mps2-an385 image under QEMU instead
+  std::string qemu_program;                // "" = EmulatorProcess::DefaultQemu()
+  std::string qemu_image;                  // "" = EmulatorProcess::DefaultQemuImage()
   std::string output;                      // sessions folder override ("" = the config's)
 };
 
@@ -65,6 +71,8 @@ class Daemon {
   void Start();
   // Stops the bus, waits for a running session to end, stops the link and the emulator.
   void Stop();
+  // Aborts a running session (controlled stop; it stays resumable); false if none runs.
+  bool AbortSession();
 
   DaemonSnapshot Snapshot() const;
   bool session_running() const { return session_running_; }
@@ -96,6 +104,7 @@ class Daemon {
   std::atomic<bool> session_running_{false};
   std::string last_session_;
   std::thread session_thread_;
+  std::unique_ptr<SessionControl> session_control_;  // of the running (or last) session
   std::atomic<bool> configured_{false};
   std::atomic<uint64_t> commands_{0};
   std::atomic<bool> stopping_{false};

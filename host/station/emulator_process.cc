@@ -32,6 +32,40 @@ EmulatorProcess::~EmulatorProcess() {
   if (stdout_fd_ >= 0) ::close(stdout_fd_);
 }
 
+std::unique_ptr<EmulatorProcess> EmulatorProcess::Qemu(std::string program, std::string image,
+                                                       std::vector<std::string> settings, std::string link_path) {
+  if (::access(image.c_str(), R_OK) != 0)
+    throw EmulatorError("the mps2-an385 image " + image + " is missing (build it: cmake --preset arm && cmake --build --preset arm)");
+  // The settings reach the firmware as its semihosting command line (argv[0] "cibfw"); a comma would
+  // end QEMU's option value, so it is refused rather than passed on cut.
+  std::string semihosting = "enable=on,target=native,arg=cibfw";
+  for (const std::string& s : settings) {
+    if (s.find(',') != std::string::npos) throw EmulatorError("emulator setting \"" + s + "\": no commas under QEMU");
+    semihosting += ",arg=" + s;
+  }
+  auto e = std::make_unique<EmulatorProcess>(std::move(program),
+                                             std::vector<std::string>{"-M", "mps2-an385", "-display", "none", "-monitor",
+                                                                      "none", "-serial", "pty", "-semihosting-config",
+                                                                      semihosting, "-kernel", image},
+                                             std::move(link_path));
+  e->qemu_ = true;
+  return e;
+}
+
+std::string EmulatorProcess::DefaultQemu() {
+  if (const char* env = std::getenv("CIB_QEMU")) return env;
+  return "qemu-system-arm";
+}
+
+std::string EmulatorProcess::DefaultQemuImage() {
+  if (const char* env = std::getenv("CIB_QEMU_IMAGE")) return env;
+#ifdef CIB_QEMU_IMAGE_PATH
+  return CIB_QEMU_IMAGE_PATH;
+#else
+  return "cibfw-mps2.elf";
+#endif
+}
+
 std::string EmulatorProcess::DefaultProgram() {
   if (const char* env = std::getenv("CIB_EMULATOR")) return env;
 #ifdef CIB_EMULATOR_PATH
@@ -50,7 +84,7 @@ void EmulatorProcess::Start() {
   argv_s.insert(argv_s.end(), args_.begin(), args_.end());
   if (!link_path_.empty()) {
     ::unlink(link_path_.c_str());
-    argv_s.push_back("--link=" + link_path_);
+    if (!qemu_) argv_s.push_back("--link=" + link_path_);  // QEMU's symlink is made here, below
   }
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
@@ -61,6 +95,7 @@ void EmulatorProcess::Start() {
     // The emulator dies with its parent: a station process killed outright leaves no emulator behind.
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     ::dup2(out[1], STDOUT_FILENO);
+    if (qemu_) ::dup2(out[1], STDERR_FILENO);  // QEMU names its pty on stderr
     ::execvp(argv[0], argv.data());
     std::fprintf(stderr, "cannot start the emulator %s: %s\n", argv[0], std::strerror(errno));
     ::_exit(127);
@@ -68,16 +103,22 @@ void EmulatorProcess::Start() {
   ::close(out[1]);
   pid_ = pid;
   stdout_fd_ = out[0];
-  // Read "pty: PATH\n" from its stdout.
+  // Read "pty: PATH\n" (cibfw-sim) or "char device redirected to /dev/pts/N (label serial0)\n" (QEMU).
   std::string line;
+  const std::string what = qemu_ ? "QEMU" : "the emulator";
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (line.find('\n') == std::string::npos) {
+  auto complete = [&] {
+    for (size_t nl; (nl = line.find('\n')) != std::string::npos; line.erase(0, nl + 1))  // QEMU's other lines
+      if (!qemu_ || line.find("/dev/pts/") < nl) return true;
+    return false;
+  };
+  while (!complete()) {
     pollfd p{stdout_fd_, POLLIN, 0};
     const int left = static_cast<int>(
         std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count());
     if (left <= 0 || ::poll(&p, 1, left) <= 0) {
       Kill();
-      throw EmulatorError("the emulator " + program_ + " printed no pty path within 10 s");
+      throw EmulatorError(what + " (" + program_ + ") printed no pty path within 10 s");
     }
     char buf[256];
     const ssize_t n = ::read(stdout_fd_, buf, sizeof buf);
@@ -85,12 +126,26 @@ void EmulatorProcess::Start() {
       int status = 0;
       ::waitpid(pid_, &status, 0);
       pid_ = -1;
-      throw EmulatorError("the emulator " + program_ + " exited before printing its pty (status " +
-                          std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+      throw EmulatorError(what + " (" + program_ + ") exited before printing its pty (status " +
+                          std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")" +
+                          (line.empty() ? "" : ": " + line.substr(0, line.find('\n'))));
     }
     line.append(buf, static_cast<size_t>(n));
   }
   line = line.substr(0, line.find('\n'));
+  if (qemu_) {
+    const size_t p = line.find("/dev/pts/");
+    if (p == std::string::npos) {
+      Kill();
+      throw EmulatorError("QEMU printed \"" + line + "\" instead of naming its pty");
+    }
+    pty_ = line.substr(p, line.find_first_of(" \t", p) - p);
+    if (!link_path_.empty() && ::symlink(pty_.c_str(), link_path_.c_str()) != 0) {
+      Kill();
+      throw EmulatorError("cannot link " + link_path_ + " to " + pty_ + ": " + std::strerror(errno));
+    }
+    return;
+  }
   if (line.rfind("pty: ", 0) != 0) {
     Kill();
     throw EmulatorError("the emulator printed \"" + line + "\" instead of \"pty: PATH\"");

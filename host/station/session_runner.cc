@@ -15,6 +15,7 @@
 #include "bus/bridge.h"
 #include "bus/channels.h"
 #include "cib/block_solution.hpp"
+#include "cib/emergency_stop.hpp"
 #include "cib/frame_meta.hpp"
 #include "cib/session_state.hpp"
 #include "capture/synthetic_camera.h"
@@ -65,6 +66,16 @@ class Progress {
       std::fprintf(stderr, "  block %s: %d/%d stops\n", block == 0 ? "I" : "II", done, total);
     }
     last_tenth_ = done * 10 / total;
+    std::fflush(stderr);
+  }
+  // The adjustment's steps (building, solving, snooping, result) as a bar on a terminal; nothing
+  // otherwise (the adjustment's summary line follows in the log).
+  void Adjust(const std::string& blocks, int step, int steps, const std::string& what) {
+    if (!enabled_ || !tty_ || steps <= 0) return;
+    const int width = 30, filled = step * width / steps;
+    std::fprintf(stderr, "\r  adjust %-5s [%s%s] %-24s", blocks.c_str(), std::string(static_cast<size_t>(filled), '#').c_str(),
+                 std::string(static_cast<size_t>(width - filled), '.').c_str(), what.c_str());
+    if (step == steps) std::fprintf(stderr, "\n");
     std::fflush(stderr);
   }
   void Line(const std::string& s) {
@@ -118,6 +129,8 @@ RunResult RunSession(const RunOptions& o) {
   RunResult result;
   Progress progress(o.progress);
   std::unique_ptr<EmulatorProcess> emulator;
+  SessionControl own_control;
+  SessionControl* const control = o.control ? o.control : &own_control;
   try {
     StationConfig config;
     std::string toml_text;
@@ -127,6 +140,7 @@ RunResult RunSession(const RunOptions& o) {
       toml_text = ReadText(config_path);
     }
     if (!o.output.empty()) config.output_folder = o.output;
+    if (!o.port.empty()) config.port = o.port;
 
     // The synthetic camera's scene (and what the measurement knows of the targets).
     render::Scene scene = config.scene.empty() ? render::DefaultScene() : render::ReadSceneFile(config.scene);
@@ -146,11 +160,19 @@ RunResult RunSession(const RunOptions& o) {
                                        "--gear-ratio=" + std::to_string(config.drive.gear_ratio)};
       args.insert(args.end(), o.emulator_args.begin(), o.emulator_args.end());
       const std::string link = (fs::temp_directory_path() / ("cib-emulator-" + std::to_string(::getpid()))).string();
-      emulator = std::make_unique<EmulatorProcess>(
-          o.emulator_program.empty() ? EmulatorProcess::DefaultProgram() : o.emulator_program, args, link);
+      if (o.qemu) {
+        if (speed != 1.0) throw ConfigError("--emulator-arg", "--emulator-arg=--speed: QEMU runs the image in real time (--speed is cibfw-sim's)");
+        emulator = EmulatorProcess::Qemu(o.qemu_program.empty() ? EmulatorProcess::DefaultQemu() : o.qemu_program,
+                                         o.qemu_image.empty() ? EmulatorProcess::DefaultQemuImage() : o.qemu_image, args,
+                                         link);
+      } else {
+        emulator = std::make_unique<EmulatorProcess>(
+            o.emulator_program.empty() ? EmulatorProcess::DefaultProgram() : o.emulator_program, args, link);
+      }
       emulator->Start();
       config.port = emulator->link_path();
-      progress.Line("emulator: " + emulator->pty() + " (" + emulator->link_path() + ")");
+      progress.Line(std::string(o.qemu ? "QEMU mps2-an385" : "emulator") + ": " + emulator->pty() + " (" +
+                    emulator->link_path() + ")");
     }
 
     std::optional<SessionStore> store;
@@ -174,8 +196,10 @@ RunResult RunSession(const RunOptions& o) {
       try {
         bridge = std::make_unique<bus::Bridge>(
             config.lcm_url,
-            [answer = o.answer_commands](const cib::station_command&, bus::Bridge::Reply reply) {
-              if (answer) reply(CIB_ERR_BUSY, "", "a session is running: commands go to cibd");
+            [answer = o.answer_commands, control](const cib::station_command& c, bus::Bridge::Reply reply) {
+              if (!answer) return;
+              if (AnswerSessionCommand(*control, c, reply)) return;
+              reply(CIB_ERR_BUSY, "", "a session is running: commands go to cibd");
             },
             [&](const std::string& e) { progress.Line("bus: " + e); });
         bridge->Start();
@@ -203,6 +227,17 @@ RunResult RunSession(const RunOptions& o) {
     if (heartbeat_wall_ms > 0) lo.heartbeat_period_ms = std::max(10, static_cast<int>(heartbeat_wall_ms / 10));
     link::Link lnk([sel] { return link::OpenStationPort(sel); }, lo, inbox.Callbacks());
     lnk.Start();
+    // An emergency stop goes out at once from the thread that asks for it; the link is thread-safe.
+    control->SetEmergencyStopper([&lnk] {
+      cib::emergency_stop m{};
+      m.host_time_us = link::HostNowUs();
+      m.source = 0;
+      lnk.Send(m, [](const link::CommandResult&) {});
+    });
+    struct Unhook {
+      SessionControl* c;
+      ~Unhook() { c->SetEmergencyStopper(nullptr); }
+    } unhook{control};
 
     std::unique_ptr<capture::CameraSource> camera;
     if (config.camera_source == "synthetic") {
@@ -227,6 +262,9 @@ RunResult RunSession(const RunOptions& o) {
       }
     };
     cb.on_progress = [&](int block, int done, int total) { progress.Block(block, done, total); };
+    cb.on_adjust_progress = [&](const std::string& blocks, int step, int steps, const std::string& what) {
+      progress.Adjust(blocks, step, steps, what);
+    };
     cb.on_frame = [&](const FrameRecord& r, const measure::FrameQuality& q) {
       if (!q.usable()) {
         std::string flags;
@@ -278,9 +316,15 @@ RunResult RunSession(const RunOptions& o) {
     };
 
     Acquisition acq(config, lnk, inbox, *camera, *store, description, cb);
+    acq.SetControl(control);
     std::string outcome = "complete";
     try {
       result.summary = acq.Run(resume ? &*resume : nullptr);
+    } catch (const SessionAborted& e) {
+      outcome = std::string("stopped: ") + e.what();
+      store->SetState("aborted");
+      result.aborted = true;
+      result.exit_code = 1;
     } catch (const AcquisitionError& e) {
       outcome = std::string("stopped: ") + e.what();
       store->SetState("fault");

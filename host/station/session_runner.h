@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "station/acquisition.h"
+#include "station/session_control.h"
 #include "station/station_config.h"
 
 namespace cib::station {
@@ -18,19 +19,26 @@ struct RunOptions {
   std::string session_id;                // "" = from the date and time
   std::string output;                    // overrides [output] folder
   std::string resume_dir;                // resume this session instead of starting one
+  std::string port;                      // overrides [station] port ("" = the config's)
   bool emulator = false;                 // start cibfw-sim and connect to it
   std::string emulator_program;          // "" = EmulatorProcess::DefaultProgram()
   std::vector<std::string> emulator_args;  // extra --name=value settings for it
+  bool qemu = false;                     // with emulator: the mps2-an385 image under QEMU instead of cibfw-sim
+  std::string qemu_program;              // "" = EmulatorProcess::DefaultQemu()
+  std::string qemu_image;                // "" = EmulatorProcess::DefaultQemuImage()
   bool wait_for_operator = true;         // prompt before block II (false: the camera is turned already)
   double camera_drop_rate = 0.0;         // synthetic camera: share of exposures without a frame
   bool bus = true;                       // publish on the LCM bus (a bus that cannot start is a warning)
   bool answer_commands = true;           // answer CIB_COMMAND with "busy" (false when cibd, which runs
                                          // the session, answers them itself)
   bool progress = true;                  // terminal progress bars
+  SessionControl* control = nullptr;     // pause / resume / abort / e-stop from another thread (cibd);
+                                         // without it the session's own bus answers those commands
 };
 
 struct RunResult {
-  int exit_code = 0;           // 0 complete, 1 stopped by a fault or not converged, 2 bad input
+  int exit_code = 0;           // 0 complete, 1 stopped (fault, abort) or not converged, 2 bad input
+  bool aborted = false;        // stopped by the operator's abort: resumable
   std::string session_dir;
   std::string report_path;     // SESSION/report.txt
   AcquisitionSummary summary;

@@ -19,10 +19,11 @@ endif()
 # cibd against the emulator over loopback multicast (skipped with a message when it does not loop back).
 if(TARGET cibd AND TARGET cib AND TARGET cibfw-sim)
   add_executable(daemon_test daemon_test.cc)
-  target_link_libraries(daemon_test PRIVATE GTest::gtest_main cib_bus)
+  find_package(nlohmann_json CONFIG REQUIRED)
+  target_link_libraries(daemon_test PRIVATE GTest::gtest_main cib_bus nlohmann_json::nlohmann_json)
   target_compile_definitions(daemon_test PRIVATE CIBD_PATH="$<TARGET_FILE:cibd>" CIB_CLI_PATH="$<TARGET_FILE:cib>"
                                                  CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>"
                                                  CIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(daemon_test cibd cib cibfw-sim)
-  gtest_discover_tests(daemon_test PROPERTIES TIMEOUT 120)
+  gtest_discover_tests(daemon_test PROPERTIES TIMEOUT 300)
 endif()

@@ -3,6 +3,7 @@
 // runs and other engineers' daemons do not hear each other.
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
 
 #include "cib/command_result.hpp"
 #include "cib/session_state.hpp"
@@ -17,6 +18,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -118,6 +121,34 @@ class DaemonTest : public ::testing::Test {
       const ssize_t n = ::read(out_fd_, buf, sizeof buf);
       if (n > 0) output_.append(buf, static_cast<size_t>(n));
     }
+  }
+  // Reads what cibd printed until nothing more comes within 0.1 s; false then.
+  bool ReadSomeMore() {
+    const size_t before = output_.size();
+    ReadSome();
+    return output_.size() != before;
+  }
+  static std::string ReadFile(const std::string& path) {
+    std::string text;
+    if (FILE* f = std::fopen(path.c_str(), "r")) {
+      char buf[4096];
+      size_t n;
+      while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+      std::fclose(f);
+    }
+    return text;
+  }
+  // (block, stop) of every record of SESSION/frames.jsonl.
+  static std::vector<std::pair<int, int>> FrameStops(const std::string& session) {
+    std::vector<std::pair<int, int>> v;
+    std::istringstream lines(ReadFile(session + "/frames.jsonl"));
+    std::string line;
+    while (std::getline(lines, line)) {
+      if (line.empty()) continue;
+      const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+      if (j.is_object()) v.push_back({j.value("block", -1), j.value("stop", -1)});
+    }
+    return v;
   }
   Out Cib(const std::string& args) { return Shell(std::string(CIB_CLI_PATH) + " " + args + " --url '" + url_ + "'"); }
   // Polls `cib status` until its line contains what (or the time is up).
@@ -249,10 +280,13 @@ TEST_F(DaemonTest, ReplayRecordsDecodesAndListensToLogplayer) {
 // the session's progress until cibd publishes its end. Needs python3 with the PyPI `lcm` module
 // ($CIB_PYTHON picks the interpreter, e.g. a virtualenv's).
 TEST_F(DaemonTest, AcquirePyRunsASessionByScript) {
+  // $CIB_PYTHON, else the tree's .venv (tools/setup-debian.sh makes it), else python3.
   const char* py_env = std::getenv("CIB_PYTHON");
-  const std::string py = py_env && *py_env ? py_env : "python3";
+  const std::string venv = std::string(CIB_SOURCE_DIR) + "/.venv/bin/python";
+  const std::string py = py_env && *py_env ? py_env : std::filesystem::exists(venv) ? venv : "python3";
   if (Shell(py + " -c 'import lcm'").rc != 0)
-    GTEST_SKIP() << py << " cannot import the `lcm` module: pip install -r tools/requirements.txt (or set CIB_PYTHON)";
+    GTEST_SKIP() << py << " cannot import the `lcm` module: run tools/setup-debian.sh (it installs "
+                 << "tools/requirements.txt into .venv/), or set CIB_PYTHON";
   const std::string dir = "/tmp/cib_acquire_test_" + std::to_string(::getpid());
   std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
   {
@@ -282,7 +316,7 @@ TEST_F(DaemonTest, AcquirePyRunsASessionByScript) {
 // n_stops is refused naming the field; during the session motion is refused; cibd publishes the
 // session's end and takes the link back.
 TEST_F(DaemonTest, RunBlockStartsASessionAndRefusesMotionMeanwhile) { RunBlock(false); }
-TEST_F(DaemonTest, SigtermDuringASessionWaitsThenASecondOneLeaves) { RunBlock(true); }
+TEST_F(DaemonTest, SigtermDuringASessionAbortsItResumably) { RunBlock(true); }
 
 void DaemonTest::RunBlock(bool leave_early) {
   const std::string dir = "/tmp/cib_runblock_test_" + std::to_string(::getpid());
@@ -335,22 +369,23 @@ void DaemonTest::RunBlock(bool leave_early) {
   EXPECT_EQ(during.rc, 0) << during.text;
   EXPECT_NE(during.text.find("session running"), std::string::npos) << during.text;
   if (leave_early) {
-    // SIGTERM waits for the session; a second one leaves it (exit 1), the session directory stays.
-    ASSERT_EQ(::kill(pid_, SIGTERM), 0);
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    while (output_.find("waiting for the running session") == std::string::npos &&
-           std::chrono::steady_clock::now() < until)
-      ReadSome();
-    ASSERT_NE(output_.find("waiting for the running session"), std::string::npos) << output_;
+    // SIGTERM aborts the session in a controlled way and waits for it; cibd then exits 0 and the
+    // session directory stays, resumable (a second signal would leave at once, exit 1).
     ASSERT_EQ(::kill(pid_, SIGTERM), 0);
     int st = 0;
     pid_t r = 0;
-    const auto until2 = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while ((r = ::waitpid(pid_, &st, WNOHANG)) == 0 && std::chrono::steady_clock::now() < until2) ReadSome();
-    ASSERT_EQ(r, pid_) << "cibd did not leave after the second signal";
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(90);
+    while ((r = ::waitpid(pid_, &st, WNOHANG)) == 0 && std::chrono::steady_clock::now() < until) ReadSome();
+    while (ReadSomeMore()) {
+    }
+    ASSERT_EQ(r, pid_) << "cibd did not stop after SIGTERM: " << output_;
     pid_ = -1;
-    EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 1);
-    EXPECT_TRUE(std::filesystem::exists(dir + "/sessions")) << "the session directory must stay for cib resume";
+    EXPECT_NE(output_.find("stopping the running session"), std::string::npos) << output_;
+    EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << output_;
+    std::string session;
+    for (const auto& e : std::filesystem::directory_iterator(dir + "/sessions")) session = e.path().string();
+    ASSERT_FALSE(session.empty()) << "the session directory must stay for cib resume";
+    EXPECT_NE(ReadFile(session + "/manifest.json").find("\"aborted\""), std::string::npos) << ReadFile(session + "/manifest.json");
     std::system(("rm -rf " + dir).c_str());
     return;
   }
@@ -380,6 +415,145 @@ void DaemonTest::RunBlock(bool leave_early) {
   const Out st = StatusUntil("link ready", 20);
   EXPECT_NE(st.text.find("last session"), std::string::npos) << st.text;
   std::system(("rm -rf " + dir).c_str());
+}
+
+// Sessions started through cibd and controlled from other processes with the real clients:
+// `cib pause`, `cib continue`, `cib abort`, `cib stop --estop`. One block of 8 stops, the emulator
+// at real speed (a stop takes about a second).
+class SessionControlTest : public DaemonTest {
+ protected:
+  void StartSession() {
+    dir_ = "/tmp/cib_control_test_" + std::to_string(::getpid()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::system(("rm -rf " + dir_ + " && mkdir -p " + dir_).c_str());
+    {
+      FILE* f = std::fopen((dir_ + "/station.toml").c_str(), "w");
+      ASSERT_NE(f, nullptr);
+      std::fprintf(f, "[blocks]\nstops = 8\ncount = 1\n\n[output]\nfolder = \"%s/sessions\"\n\n[bus]\nurl = \"%s\"\n",
+                   dir_.c_str(), url_.c_str());
+      std::fclose(f);
+    }
+    ASSERT_NO_FATAL_FAILURE(StartDaemon(dir_ + "/station.toml"));
+    lcm_ = std::make_unique<lcm::LCM>(url_);
+    ASSERT_TRUE(lcm_->good());
+    lcm_->subscribe("CIB_SESSION", &SessionControlTest::OnState, this);
+    cib::station_command c{};
+    c.request_id = 77;
+    c.client = "daemon_test";
+    c.action = cib::station_command::RUN_BLOCK;
+    c.n_stops = 8;
+    c.mask = -1;
+    lcm_->publish("CIB_COMMAND", &c);
+    // The session's directory comes with its first state.
+    ASSERT_TRUE(WaitState([](const cib::session_state&) { return true; }, 30)) << "no session_state: " << output_;
+    session_ = states_.front().session;
+  }
+  void TearDown() override {
+    DaemonTest::TearDown();
+    if (!HasFailure() && !dir_.empty()) std::system(("rm -rf " + dir_).c_str());
+  }
+  void OnState(const lcm::ReceiveBuffer*, const std::string&, const cib::session_state* s) { states_.push_back(*s); }
+  // Handles the bus until a state satisfies pred (true) or the time is up (false).
+  template <typename Pred>
+  bool WaitState(Pred pred, int seconds) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+    size_t seen = 0;
+    while (true) {
+      for (; seen < states_.size(); ++seen)
+        if (pred(states_[seen])) return true;
+      if (std::chrono::steady_clock::now() > deadline) return false;
+      lcm_->handleTimeout(100);
+      ReadSome();
+    }
+  }
+  const cib::session_state* Ended() {
+    for (const auto& s : states_)
+      if (s.state == "ended") return &s;
+    return nullptr;
+  }
+  // Waits until the session stored at least n frames.
+  bool FramesAtLeast(size_t n, int seconds) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+    while (FrameStops(session_).size() < n && std::chrono::steady_clock::now() < deadline) {
+      lcm_->handleTimeout(100);
+      ReadSome();
+    }
+    return FrameStops(session_).size() >= n;
+  }
+
+  std::string dir_, session_;
+  std::unique_ptr<lcm::LCM> lcm_;
+  std::vector<cib::session_state> states_;
+};
+
+TEST_F(SessionControlTest, PausedMidBlockHoldsAndResumedCompletesEveryStopOnce) {
+  ASSERT_NO_FATAL_FAILURE(StartSession());
+  const Out refused = Cib("continue");  // nothing to continue yet
+  EXPECT_EQ(refused.rc, 1) << refused.text;
+  EXPECT_NE(refused.text.find("not paused"), std::string::npos) << refused.text;
+  ASSERT_TRUE(FramesAtLeast(2, 120)) << output_;
+  const Out p = Cib("pause");
+  ASSERT_EQ(p.rc, 0) << p.text;
+  ASSERT_TRUE(WaitState([](const cib::session_state& s) { return s.state == "paused" || s.state == "ended"; }, 60));
+  ASSERT_EQ(Ended(), nullptr) << "the session ended before it paused";
+  // While it holds, no stop is taken.
+  const size_t held = FrameStops(session_).size();
+  EXPECT_LT(held, 8u);
+  const Out st = Cib("status");
+  EXPECT_NE(st.text.find("session paused"), std::string::npos) << st.text;
+  for (int i = 0; i < 20; ++i) lcm_->handleTimeout(100);
+  EXPECT_EQ(FrameStops(session_).size(), held) << "frames stored while paused";
+  const Out c = Cib("continue");
+  ASSERT_EQ(c.rc, 0) << c.text;
+  ASSERT_TRUE(WaitState([](const cib::session_state& s) { return s.state == "ended"; }, 180)) << output_;
+  EXPECT_EQ(Ended()->stops_done, 8) << Ended()->message;
+  // Every stop once: eight records, eight different stops.
+  const auto stops = FrameStops(session_);
+  EXPECT_EQ(stops.size(), 8u);
+  EXPECT_EQ((std::set<std::pair<int, int>>(stops.begin(), stops.end()).size()), 8u);
+  EXPECT_NE(ReadFile(session_ + "/events.jsonl").find("\"paused\""), std::string::npos);
+}
+
+TEST_F(SessionControlTest, AbortedLeavesAResumableSessionWhoseResumeCompletes) {
+  ASSERT_NO_FATAL_FAILURE(StartSession());
+  ASSERT_TRUE(FramesAtLeast(2, 120)) << output_;
+  const Out a = Cib("abort");
+  ASSERT_EQ(a.rc, 0) << a.text;
+  ASSERT_TRUE(WaitState([](const cib::session_state& s) { return s.state == "ended"; }, 120)) << output_;
+  const cib::session_state* ended = Ended();
+  EXPECT_NE(ended->message.find("aborted by the operator"), std::string::npos) << ended->message;
+  EXPECT_NE(ended->message.find("cib resume"), std::string::npos) << ended->message;
+  EXPECT_NE(ReadFile(session_ + "/manifest.json").find("\"aborted\""), std::string::npos);
+  const size_t before = FrameStops(session_).size();
+  ASSERT_LT(before, 8u) << "the session completed before the abort took effect";
+  // cibd has its link back; the session is continued by `cib resume`, shooting only what is missing.
+  StatusUntil("link ready", 20);
+  const Out r = Shell(std::string(CIB_CLI_PATH) + " resume " + session_ + " --emulator --emulator-program " +
+                      CIB_EMULATOR_PATH + " --emulator-arg=--start-position=12000 --yes --no-bus --no-progress");
+  // Whether 8 stops of one block adjust is the adjustment's business (exit 0 or 1); every stop is taken.
+  EXPECT_TRUE(r.rc == 0 || r.rc == 1) << r.text;
+  EXPECT_NE(ReadFile(session_ + "/report.txt").find("stops with a usable frame: 8"), std::string::npos)
+      << ReadFile(session_ + "/report.txt");
+  const auto stops = FrameStops(session_);
+  EXPECT_EQ((std::set<std::pair<int, int>>(stops.begin(), stops.end()).size()), 8u);
+  EXPECT_LE(stops.size(), 9u);  // at most the frame in flight at the abort is stored twice
+}
+
+TEST_F(SessionControlTest, EmergencyStopEndsTheSessionWithItsFault) {
+  ASSERT_NO_FATAL_FAILURE(StartSession());
+  ASSERT_TRUE(FramesAtLeast(1, 120)) << output_;
+  const Out e = Cib("stop --estop");
+  ASSERT_EQ(e.rc, 0) << e.text;
+  ASSERT_TRUE(WaitState([](const cib::session_state& s) { return s.state == "ended"; }, 60)) << output_;
+  EXPECT_NE(Ended()->message.find("FAULT_ESTOP_COMMAND"), std::string::npos) << Ended()->message;
+  const std::string events = ReadFile(session_ + "/events.jsonl");
+  EXPECT_NE(events.find("\"emergency_stop\""), std::string::npos) << events;
+  EXPECT_NE(events.find("FAULT_ESTOP_COMMAND"), std::string::npos) << events;  // the firmware's fault, recorded
+  // Without a session, pause is refused by state.
+  StatusUntil("link ready", 20);
+  const Out p = Cib("pause");
+  EXPECT_EQ(p.rc, 1) << p.text;
+  EXPECT_NE(p.text.find("no session is running"), std::string::npos) << p.text;
 }
 
 // Without a usable station port cibd stays up and says why in STATUS and in refusals; a config that

@@ -5,6 +5,17 @@ if(TARGET cibfw-sim AND TARGET cib)
   target_compile_definitions(station_session_test PRIVATE
     CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>" CIB_CLI_PATH="$<TARGET_FILE:cib>")
   add_dependencies(station_session_test cibfw-sim cib)
+  # The QEMU case: the arm build's image (CIB_ARM_IMAGE_DIR) or the firmware tests' sub-build.
+  find_program(CIB_E2E_QEMU qemu-system-arm)
+  if(CIB_ARM_IMAGE_DIR)
+    set(e2e_image ${CIB_ARM_IMAGE_DIR}/firmware/ports/mps2-an385/cibfw-mps2.elf)
+  else()
+    set(e2e_image ${CMAKE_BINARY_DIR}/fw-arm/firmware/ports/mps2-an385/cibfw-mps2.elf)
+  endif()
+  if(NOT CIB_E2E_QEMU)
+    set(CIB_E2E_QEMU "")
+  endif()
+  target_compile_definitions(station_session_test PRIVATE CIB_QEMU_PATH="${CIB_E2E_QEMU}" CIB_QEMU_IMAGE="${e2e_image}")
   # The sessions are long (tens of seconds each): one ctest entry per case, run in parallel.
   gtest_discover_tests(station_session_test PROPERTIES TIMEOUT 600)
 endif()

@@ -62,9 +62,8 @@ class StationSession : public ::testing::Test {
 
   // Checks the stored session: one usable frame per stop at the stop's commanded position, alpha
   // within one microstep of the commanded angle, no stop twice with the same attempt.
-  void CheckFrames(const std::string& dir, int expected_stops = 60) {
+  void CheckFrames(const std::string& dir, int expected_stops = 60, const Drive& drive = Drive()) {
     const SessionState st = SessionStore::Load(dir);
-    const Drive drive;  // the default configuration of these tests
     std::set<std::pair<int, int>> stops;
     std::set<std::string> files;
     for (const FrameRecord& f : st.frames) {
@@ -81,11 +80,10 @@ class StationSession : public ::testing::Test {
 
   // The frame stored for a stop shows that stop: it correlates better with a fresh render at the
   // stop's angle than with renders at the neighbouring stops' angles.
-  void CheckImagesShowTheirStops(const std::string& dir) {
+  void CheckImagesShowTheirStops(const std::string& dir, const Drive& drive = Drive()) {
     const SessionState st = SessionStore::Load(dir);
     const render::Scene scene = render::DefaultScene();
     const render::FrameRenderer renderer(scene);
-    const Drive drive;
     int checked = 0;
     for (int b = 0; b < 2; ++b)
       for (int k = 2; k < 30; k += 9) {
@@ -260,6 +258,58 @@ TEST_F(StationSession, TheStationProcessKilledAndTheSessionResumed) {
   CheckFrames(r.session_dir);
   // Only the stops without a frame were shot again.
   EXPECT_LE(CountLines(frames), 60 + 2);  // at most the frame in flight at the kill is shot twice
+}
+
+// The same session against the firmware's Cortex-M image (mps2-an385) under QEMU, in real time, on
+// QEMU's `-serial pty` through the termios backend. Skipped, saying why, without QEMU or the image.
+// Faster mechanics than a real bar (gear 10, 90 deg/s, 100 ms settle) keep it under a minute or two;
+// tools/bench/station/qemu_session.sh runs the thesis-size session with the default configuration.
+TEST_F(StationSession, CompleteSessionAgainstTheQemuImage) {
+  const std::string qemu = CIB_QEMU_PATH, image = CIB_QEMU_IMAGE;
+  if (qemu.empty() || !fs::exists(qemu)) GTEST_SKIP() << "qemu-system-arm not found";
+  if (image.empty() || !fs::exists(image))
+    GTEST_SKIP() << "mps2-an385 image not built (" << image << "): cmake --preset arm && cmake --build --preset arm, "
+                 << "then configure with -DCIB_ARM_IMAGE_DIR=build/arm";
+  std::ofstream(root_ / "station.toml") << "[mechanics]\ngear_ratio = 10\nmax_speed_deg_s = 90.0\n"
+                                        << "acceleration_deg_s2 = 360.0\n\n[homing]\nfast_speed_deg_s = 30.0\n\n"
+                                        << "[trigger]\nsettle_ms = 100.0\nmin_interval_ms = 200.0\npulse_ms = 50.0\n";
+  RunOptions o = Options();
+  o.qemu = true;
+  o.qemu_program = qemu;
+  o.qemu_image = image;
+  o.emulator_args = {"--start-position=4000"};  // 45 deg from the switch (gear 10)
+  o.config_path = (root_ / "station.toml").string();
+  const RunResult r = RunSession(o);
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  EXPECT_EQ(r.summary.good_stops, 60);
+  EXPECT_EQ(r.summary.flagged, 0);
+  EXPECT_EQ(r.summary.orphans, 0);
+  ASSERT_EQ(r.summary.solutions.size(), 2u);
+  EXPECT_TRUE(r.summary.solutions[1].converged);
+  Drive drive;
+  drive.gear_ratio = 10;
+  CheckFrames(r.session_dir, 60, drive);
+  CheckImagesShowTheirStops(r.session_dir, drive);
+  // The report says it was the Cortex-M image: QEMU's clock sync is in it.
+  std::ifstream report(r.report_path);
+  std::stringstream ss;
+  ss << report.rdbuf();
+  EXPECT_NE(ss.str().find("clock sync: residual"), std::string::npos);
+  std::cout << ss.str();
+}
+
+// A setting QEMU cannot take is refused before anything starts, naming it.
+TEST_F(StationSession, QemuRefusesTheEmulatorSpeed) {
+  RunOptions o = Options();
+  o.qemu = true;
+  o.qemu_image = "/nonexistent.elf";
+  const RunResult r = RunSession(o);  // Options() asks for --speed=8
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.message.find("--speed"), std::string::npos) << r.message;
+  o.emulator_args = {};
+  const RunResult missing = RunSession(o);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.message.find("/nonexistent.elf"), std::string::npos) << missing.message;
 }
 
 }  // namespace
