@@ -13,6 +13,7 @@ endif()
 if(CIB_WITH_MEASURE OR CIB_WITH_STATION)
   cib_add_part(render)      # synthetic camera: scene -> frames + truth
   cib_add_part(measure)     # target detection, NCC search, LSQ matching, correspondences
+  cib_add_part(calibrate)   # camera calibration: ChArUco board, test field (issue 8)
 endif()
 if(CIB_WITH_STATION)
   cib_add_part(link)        # serial backends, reliable channel, clock sync

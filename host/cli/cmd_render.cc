@@ -1,12 +1,16 @@
 // `cib render SCENE.json --out DIR [--noise GREY] [--blur PX] [--seed S]`: the synthetic camera.
 // Renders the two-block session of a scene file into DIR (frames, session.json, truth.json; see
 // host/render/session_writer.h). `--emit-default-scene FILE` writes the built-in default scene.
+// `cib render --calibration board|field --out DIR [--camera JSON] [--poses N] [--tilt DEG] [--no-rolls]
+// [--pincushion] [--noise G] [--blur PX] [--seed S]`: a calibration session with a known camera
+// (host/render/calibration_scenes.h, docs/calibration.md).
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
 
 #include "commands.h"
+#include "render/calibration_scenes.h"
 #include "render/default_scene.h"
 #include "render/scene_io.h"
 #include "render/session_writer.h"
@@ -17,7 +21,50 @@ struct RenderArgs {
   std::string scene_path, out_dir, emit_default;
   double noise = -1, blur = -1;
   uint64_t seed = 1;
+  std::string calibration, camera_path;
+  int poses = -1;
+  double tilt = 40.0;
+  bool no_rolls = false, pincushion = false;
 };
+
+// `--calibration board|field`: the calibration session of host/render/calibration_scenes.h.
+int RenderCalibration(const RenderArgs& args) {
+  using cib::render::CalibrationPlan;
+  CalibrationPlan plan;
+  if (args.calibration == "board") {
+    plan.kind = CalibrationPlan::Kind::kBoard;
+  } else if (args.calibration == "field") {
+    plan.kind = CalibrationPlan::Kind::kField;
+  } else {
+    std::cerr << "cib render: --calibration: must be board or field, not \"" << args.calibration << "\"\n";
+    return cib::cli::kExitInvalidInput;
+  }
+  plan.camera = cib::render::DefaultCalibrationCamera(!args.pincushion);
+  if (!args.camera_path.empty()) {
+    std::ifstream in(args.camera_path);
+    if (!in) {
+      std::cerr << "cib render: --camera: cannot read " << args.camera_path << "\n";
+      return cib::cli::kExitInvalidInput;
+    }
+    try {
+      nlohmann::json j = nlohmann::json::parse(in);
+      if (j.contains("camera")) j = j["camera"];  // a project or a camera.json
+      plan.camera = cib::render::CameraFromJson(j, "camera");
+    } catch (const std::exception& e) {
+      std::cerr << "cib render: --camera: " << e.what() << "\n";
+      return cib::cli::kExitInvalidInput;
+    }
+  }
+  plan.images = args.poses > 0 ? args.poses : (plan.kind == CalibrationPlan::Kind::kBoard ? 12 : 20);
+  plan.max_tilt_deg = args.tilt;
+  plan.rolls = !args.no_rolls;
+  if (args.noise >= 0) plan.noise_grey = args.noise;
+  if (args.blur >= 0) plan.blur_px = args.blur;
+  plan.seed = args.seed;
+  const int n = cib::render::WriteCalibrationSession(plan, args.out_dir);
+  std::cout << "rendered " << n << " " << args.calibration << " calibration frames into " << args.out_dir << "\n";
+  return cib::cli::kExitOk;
+}
 
 cib::cli::CommandRegistrar reg("render", [](CLI::App& app) -> cib::cli::RunFn {
   auto args = std::make_shared<RenderArgs>();
@@ -28,7 +75,25 @@ cib::cli::CommandRegistrar reg("render", [](CLI::App& app) -> cib::cli::RunFn {
   cmd->add_option("--blur", args->blur, "Gaussian defocus sigma (px), overrides the scene");
   cmd->add_option("--seed", args->seed, "random seed (noise, exposure, alpha jitter)");
   cmd->add_option("--emit-default-scene", args->emit_default, "write the built-in default scene to this file");
+  cmd->add_option("--calibration", args->calibration, "render a calibration session instead: board or field");
+  cmd->add_option("--camera", args->camera_path, "calibration: the true camera (JSON camera object or a file holding one)");
+  cmd->add_option("--poses", args->poses, "calibration: number of photographs (board 12, field 20)");
+  cmd->add_option("--tilt", args->tilt, "calibration: largest tilt of the views (deg, 0 = all parallel to the board)");
+  cmd->add_flag("--no-rolls", args->no_rolls, "calibration: no 90 deg rolls of the camera between views");
+  cmd->add_flag("--pincushion", args->pincushion, "calibration: default camera with pincushion instead of barrel distortion");
   return [args]() -> int {
+    if (!args->calibration.empty()) {
+      if (args->out_dir.empty()) {
+        std::cerr << "cib render: --out: an output folder is required\n";
+        return cib::cli::kExitInvalidInput;
+      }
+      try {
+        return RenderCalibration(*args);
+      } catch (const cib::render::SceneError& e) {
+        std::cerr << "cib render: " << e.what() << "\n";
+        return cib::cli::kExitInvalidInput;
+      }
+    }
     if (!args->emit_default.empty()) {
       std::ofstream(args->emit_default) << cib::render::SceneToJson(cib::render::DefaultScene()).dump(1) << "\n";
       if (args->scene_path.empty()) return cib::cli::kExitOk;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 
 #include "render/coded_marker.h"
 
@@ -100,8 +101,8 @@ std::vector<FrameRenderer::Patch> FrameRenderer::Patches(const Pose<double>& pos
   return patches;
 }
 
-void FrameRenderer::Paint(const Patch& patch, const Pose<double>& pose, cv::Mat& refl) const {
-  const CameraIntrinsics& cam = scene_.camera;
+void PaintPlanarPatch(const CameraIntrinsics& cam, const Pose<double>& pose, const FrameRenderer::Patch& patch,
+                      const std::function<float(double, double)>& value, cv::Mat& refl) {
   const int w = cam.width, h = cam.height;
   // Bounding box from points along the patch outline (edges curve slightly under distortion).
   double umin = 1e30, umax = -1e30, vmin = 1e30, vmax = -1e30;
@@ -138,17 +139,7 @@ void FrameRenderer::Paint(const Patch& patch, const Pose<double>& pose, cv::Mat&
   if (u0 > u1 || v0 > v1) return;
 
   const PlaneMapping map(cam, pose, patch);
-  const TargetPattern* pattern = patch.target >= 0 ? &patterns_[patch.target] : nullptr;
-  double c_minus_o[3];
-  for (int i = 0; i < 3; ++i) c_minus_o[i] = pose.center[i] - patch.origin[i];
-  const bool front = Dot(patch.normal, c_minus_o) > 0;
-  const float uniform = pattern ? kBoardBack : patch.uniform;
   const double hw = patch.half_w, hh = patch.half_h;
-  auto value = [&](double s, double t) -> float {
-    if (std::abs(s) > hw || std::abs(t) > hh) return -1.0f;
-    if (pattern && front) return pattern->Reflectance(s, t);
-    return uniform;
-  };
 
   constexpr int kCoarse = 4, kFine = 16;
   for (int v = v0; v <= v1; ++v) {
@@ -201,6 +192,23 @@ void FrameRenderer::Paint(const Patch& patch, const Pose<double>& pose, cv::Mat&
       row[u] = static_cast<float>(row[u] * (1.0 - coverage) + sum);
     }
   }
+}
+
+void FrameRenderer::Paint(const Patch& patch, const Pose<double>& pose, cv::Mat& refl) const {
+  const TargetPattern* pattern = patch.target >= 0 ? &patterns_[patch.target] : nullptr;
+  double c_minus_o[3];
+  for (int i = 0; i < 3; ++i) c_minus_o[i] = pose.center[i] - patch.origin[i];
+  const bool front = Dot(patch.normal, c_minus_o) > 0;
+  const float uniform = pattern ? kBoardBack : patch.uniform;
+  const double hw = patch.half_w, hh = patch.half_h;
+  PaintPlanarPatch(
+      scene_.camera, pose, patch,
+      [&](double s, double t) -> float {
+        if (std::abs(s) > hw || std::abs(t) > hh) return -1.0f;
+        if (pattern && front) return pattern->Reflectance(s, t);
+        return uniform;
+      },
+      refl);
 }
 
 cv::Mat FrameRenderer::RenderReflectance(const Pose<double>& pose) const {
@@ -294,9 +302,8 @@ std::vector<TargetTruth> FrameRenderer::Truth(const Pose<double>& pose) const {
   return out;
 }
 
-RenderedFrame FrameRenderer::Render(const Pose<double>& pose, const FrameConditions& cond) const {
-  cv::Mat img = RenderReflectance(pose);
-  img *= scene_.imaging.white_grey * cond.gain;
+cv::Mat FinishFrame(cv::Mat img, double white_grey, const FrameConditions& cond) {
+  img *= white_grey * cond.gain;
   if (cond.blur_px > 0.05) cv::GaussianBlur(img, img, cv::Size(0, 0), cond.blur_px, cond.blur_px, cv::BORDER_REPLICATE);
   if (cond.motion_blur_px > 0.5) {
     // Box of the given length along the rows, with fractional end taps.
@@ -315,8 +322,14 @@ RenderedFrame FrameRenderer::Render(const Pose<double>& pose, const FrameConditi
     rng.fill(noise, cv::RNG::NORMAL, 0.0, cond.noise_grey);
     img += noise;
   }
+  cv::Mat out;
+  img.convertTo(out, CV_8U);  // rounds and saturates to 0..255
+  return out;
+}
+
+RenderedFrame FrameRenderer::Render(const Pose<double>& pose, const FrameConditions& cond) const {
   RenderedFrame out;
-  img.convertTo(out.image, CV_8U);  // rounds and saturates to 0..255
+  out.image = FinishFrame(RenderReflectance(pose), scene_.imaging.white_grey, cond);
   out.truth = Truth(pose);
   return out;
 }

@@ -17,6 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,17 @@ class FrameRenderer {
   Scene scene_;
   std::vector<TargetPattern> patterns_;
 };
+
+// Paints one planar patch into a reflectance image (CV_32F) with the area integration described
+// above; value(s, t) is the reflectance at plane coordinates (m) along e1, e2, or -1 where the patch
+// is absent (outside it, a hole). Shared by the station scenes and the calibration scenes.
+void PaintPlanarPatch(const adjust::CameraIntrinsics& cam, const adjust::Pose<double>& pose,
+                      const FrameRenderer::Patch& patch, const std::function<float(double, double)>& value,
+                      cv::Mat& reflectance);
+
+// Reflectance image -> 8-bit frame: exposure gain (white_grey at reflectance 1), defocus and motion
+// blur, sensor noise, quantisation.
+cv::Mat FinishFrame(cv::Mat reflectance, double white_grey, const FrameConditions& conditions);
 
 }  // namespace cib::render
 

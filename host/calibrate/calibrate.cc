@@ -1,0 +1,220 @@
+#include "calibrate/calibrate.h"
+
+#include <opencv2/calib3d.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "calibrate/board_detection.h"
+#include "calibrate/field_detection.h"
+#include "render/calibration_scenes.h"
+
+namespace cib::calibrate {
+
+using adjust::CameraIntrinsics;
+using adjust::Pose;
+using nlohmann::json;
+
+namespace {
+
+// Known coordinates of the points: the board's corners (fixed) or the field's targets and control.
+std::map<std::string, KnownPoint> KnownPoints(const CalibrationFolder& f, const CalibrateOptions& o) {
+  std::map<std::string, KnownPoint> out;
+  if (f.kind == "board") {
+    const auto board = render::MakeCharucoBoard(render::BoardDesignFromJson(f.doc.value("board", json::object())));
+    for (size_t i = 0; i < board->chessboardCorners.size(); ++i) {
+      KnownPoint k;
+      k.id = render::BoardCornerId(static_cast<int>(i));
+      render::BoardCornerObject(*board, static_cast<int>(i), k.xyz);
+      k.sigma_m = 0.0;
+      out[k.id] = k;
+    }
+    return out;
+  }
+  std::vector<KnownPoint> lists;
+  if (f.doc.contains("targets")) {
+    for (const KnownPoint& k : ReadKnownPoints(f.doc["targets"], "calibration.json: targets")) out[k.id] = k;
+  }
+  if (f.doc.contains("control")) {
+    for (const KnownPoint& k : ReadKnownPoints(f.doc["control"], "calibration.json: control")) out[k.id] = k;
+  }
+  if (!o.control_path.empty()) {
+    for (const KnownPoint& k : ReadControlFile(o.control_path)) out[k.id] = k;
+  }
+  return out;
+}
+
+Pose<double> PnpPose(const ImagePoints& v, const std::map<std::string, KnownPoint>& known, const CameraIntrinsics& cam) {
+  std::vector<cv::Point3d> obj;
+  std::vector<cv::Point2d> img;
+  for (size_t i = 0; i < v.points.size(); ++i) {
+    const auto it = known.find(v.points[i]);
+    if (it == known.end()) continue;
+    obj.emplace_back(it->second.xyz[0], it->second.xyz[1], it->second.xyz[2]);
+    img.push_back(v.uv[i]);
+  }
+  if (obj.size() < 6) throw CalibrationError(v.image + ": fewer than 6 of its targets have approximate coordinates");
+  const cv::Matx33d k(cam.c, 0, cam.cx, 0, cam.c, cam.cy, 0, 0, 1);
+  cv::Mat rvec, tvec;
+  cv::solvePnP(obj, img, k, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_SQPNP);
+  return PoseFromOpenCv(rvec, tvec);
+}
+
+}  // namespace
+
+std::vector<ImagePoints> DetectViews(const CalibrationFolder& f) {
+  std::vector<ImagePoints> views;
+  if (f.kind == "board") {
+    const auto board = render::MakeCharucoBoard(render::BoardDesignFromJson(f.doc.value("board", json::object())));
+    for (size_t i = 0; i < f.images.size(); ++i) views.push_back(DetectBoardCorners(ReadFrame(f, i), board, f.images[i]));
+  } else {
+    std::map<int, std::string> codes;
+    if (!f.doc.contains("targets") || !f.doc["targets"].is_array())
+      throw CalibrationError("calibration.json: targets: the field's coded targets (point, code) are required");
+    for (const json& t : f.doc["targets"]) {
+      if (!t.contains("point") || !t.contains("code")) throw CalibrationError("calibration.json: targets: every target needs point and code");
+      codes[t["code"].get<int>()] = t["point"].get<std::string>();
+    }
+    for (size_t i = 0; i < f.images.size(); ++i) views.push_back(DetectFieldTargets(ReadFrame(f, i), codes, f.images[i]));
+  }
+  return views;
+}
+
+CalibrationRun Calibrate(const CalibrationFolder& f, const CalibrateOptions& o) {
+  CalibrationRun run;
+  run.kind = f.kind;
+  run.sigma_px = o.sigma_px;
+  for (const std::string& n : o.fix)
+    if (std::find(CameraParameterNames().begin(), CameraParameterNames().end(), n) == CameraParameterNames().end())
+      throw CalibrationError("--fix: unknown camera parameter \"" + n + "\" (one of c, cx, cy, a, b, k1, k2, k3, p1, p2)");
+  const std::map<std::string, KnownPoint> known = KnownPoints(f, o);
+  std::vector<ImagePoints> views = UsableViews(f.kind, DetectViews(f), static_cast<int>(f.images.size()), o.limits, &run.warnings);
+
+  // Initial values: cv::calibrateCamera on the board (our model fitted to its result), solvePnP
+  // with the nominal camera on the field's approximate coordinates.
+  std::vector<Pose<double>> poses;
+  CameraIntrinsics initial = f.nominal;
+  if (f.kind == "board") {
+    std::map<std::string, cv::Point3d> obj;
+    for (const auto& [id, k] : known) obj[id] = cv::Point3d(k.xyz[0], k.xyz[1], k.xyz[2]);
+    run.opencv = CalibrateWithOpenCv(views, obj, f.nominal.width, f.nominal.height);
+    initial = FitOurModelToOpenCv(run.opencv->camera_matrix, run.opencv->dist_coeffs, f.nominal.width, f.nominal.height);
+    poses = run.opencv->poses;
+  } else {
+    for (const ImagePoints& v : views) poses.push_back(PnpPose(v, known, f.nominal));
+  }
+  CheckViewGeometry(f.kind, poses, o.limits);
+  run.initial = initial;
+
+  // The project: one free block of all images, self-calibrating.
+  adjust::Project p;
+  p.camera = initial;
+  for (const std::string& n : EngineCameraParameters())
+    if (std::find(o.fix.begin(), o.fix.end(), n) == o.fix.end()) p.camera_estimate.push_back(n);
+  std::vector<std::string> held;
+  for (const std::string& n : CameraParameterNames())
+    if (std::find(EngineCameraParameters().begin(), EngineCameraParameters().end(), n) == EngineCameraParameters().end())
+      held.push_back(n);
+  if (!held.empty()) {
+    std::string list;
+    for (const std::string& n : held) list += (list.empty() ? "" : ", ") + n;
+    run.warnings.push_back("the adjustment engine cannot estimate " + list + ": held at the initial values");
+  }
+  p.sigma_px = o.sigma_px;
+  adjust::BlockSpec block;
+  block.id = "F";
+  block.circular = false;
+  for (size_t v = 0; v < views.size(); ++v) {
+    adjust::ImageSpec im;
+    im.id = views[v].image;
+    render::RotationToOpkDeg(poses[v].cam_from_object, &im.omega_deg, &im.phi_deg, &im.kappa_deg);
+    im.x0_m = poses[v].center[0], im.y0_m = poses[v].center[1], im.z0_m = poses[v].center[2];
+    block.images.push_back(im);
+  }
+  p.blocks.push_back(block);
+  // Points: every observed point with coordinates; a free point must be seen twice.
+  std::map<std::string, int> seen;
+  for (const ImagePoints& v : views)
+    for (const std::string& id : v.points) ++seen[id];
+  std::map<std::string, int> point_index;
+  for (const auto& [id, n] : seen) {
+    const auto it = known.find(id);
+    if (it == known.end()) continue;
+    const KnownPoint& k = it->second;
+    if (k.sigma_m < 0 && n < 2) continue;
+    adjust::PointSpec ps;
+    ps.id = id;
+    ps.has_xyz = true;
+    for (int c = 0; c < 3; ++c) ps.xyz_m[c] = k.xyz[c], ps.sigma_m[c] = std::max(0.0, k.sigma_m);
+    ps.control = k.sigma_m >= 0;
+    point_index[id] = static_cast<int>(p.points.size());
+    p.points.push_back(ps);
+  }
+  for (ImagePoints& v : views) {
+    ImagePoints kept;
+    kept.image = v.image;
+    for (size_t i = 0; i < v.points.size(); ++i) {
+      if (!point_index.count(v.points[i])) continue;
+      kept.points.push_back(v.points[i]);
+      kept.uv.push_back(v.uv[i]);
+      p.observations.push_back({v.image, v.points[i], v.uv[i].x, v.uv[i].y, o.sigma_px});
+    }
+    v = kept;
+  }
+
+  adjust::AdjustOptions ao;
+  ao.max_iterations = 200;
+  adjust::Adjustment adj(p, ao);
+  run.solve = adj.Solve();
+  if (!run.solve.converged) throw CalibrationError("the adjustment did not converge: " + run.solve.message);
+  run.solution = ExtractCameraSolution(adj, initial, o.max_abs_rho);
+
+  // Reprojection residuals in pixels with the adjusted camera, poses and points.
+  double ss = 0;
+  for (size_t v = 0; v < views.size(); ++v) {
+    const Pose<double> pose = adj.ImagePose(0, static_cast<int>(v));
+    run.poses.push_back(pose);
+    run.image_ids.push_back(views[v].image);
+    std::vector<cv::Point2d> res;
+    for (size_t i = 0; i < views[v].points.size(); ++i) {
+      double u = 0, w = 0;
+      adjust::ProjectToPixel(run.solution.camera, pose, adj.point_params(point_index.at(views[v].points[i])), &u, &w);
+      res.emplace_back(views[v].uv[i].x - u, views[v].uv[i].y - w);
+      ss += res.back().dot(res.back());
+      ++run.observations;
+    }
+    run.residuals.push_back(res);
+  }
+  run.rms_px = run.observations ? std::sqrt(ss / run.observations) : 0.0;
+  run.views = views;
+  return run;
+}
+
+json CalibrationRun::ToJson() const {
+  json j = solution.ToJson();
+  j["method"] = kind;
+  j["images"] = static_cast<int>(views.size());
+  j["observations"] = observations;
+  j["rms_px"] = rms_px;
+  j["sigma_px"] = sigma_px;
+  j["iterations"] = solve.iterations;
+  for (const std::string& w : warnings) j["warnings"].push_back(w);
+  if (opencv) {
+    json d = json::array();
+    for (int k = 0; k < opencv->dist_coeffs.cols * opencv->dist_coeffs.rows; ++k) d.push_back(opencv->dist_coeffs.at<double>(k));
+    j["opencv"] = {{"fx", opencv->camera_matrix.at<double>(0, 0)}, {"fy", opencv->camera_matrix.at<double>(1, 1)},
+                   {"cx", opencv->camera_matrix.at<double>(0, 2)}, {"cy", opencv->camera_matrix.at<double>(1, 2)},
+                   {"dist", d},                                      {"rms_px", opencv->rms_px}};
+    // OpenCV's calibration converted into our model (least-squares fit over the frame).
+    const adjust::CameraIntrinsics c = FitOurModelToOpenCv(opencv->camera_matrix, opencv->dist_coeffs,
+                                                           solution.camera.width, solution.camera.height);
+    json jc = {{"width", c.width}, {"height", c.height}};
+    for (const std::string& n : CameraParameterNames()) jc[n] = CameraParameter(c, n);
+    j["opencv_in_our_model"] = jc;
+  }
+  return j;
+}
+
+}  // namespace cib::calibrate

@@ -1,0 +1,45 @@
+// OpenCV's camera model next to ours. OpenCV distorts the normalised projection (x_d = f(x_n),
+// u = fx x_d + cx); the spec corrects the observation (eq. 17, 20): the two families are not the same
+// functions, so a conversion is a least-squares fit over the frame. Used for the initial values of a
+// board calibration (cv::calibrateCamera) and for the comparison in the benchmark.
+#ifndef CIB_CALIBRATE_OPENCV_MODEL_H
+#define CIB_CALIBRATE_OPENCV_MODEL_H
+
+#include <opencv2/core.hpp>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "adjust/camera_model.h"
+#include "calibrate/calibration_folder.h"
+
+namespace cib::calibrate {
+
+// Our camera (all ten parameters) fitted to OpenCV's (K 3x3, dist 1x5 or more) by least squares on a
+// 41 x 31 grid over the frame: the correction of each grid pixel's observation must give OpenCV's
+// undistorted projection times c. rms_px (optional): RMS of the fit (px, in corrected coordinates).
+adjust::CameraIntrinsics FitOurModelToOpenCv(const cv::Mat& camera_matrix, const cv::Mat& dist_coeffs, int width,
+                                             int height, double* rms_px = nullptr);
+
+// Pose of OpenCV's (rvec, tvec) (object -> OpenCV camera: x right, y down, z forward) in the spec's
+// convention (object -> camera with y up, looking along -z).
+adjust::Pose<double> PoseFromOpenCv(const cv::Mat& rvec, const cv::Mat& tvec);
+
+// cv::calibrateCamera with its standard 5-parameter model (k1, k2, p1, p2, k3; no rational model)
+// on the given views of known points (object coordinates by point id).
+struct OpenCvCalibration {
+  cv::Mat camera_matrix, dist_coeffs;
+  double rms_px = 0;                          // OpenCV's reprojection RMS (px)
+  std::vector<adjust::Pose<double>> poses;    // per view, in our convention
+  std::vector<cv::Mat> rvecs, tvecs;          // per view, OpenCV's
+};
+OpenCvCalibration CalibrateWithOpenCv(const std::vector<ImagePoints>& views,
+                                      const std::map<std::string, cv::Point3d>& object, int width, int height);
+
+// Where OpenCV's model puts a point (pixel coordinates).
+cv::Point2d ProjectOpenCv(const OpenCvCalibration& cal, size_t view, const cv::Point3d& object);
+
+}  // namespace cib::calibrate
+
+#endif
