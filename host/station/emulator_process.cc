@@ -37,7 +37,12 @@ std::unique_ptr<EmulatorProcess> EmulatorProcess::Qemu(std::string program, std:
   if (::access(image.c_str(), R_OK) != 0)
     throw EmulatorError("the mps2-an385 image " + image + " is missing (build it: cmake --preset arm && cmake --build --preset arm)");
   // The settings reach the firmware as its semihosting command line (argv[0] "cibfw"); a comma would
-  // end QEMU's option value, so it is refused rather than passed on cut.
+  // end QEMU's option value, so it is refused rather than passed on cut. `-icount shift=0,sleep=off`:
+  // deterministic virtual time (one instruction = 1 ns) that skips the image's idle periods, as the
+  // firmware's QEMU scenarios run it. In real time (no -icount, or sleep=on) the image stops with
+  // FAULT_STEP_UNDERRUN within the first hundred steps of homing, even with QEMU at real-time
+  // priority: its step interrupts then come late. The price: the MCU clock does not follow the host's
+  // (no heartbeat; the clock sync fits a clock that runs in bursts).
   std::string semihosting = "enable=on,target=native,arg=cibfw";
   for (const std::string& s : settings) {
     if (s.find(',') != std::string::npos) throw EmulatorError("emulator setting \"" + s + "\": no commas under QEMU");
@@ -46,7 +51,8 @@ std::unique_ptr<EmulatorProcess> EmulatorProcess::Qemu(std::string program, std:
   auto e = std::make_unique<EmulatorProcess>(std::move(program),
                                              std::vector<std::string>{"-M", "mps2-an385", "-display", "none", "-monitor",
                                                                       "none", "-serial", "pty", "-semihosting-config",
-                                                                      semihosting, "-kernel", image},
+                                                                      semihosting, "-icount", "shift=0,sleep=off",
+                                                                      "-kernel", image},
                                              std::move(link_path));
   e->qemu_ = true;
   return e;

@@ -27,8 +27,8 @@ class EmulatorProcess {
   // emulator is found at the same path.
   EmulatorProcess(std::string program, std::vector<std::string> args, std::string link_path);
   // The mps2-an385 image under QEMU (program: qemu-system-arm). settings: the firmware's plant
-  // settings as for cibfw-sim (--name=value), passed on the semihosting command line; the MCU clock
-  // follows the host's (no -icount), as a board's does. link_path: a symlink to QEMU's pty.
+  // settings as for cibfw-sim (--name=value), passed on the semihosting command line; deterministic
+  // virtual time (-icount shift=0,sleep=off, see the .cc). link_path: a symlink to QEMU's pty.
   static std::unique_ptr<EmulatorProcess> Qemu(std::string program, std::string image, std::vector<std::string> settings,
                               std::string link_path);
   ~EmulatorProcess();

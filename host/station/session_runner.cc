@@ -152,6 +152,12 @@ RunResult RunSession(const RunOptions& o) {
     double speed = 1.0;
     for (const std::string& a : o.emulator_args)
       if (a.rfind("--speed=", 0) == 0) speed = std::max(1.0, std::atof(a.c_str() + 8));
+    // Under QEMU the image runs in deterministic virtual time that skips its idle periods (see
+    // EmulatorProcess::Qemu): host heartbeats cannot keep pace with that clock, so it gets none.
+    if (o.emulator && o.qemu && config.heartbeat_timeout_ms > 0) {
+      config.heartbeat_timeout_ms = 0;
+      progress.Line("QEMU: no host heartbeat (the image's virtual time skips its idle periods)");
+    }
     const double heartbeat_wall_ms = config.heartbeat_timeout_ms;
     config.heartbeat_timeout_ms *= speed;
 
