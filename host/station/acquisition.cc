@@ -156,6 +156,12 @@ void Acquisition::State(const std::string& state, const std::string& message) {
   if (cb_.on_state) cb_.on_state(state, message);
 }
 
+void Acquisition::SeeMcuTime(int64_t mcu_us) {
+  if (mcu_us <= 0) return;
+  if (block_mcu_first_us_ == 0 || mcu_us < block_mcu_first_us_) block_mcu_first_us_ = mcu_us;
+  block_mcu_last_us_ = std::max(block_mcu_last_us_, mcu_us);
+}
+
 int64_t Acquisition::HostTime(int64_t mcu_us, int64_t fallback) const {
   if (mcu_us == 0) return 0;
   int64_t host = 0;
@@ -246,6 +252,7 @@ void Acquisition::HandleMessage(const link::Incoming& m, int block) {
       return;
     }
     Stop& s = stops_[static_cast<size_t>(block)][static_cast<size_t>(te.stop)];
+    SeeMcuTime(te.t_trigger_us);
     if (te.result == CIB_FAULT_EXPOSURE_FAILED) {
       RetryOrFlag(block, te.stop, "no exposure feedback after the firmware's retries");
       return;
@@ -257,6 +264,7 @@ void Acquisition::HandleMessage(const link::Incoming& m, int block) {
       pairer_.AddShot(shot);
     }
   } else if (m.Decode(&be)) {
+    if (be.block == block && be.kind == cib::block_event::STARTED) SeeMcuTime(be.mcu_time_us);
     if (be.block == block && be.kind == cib::block_event::PAUSED) program_held_ = true;
     if (be.block == block && be.kind == cib::block_event::RESUMED) program_held_ = false;
     if (be.block == block && (be.kind == cib::block_event::FINISHED || be.kind == cib::block_event::ABORTED)) {
@@ -438,6 +446,7 @@ int Acquisition::DoneStops(int block) const {
 
 void Acquisition::RunBlock(int block) {
   const auto t0 = std::chrono::steady_clock::now();
+  block_mcu_first_us_ = block_mcu_last_us_ = 0;
   auto& stops = stops_[static_cast<size_t>(block)];
   const int total = static_cast<int>(stops.size());
   State("block", std::string("block ") + BlockName(block) + ": " + std::to_string(total) + " stops");
@@ -503,6 +512,8 @@ void Acquisition::RunBlock(int block) {
   block_end_ = std::chrono::steady_clock::now();
   summary_.block_seconds[std::min(block, 1)] = std::chrono::duration<double>(block_end_ - t0).count();
   summary_.block_limit_seconds[std::min(block, 1)] = PhysicalLimitSeconds(config_, plan_.stops[static_cast<size_t>(block)]);
+  // A reset restarts the MCU clock: the span is then that of the last boot's part (the report says so).
+  summary_.block_mcu_seconds[std::min(block, 1)] = (block_mcu_last_us_ - block_mcu_first_us_) / 1e6;
   for (const Stop& s : stops) summary_.good_stops += s.state == StopState::kGood;
 }
 

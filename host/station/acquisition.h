@@ -105,6 +105,7 @@ struct AcquisitionSummary {
   double pairing_lag_ms = 0;       // learnt shutter-to-frame lag
   double block_seconds[2] = {0, 0};  // wall time of each block's shooting
   double block_limit_seconds[2] = {0, 0};  // its physical limit: moves + settle + trigger pulse (MCU time)
+  double block_mcu_seconds[2] = {0, 0};    // on the MCU clock: the program's start to the block's last trigger
   std::vector<BlockSolution> solutions;
 };
 
@@ -155,6 +156,7 @@ class Acquisition {
   int DoneStops(int block) const;
   int64_t HostTime(int64_t mcu_us, int64_t fallback) const;
   void State(const std::string& state, const std::string& message);
+  void SeeMcuTime(int64_t mcu_us);
   void ApplyControl(int block);
   void HoldWhilePaused(int block);
   [[noreturn]] void AbortSession(int block);
@@ -183,6 +185,7 @@ class Acquisition {
   bool aborting_ = false;   // the program's ABORTED event is ours
   bool estop_recorded_ = false;
   bool program_running_ = false;
+  int64_t block_mcu_first_us_ = 0, block_mcu_last_us_ = 0;  // MCU times seen in the current block's events
   bool homing_done_ = false;
   int homing_status_ = 0;
   int64_t epoch_offset_us_ = 0;  // host monotonic -> Unix time

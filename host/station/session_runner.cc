@@ -104,10 +104,10 @@ void WriteReport(const std::string& path, const std::string& session_dir, const 
     << "  missed exposures:          " << s.missed_exposures << "\n"
     << "  firmware resets survived:  " << s.resets << "\n"
     << "  shutter-to-frame lag:      " << s.pairing_lag_ms << " ms\n"
-    << "  block shooting time:       I " << s.block_seconds[0] << " s, II " << s.block_seconds[1]
-    << " s wall = " << s.block_seconds[0] * speed << " s, " << s.block_seconds[1] * speed
-    << " s on the MCU clock (x" << speed << "); physical limit " << s.block_limit_seconds[0]
-    << " s (moves + settle + shutter)\n\n"
+    << "  block shooting time:       I " << s.block_seconds[0] << " s, II " << s.block_seconds[1] << " s wall (x"
+    << speed << " emulator speed); on the MCU clock I " << s.block_mcu_seconds[0] << " s, II " << s.block_mcu_seconds[1]
+    << " s (program start to last trigger" << (s.resets ? ", since the last reset" : "") << "); physical limit "
+    << s.block_limit_seconds[0] << " s (moves + settle + shutter)\n\n"
     << "link\n"
     << "  clock sync: residual " << clock.residual_us << " us, drift " << clock.drift_ppm()
     << " ppm, shortest round trip " << clock.min_rtt_us << " us\n"
