@@ -53,6 +53,8 @@ Daemon::Daemon(DaemonOptions options) : options_(std::move(options)) {
 Daemon::~Daemon() { Stop(); }
 
 void Daemon::Start() {
+  // Under QEMU the image's virtual time skips idle periods: host heartbeats cannot keep pace with it.
+  if (options_.qemu) config_.heartbeat_timeout_ms = 0;
   if (options_.emulator) {
     std::vector<std::string> args = {"--microsteps-per-rev=" + std::to_string(config_.drive.microsteps_per_rev),
                                      "--gear-ratio=" + std::to_string(config_.drive.gear_ratio)};
@@ -293,6 +295,7 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
   // The session uses the station the daemon has: its port, or its emulator (no second one).
   ro.port = config_.port;
   ro.emulator_args = options_.emulator_args;  // the emulator's --speed scales the heartbeat timeout
+  ro.qemu = options_.qemu;                    // no heartbeat under QEMU
   ro.wait_for_operator = false;  // no terminal: the camera is turned between blocks by the block plan
   ro.progress = false;
   ro.bus = true;

@@ -154,7 +154,7 @@ RunResult RunSession(const RunOptions& o) {
       if (a.rfind("--speed=", 0) == 0) speed = std::max(1.0, std::atof(a.c_str() + 8));
     // Under QEMU the image runs in deterministic virtual time that skips its idle periods (see
     // EmulatorProcess::Qemu): host heartbeats cannot keep pace with that clock, so it gets none.
-    if (o.emulator && o.qemu && config.heartbeat_timeout_ms > 0) {
+    if (o.qemu && config.heartbeat_timeout_ms > 0) {
       config.heartbeat_timeout_ms = 0;
       progress.Line("QEMU: no host heartbeat (the image's virtual time skips its idle periods)");
     }

@@ -23,7 +23,8 @@ struct RunOptions {
   bool emulator = false;                 // start cibfw-sim and connect to it
   std::string emulator_program;          // "" = EmulatorProcess::DefaultProgram()
   std::vector<std::string> emulator_args;  // extra --name=value settings for it
-  bool qemu = false;                     // with emulator: the mps2-an385 image under QEMU instead of cibfw-sim
+  bool qemu = false;                     // the station is the mps2-an385 image under QEMU (no heartbeat);
+                                         // with emulator: start it instead of cibfw-sim
   std::string qemu_program;              // "" = EmulatorProcess::DefaultQemu()
   std::string qemu_image;                // "" = EmulatorProcess::DefaultQemuImage()
   bool wait_for_operator = true;         // prompt before block II (false: the camera is turned already)
