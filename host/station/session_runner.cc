@@ -24,6 +24,7 @@
 #include "render/scene_io.h"
 #include "station/bus_recorder.h"
 #include "station/emulator_process.h"
+#include "station/progress.h"
 #include "station/session_plan.h"
 
 extern "C" {
@@ -49,44 +50,6 @@ std::string ReadText(const std::string& path) {
   ss << f.rdbuf();
   return ss.str();
 }
-
-// A one-line progress bar on a terminal; a line per tenth of the block otherwise (logs, CI).
-class Progress {
- public:
-  explicit Progress(bool enabled) : enabled_(enabled), tty_(::isatty(STDERR_FILENO)) {}
-  void Block(int block, int done, int total) {
-    if (!enabled_ || total <= 0) return;
-    const int width = 30, filled = done * width / total;
-    if (tty_) {
-      std::fprintf(stderr, "\r  block %-2s [%s%s] %3d/%d stops", block == 0 ? "I" : "II",
-                   std::string(static_cast<size_t>(filled), '#').c_str(),
-                   std::string(static_cast<size_t>(width - filled), '.').c_str(), done, total);
-      if (done == total) std::fprintf(stderr, "\n");
-    } else if (done == total || done * 10 / total != last_tenth_) {
-      std::fprintf(stderr, "  block %s: %d/%d stops\n", block == 0 ? "I" : "II", done, total);
-    }
-    last_tenth_ = done * 10 / total;
-    std::fflush(stderr);
-  }
-  // The adjustment's steps (building, solving, snooping, result) as a bar on a terminal; nothing
-  // otherwise (the adjustment's summary line follows in the log).
-  void Adjust(const std::string& blocks, int step, int steps, const std::string& what) {
-    if (!enabled_ || !tty_ || steps <= 0) return;
-    const int width = 30, filled = step * width / steps;
-    std::fprintf(stderr, "\r  adjust %-5s [%s%s] %-24s", blocks.c_str(), std::string(static_cast<size_t>(filled), '#').c_str(),
-                 std::string(static_cast<size_t>(width - filled), '.').c_str(), what.c_str());
-    if (step == steps) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  }
-  void Line(const std::string& s) {
-    if (!enabled_) return;
-    std::fprintf(stderr, "%s\n", s.c_str());
-  }
-
- private:
-  bool enabled_, tty_;
-  int last_tenth_ = -1;
-};
 
 void WriteReport(const std::string& path, const std::string& session_dir, const AcquisitionSummary& s,
                  const std::string& outcome, double speed, const link::ClockFit& clock,
@@ -127,7 +90,7 @@ void WriteReport(const std::string& path, const std::string& session_dir, const 
 
 RunResult RunSession(const RunOptions& o) {
   RunResult result;
-  Progress progress(o.progress);
+  TerminalProgress progress(stderr, o.progress, ::isatty(STDERR_FILENO) != 0);
   std::unique_ptr<EmulatorProcess> emulator;
   SessionControl own_control;
   SessionControl* const control = o.control ? o.control : &own_control;

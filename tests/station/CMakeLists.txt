@@ -15,3 +15,7 @@ if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_meas
   target_link_libraries(session_control_test PRIVATE cib_station GTest::gtest_main)
   gtest_discover_tests(session_control_test)
 endif()
+
+add_executable(progress_test progress_test.cc)
+target_link_libraries(progress_test PRIVATE cib_station GTest::gtest_main)
+gtest_discover_tests(progress_test)
