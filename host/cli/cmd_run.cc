@@ -1,13 +1,65 @@
 // `cib run`: a station session — identify, configure, home, block I, turn, block II — with the
 // online adjustment and a report. `--emulator` runs it against the firmware emulator (the README's
 // main job); `cib resume SESSION` continues a session that stopped.
+#include <pthread.h>
+#include <signal.h>
+
+#include <atomic>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 #include "commands.h"
 #include "station/session_runner.h"
 
 namespace {
+
+// Runs the session with Ctrl-C (SIGINT) and SIGTERM as the operator's abort: the first stops the
+// session in a controlled way (frames in flight stored, resumable with `cib resume`), a second one
+// leaves at once (exit 130). The signals are taken by a thread with sigwait; children (the emulator)
+// get them unblocked again.
+cib::station::RunResult RunWithSignals(cib::station::RunOptions o) {
+  cib::station::SessionControl control;
+  o.control = &control;
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  static std::once_flag once;
+  std::call_once(once, [] {
+    pthread_atfork(nullptr, nullptr, [] {
+      sigset_t s;
+      sigemptyset(&s);
+      sigaddset(&s, SIGINT);
+      sigaddset(&s, SIGTERM);
+      sigprocmask(SIG_UNBLOCK, &s, nullptr);
+    });
+  });
+  std::atomic<bool> done{false};
+  std::thread watcher([&] {
+    int taken = 0;
+    const timespec poll{0, 200 * 1000 * 1000};
+    while (!done) {
+      if (sigtimedwait(&signals, nullptr, &poll) <= 0) continue;
+      if (++taken == 1) {
+        std::cerr << "\ncib: stopping the session (controlled; `cib resume SESSION` continues it); "
+                     "signal again to leave at once\n";
+        control.Abort();
+      } else {
+        std::cerr << "cib: second signal: leaving the session unfinished\n";
+        std::_Exit(130);
+      }
+    }
+  });
+  cib::station::RunResult r = cib::station::RunSession(o);
+  done = true;
+  watcher.join();
+  pthread_sigmask(SIG_UNBLOCK, &signals, nullptr);
+  return r;
+}
 
 int Finish(const cib::station::RunResult& r) {
   std::cout << r.message << "\n";
@@ -39,7 +91,7 @@ cib::cli::CommandRegistrar run_reg("run", [](CLI::App& app) {
   cmd->add_option("--session", o->session_id, "session id (default: the date and time)");
   cmd->add_option("--output,-o", o->output, "folder of the sessions (overrides [output] folder)");
   AddSessionOptions(cmd, o.get());
-  return [o]() { return Finish(cib::station::RunSession(*o)); };
+  return [o]() { return Finish(RunWithSignals(*o)); };
 });
 
 cib::cli::CommandRegistrar resume_reg("resume", [](CLI::App& app) {
@@ -47,7 +99,7 @@ cib::cli::CommandRegistrar resume_reg("resume", [](CLI::App& app) {
   auto o = std::make_shared<cib::station::RunOptions>();
   cmd->add_option("session", o->resume_dir, "the session folder")->required()->check(CLI::ExistingDirectory);
   AddSessionOptions(cmd, o.get());
-  return [o]() { return Finish(cib::station::RunSession(*o)); };
+  return [o]() { return Finish(RunWithSignals(*o)); };
 });
 
 }  // namespace

@@ -260,6 +260,49 @@ TEST_F(StationSession, TheStationProcessKilledAndTheSessionResumed) {
   EXPECT_LE(CountLines(frames), 60 + 2);  // at most the frame in flight at the kill is shot twice
 }
 
+// Ctrl-C in `cib run` is the operator's abort: a controlled stop, the session left "aborted" (exit 1),
+// and `cib resume` completes it with every stop once.
+TEST_F(StationSession, CtrlCAbortsTheSessionResumably) {
+  const std::string cib = CIB_CLI_PATH;
+  const std::string out = (root_ / "sessions").string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string emu = std::string("--emulator-program=") + CIB_EMULATOR_PATH;
+    ::execl(cib.c_str(), cib.c_str(), "run", "--emulator", emu.c_str(), "--emulator-arg=--speed=8", "--yes", "--no-bus",
+            "--no-progress", "--output", out.c_str(), "--session", "s", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const fs::path frames = root_ / "sessions" / "s" / "frames.jsonl";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+  bool exited = false;
+  while (CountLines(frames) < 10 && std::chrono::steady_clock::now() < deadline && !exited) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    exited = ::waitpid(pid, nullptr, WNOHANG) == pid;
+  }
+  ASSERT_FALSE(exited) << "cib run ended before the signal";
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const SessionState st = SessionStore::Load((root_ / "sessions" / "s").string());
+  EXPECT_EQ(st.state, "aborted");
+  const int before = CountLines(frames);
+  ASSERT_LT(before, 60) << "the session completed before the abort";
+  std::ifstream ev(root_ / "sessions" / "s" / "events.jsonl");
+  std::stringstream events;
+  events << ev.rdbuf();
+  EXPECT_NE(events.str().find("\"aborted\""), std::string::npos) << events.str();
+
+  RunOptions o = Options();
+  o.resume_dir = (root_ / "sessions" / "s").string();
+  const RunResult r = RunSession(o);
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  CheckFrames(r.session_dir);
+  EXPECT_LE(CountLines(frames), 60 + 1);  // at most the frame in flight at the abort twice
+}
+
 // The same session against the firmware's Cortex-M image (mps2-an385) under QEMU, in real time, on
 // QEMU's `-serial pty` through the termios backend. Skipped, saying why, without QEMU or the image.
 // Faster mechanics than a real bar (gear 10, 90 deg/s, 100 ms settle) keep it under a minute or two;
