@@ -435,6 +435,12 @@ void Acquisition::HandleResets(int block, bool* program_running) {
   *program_running = false;
   Prepare(true);
   State("block", std::string("block ") + BlockName(block) + ": resuming after a firmware reset");
+  if (paused_) {
+    // The operator's pause outlives the reset: the program starts again when the session is resumed.
+    holding_ = program_held_ = false;
+    restart_program_ = true;
+    return;
+  }
   StartProgram(block);
 }
 
@@ -555,7 +561,12 @@ void Acquisition::ApplyControl(int block) {
     control_->SetHolding(false);
     store_.RecordEvent("resumed", {{"block", block}, {"done", DoneStops(block)}});
     State("block", std::string("block ") + BlockName(block) + ": resumed");
-    if (program_running_) SendProgramControl(cib::program_control::RESUME);
+    if (restart_program_) {
+      restart_program_ = false;
+      StartProgram(block);
+    } else if (program_running_) {
+      SendProgramControl(cib::program_control::RESUME);
+    }
   }
 }
 

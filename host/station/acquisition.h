@@ -182,6 +182,7 @@ class Acquisition {
   bool paused_ = false;     // the operator's pause is in force (sent to the program if it runs)
   bool holding_ = false;    // ... and the station holds (the program's PAUSED event, or nothing in flight)
   bool program_held_ = false;  // the firmware's program said PAUSED
+  bool restart_program_ = false;  // a reset while paused: the program starts again on resume
   bool aborting_ = false;   // the program's ABORTED event is ours
   bool estop_recorded_ = false;
   bool program_running_ = false;
