@@ -24,6 +24,7 @@
 #include "render/scene_io.h"
 #include "station/bus_recorder.h"
 #include "station/emulator_process.h"
+#include "station/progress.h"
 #include "station/session_plan.h"
 
 extern "C" {
@@ -50,44 +51,6 @@ std::string ReadText(const std::string& path) {
   return ss.str();
 }
 
-// A one-line progress bar on a terminal; a line per tenth of the block otherwise (logs, CI).
-class Progress {
- public:
-  explicit Progress(bool enabled) : enabled_(enabled), tty_(::isatty(STDERR_FILENO)) {}
-  void Block(int block, int done, int total) {
-    if (!enabled_ || total <= 0) return;
-    const int width = 30, filled = done * width / total;
-    if (tty_) {
-      std::fprintf(stderr, "\r  block %-2s [%s%s] %3d/%d stops", block == 0 ? "I" : "II",
-                   std::string(static_cast<size_t>(filled), '#').c_str(),
-                   std::string(static_cast<size_t>(width - filled), '.').c_str(), done, total);
-      if (done == total) std::fprintf(stderr, "\n");
-    } else if (done == total || done * 10 / total != last_tenth_) {
-      std::fprintf(stderr, "  block %s: %d/%d stops\n", block == 0 ? "I" : "II", done, total);
-    }
-    last_tenth_ = done * 10 / total;
-    std::fflush(stderr);
-  }
-  // The adjustment's steps (building, solving, snooping, result) as a bar on a terminal; nothing
-  // otherwise (the adjustment's summary line follows in the log).
-  void Adjust(const std::string& blocks, int step, int steps, const std::string& what) {
-    if (!enabled_ || !tty_ || steps <= 0) return;
-    const int width = 30, filled = step * width / steps;
-    std::fprintf(stderr, "\r  adjust %-5s [%s%s] %-24s", blocks.c_str(), std::string(static_cast<size_t>(filled), '#').c_str(),
-                 std::string(static_cast<size_t>(width - filled), '.').c_str(), what.c_str());
-    if (step == steps) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  }
-  void Line(const std::string& s) {
-    if (!enabled_) return;
-    std::fprintf(stderr, "%s\n", s.c_str());
-  }
-
- private:
-  bool enabled_, tty_;
-  int last_tenth_ = -1;
-};
-
 void WriteReport(const std::string& path, const std::string& session_dir, const AcquisitionSummary& s,
                  const std::string& outcome, double speed, const link::ClockFit& clock,
                  const link::LinkStats& link_stats) {
@@ -104,10 +67,10 @@ void WriteReport(const std::string& path, const std::string& session_dir, const 
     << "  missed exposures:          " << s.missed_exposures << "\n"
     << "  firmware resets survived:  " << s.resets << "\n"
     << "  shutter-to-frame lag:      " << s.pairing_lag_ms << " ms\n"
-    << "  block shooting time:       I " << s.block_seconds[0] << " s, II " << s.block_seconds[1]
-    << " s wall = " << s.block_seconds[0] * speed << " s, " << s.block_seconds[1] * speed
-    << " s on the MCU clock (x" << speed << "); physical limit " << s.block_limit_seconds[0]
-    << " s (moves + settle + shutter)\n\n"
+    << "  block shooting time:       I " << s.block_seconds[0] << " s, II " << s.block_seconds[1] << " s wall (x"
+    << speed << " emulator speed); on the MCU clock I " << s.block_mcu_seconds[0] << " s, II " << s.block_mcu_seconds[1]
+    << " s (program start to last trigger" << (s.resets ? ", since the last reset" : "") << "); physical limit "
+    << s.block_limit_seconds[0] << " s (moves + settle + shutter)\n\n"
     << "link\n"
     << "  clock sync: residual " << clock.residual_us << " us, drift " << clock.drift_ppm()
     << " ppm, shortest round trip " << clock.min_rtt_us << " us\n"
@@ -127,7 +90,7 @@ void WriteReport(const std::string& path, const std::string& session_dir, const 
 
 RunResult RunSession(const RunOptions& o) {
   RunResult result;
-  Progress progress(o.progress);
+  TerminalProgress progress(stderr, o.progress, ::isatty(STDERR_FILENO) != 0);
   std::unique_ptr<EmulatorProcess> emulator;
   SessionControl own_control;
   SessionControl* const control = o.control ? o.control : &own_control;
@@ -152,6 +115,12 @@ RunResult RunSession(const RunOptions& o) {
     double speed = 1.0;
     for (const std::string& a : o.emulator_args)
       if (a.rfind("--speed=", 0) == 0) speed = std::max(1.0, std::atof(a.c_str() + 8));
+    // Under QEMU the image runs in deterministic virtual time that skips its idle periods (see
+    // EmulatorProcess::Qemu): host heartbeats cannot keep pace with that clock, so it gets none.
+    if (o.qemu && config.heartbeat_timeout_ms > 0) {
+      config.heartbeat_timeout_ms = 0;
+      progress.Line("QEMU: no host heartbeat (the image's virtual time skips its idle periods)");
+    }
     const double heartbeat_wall_ms = config.heartbeat_timeout_ms;
     config.heartbeat_timeout_ms *= speed;
 
