@@ -21,11 +21,6 @@ namespace {
 template <typename Ray>
 ceres::CostFunction* MakeAutoDiffCost(const ImageObservationContext& ctx, const Ray& ray) {
   const CameraIntrinsics& cam = *ctx.camera;
-  if (ctx.self_calibrating) {
-    const SelfCalibration cal{ctx.u_px, ctx.v_px};
-    if (ctx.circular) return CircularObservationSelfCalCost<Ray>::Create(cal, ctx.sigma_px, ctx.order, ray);
-    return FreeObservationSelfCalCost<Ray>::Create(cal, ctx.sigma_px, ray);
-  }
   double xc, yc;
   CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);
   if (ctx.circular) return CircularObservationCost<Ray>::Create(xc, yc, cam.c, ctx.sigma_px, ctx.order, ray);
@@ -69,6 +64,22 @@ refraction::RefractionStatus CheckImageObservation(const ImageObservationContext
 
 ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx) {
   const CameraIntrinsics& cam = *ctx.camera;
+  if (ctx.self_calibrating) {
+    // Camera estimated: the same observation cost for a unit camera (c = 1, no distortion, zero
+    // observation, sigma 1), wrapped by the analytic camera model (self_calibrated_cost.h). Every
+    // ray model is linear in c (it ends in the collinearity of eq. 15).
+    static const CameraIntrinsics kUnitCamera = [] {
+      CameraIntrinsics u;
+      u.c = 1.0;
+      return u;
+    }();
+    ImageObservationContext unit = ctx;
+    unit.self_calibrating = false;
+    unit.camera = &kUnitCamera;
+    unit.u_px = unit.v_px = 0.0;
+    unit.sigma_px = 1.0;
+    return new SelfCalibratedObservationCost(MakeImageObservationCost(unit), ctx.u_px, ctx.v_px, ctx.sigma_px);
+  }
   // Ray model choice: a point in water with an interface sees the camera through the surface (the
   // policy holds the fixed surface); everything else is a straight ray.
   if (IsRefracted(ctx)) {
@@ -82,15 +93,6 @@ ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx
     ray.wave = ctx.interface->wave;
     if (ctx.interface_block) return MakeWaveIfaceCost<1>(ctx, ray);
     return MakeAutoDiffCost(ctx, ray);
-  }
-  if (ctx.self_calibrating) {
-    // Straight rays, camera estimated: the unit-camera projection (c = 1, zero observation, sigma 1)
-    // wrapped by the analytic camera Jacobian (self_calibrated_cost.h).
-    ceres::CostFunction* unit = ctx.circular
-                                    ? static_cast<ceres::CostFunction*>(
-                                          new CircularObservationAnalyticCost(0.0, 0.0, 1.0, 1.0, ctx.order))
-                                    : FreeObservationCost<StraightRay>::Create(0.0, 0.0, 1.0, 1.0);
-    return new SelfCalibratedObservationCost(unit, ctx.u_px, ctx.v_px, ctx.sigma_px);
   }
   double xc, yc;
   CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);

@@ -37,6 +37,7 @@ Pose<T> CircularPoseFromBlocks(const T* block, const T* height, const T* image, 
 
 // Image observation in a circular block, camera fixed: the observation was corrected once (eq. 17,
 // 20) into (x_corr, y_corr) because no camera parameter is estimated. Residual (2): eq. (31)/(49).
+// With the camera estimated, these costs for a unit camera are wrapped by self_calibrated_cost.h.
 template <typename Ray = StraightRay>
 struct CircularObservationCost {
   CircularObservationCost(double x_corr, double y_corr, double c_px, double sigma_px, RotationOrder order,
@@ -66,48 +67,6 @@ struct CircularObservationCost {
   Ray ray;                // ray policy (a refracted ray carries its surface)
 };
 
-// The observation correction with self-calibration: intr[10] = (c, cx, cy, a, b, k1, k2, k3, p1, p2)
-// (camera_model.h, CameraParameterNames); the entries not estimated are held by the parameter
-// block's manifold, not here. Used by the autodiff functors (refracted rays); straight rays use the
-// analytic SelfCalibratedObservationCost of self_calibrated_cost.h.
-struct SelfCalibration {
-  double u_px, v_px;  // raw pixel observation
-  template <typename T>
-  void Correct(const T* intr, T* x_corr, T* y_corr) const {
-    const T x = T(u_px) - intr[1];
-    const T y = intr[2] - T(v_px);
-    CorrectObservation(intr + 3, x, y, x_corr, y_corr);
-  }
-};
-
-// Image observation in a circular block with self-calibration of the camera block intr[10].
-template <typename Ray = StraightRay>
-struct CircularObservationSelfCalCost {
-  CircularObservationSelfCalCost(SelfCalibration cal, double sigma_px, RotationOrder order, const Ray& ray = Ray())
-      : cal(cal), inv_sigma(1.0 / sigma_px), order(order), ray(ray) {}
-
-  template <typename T>
-  bool operator()(const T* block, const T* height, const T* image, const T* point, const T* intr, T* residual) const {
-    const Pose<T> pose = CircularPoseFromBlocks(block, height, image, order);
-    T x, y, xc, yc;
-    if (!ray(pose, point, intr[0], &x, &y)) return false;
-    cal.Correct(intr, &xc, &yc);
-    residual[0] = (x - xc) * inv_sigma;
-    residual[1] = (y - yc) * inv_sigma;
-    return true;
-  }
-
-  static ceres::CostFunction* Create(SelfCalibration cal, double sigma_px, RotationOrder order, const Ray& ray = Ray()) {
-    return new ceres::AutoDiffCostFunction<CircularObservationSelfCalCost, 2, 4, 1, 3, 3, kCameraParameterCount>(
-        new CircularObservationSelfCalCost(cal, sigma_px, order, ray));
-  }
-
-  SelfCalibration cal;
-  double inv_sigma;
-  RotationOrder order;
-  Ray ray;
-};
-
 // Image observation in a free block: pose[6] = (omega, phi, kappa (rad), X0, Y0, Z0 (m)).
 template <typename Ray = StraightRay>
 struct FreeObservationCost {
@@ -130,32 +89,6 @@ struct FreeObservationCost {
   }
 
   double x_corr, y_corr, c_px, inv_sigma;
-  Ray ray;
-};
-
-template <typename Ray = StraightRay>
-struct FreeObservationSelfCalCost {
-  FreeObservationSelfCalCost(SelfCalibration cal, double sigma_px, const Ray& ray = Ray())
-      : cal(cal), inv_sigma(1.0 / sigma_px), ray(ray) {}
-
-  template <typename T>
-  bool operator()(const T* pose6, const T* point, const T* intr, T* residual) const {
-    const Pose<T> pose = FreePose(pose6[0], pose6[1], pose6[2], pose6[3], pose6[4], pose6[5]);
-    T x, y, xc, yc;
-    if (!ray(pose, point, intr[0], &x, &y)) return false;
-    cal.Correct(intr, &xc, &yc);
-    residual[0] = (x - xc) * inv_sigma;
-    residual[1] = (y - yc) * inv_sigma;
-    return true;
-  }
-
-  static ceres::CostFunction* Create(SelfCalibration cal, double sigma_px, const Ray& ray = Ray()) {
-    return new ceres::AutoDiffCostFunction<FreeObservationSelfCalCost, 2, 6, 3, kCameraParameterCount>(
-        new FreeObservationSelfCalCost(cal, sigma_px, ray));
-  }
-
-  SelfCalibration cal;
-  double inv_sigma;
   Ray ray;
 };
 

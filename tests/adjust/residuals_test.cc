@@ -1,7 +1,9 @@
 // Residual functors against hand-computed values.
 #include <gtest/gtest.h>
 
+#include "circular_analytic_cost.h"
 #include "residuals.h"
+#include "self_calibrated_cost.h"
 
 namespace cib::adjust {
 namespace {
@@ -63,31 +65,48 @@ TEST(FreeObservationCost, MatchesCollinearity) {
   EXPECT_NEAR(r[1], -1.25, 1e-12);
 }
 
-TEST(SelfCalibration, CorrectsLikeTheFixedCamera) {
-  // With the same intrinsics the self-calibrating residual equals the fixed-camera one.
+TEST(SelfCalibratedCost, ResidualInObservedCoordinates) {
+  // The residual is the ideal point distorted into observed image coordinates minus the observation:
+  // correcting observation + sigma * e gives the fixed-camera projection; a rendered point gives 0.
   CameraIntrinsics cam;
   cam.width = 1280;
   cam.height = 1024;
   cam.c = 1400;
   cam.cx = 640.2;
   cam.cy = 510.7;
+  cam.a = 1.001;
+  cam.b = 2e-4;
   cam.k1 = 1e-8;
   cam.k2 = -2e-15;
-  const double u = 900.0, v = 200.0;
+  cam.p1 = 1e-6;
+  const double u = 900.0, v = 200.0, sigma = 0.5;
+  SelfCalibratedObservationCost cost(
+      new CircularObservationAnalyticCost(0.0, 0.0, 1.0, 1.0, RotationOrder::kBlockThenImage), u, v, sigma);
+  double block[4] = {0.01, 0.02, 0.03, 0.5}, height[1] = {0}, image[3] = {0.3, 0, 0}, point[3] = {-1, 0.5, -6};
+  double intr[kCameraParameterCount];
+  CameraToArray(cam, intr);
+  const double* params[5] = {block, height, image, point, intr};
+  double e[2];
+  ASSERT_TRUE(cost.Evaluate(params, e, nullptr));
+  CircularObservationCost<> ideal(0.0, 0.0, cam.c, 1.0, RotationOrder::kBlockThenImage);
+  double s[2];
+  ASSERT_TRUE(ideal(block, height, image, point, s));
   double x, y, dist[7], xc, yc;
   PixelToImage(cam, u, v, &x, &y);
   DistortionArray(cam, dist);
-  CorrectObservation(dist, x, y, &xc, &yc);
-  CircularObservationCost<> fixed(xc, yc, cam.c, 1.0, RotationOrder::kBlockThenImage);
-  CircularObservationSelfCalCost<> selfcal(SelfCalibration{u, v}, 1.0, RotationOrder::kBlockThenImage);
-  const double block[4] = {0.01, 0.02, 0.03, 0.5}, height[1] = {0}, image[3] = {0.3, 0, 0}, point[3] = {-1, 0.5, -6};
-  double intr[kCameraParameterCount];
-  CameraToArray(cam, intr);
-  double r1[2], r2[2];
-  ASSERT_TRUE(fixed(block, height, image, point, r1));
-  ASSERT_TRUE(selfcal(block, height, image, point, intr, r2));
-  EXPECT_NEAR(r1[0], r2[0], 1e-9);
-  EXPECT_NEAR(r1[1], r2[1], 1e-9);
+  CorrectObservation(dist, x + sigma * e[0], y + sigma * e[1], &xc, &yc);
+  EXPECT_NEAR(xc, s[0], 1e-8);
+  EXPECT_NEAR(yc, s[1], 1e-8);
+  EXPECT_GT(std::abs(e[0]) + std::abs(e[1]), 1.0);  // the observation is not on the ray
+  // The rendered pixel of the point has a zero residual.
+  const Pose<double> pose = CircularPose(block[0], block[1], block[2], block[3], height[0], image[0], image[1], image[2]);
+  double ur, vr;
+  ASSERT_TRUE(ProjectToPixel(cam, pose, point, &ur, &vr));
+  SelfCalibratedObservationCost exact(
+      new CircularObservationAnalyticCost(0.0, 0.0, 1.0, 1.0, RotationOrder::kBlockThenImage), ur, vr, sigma);
+  ASSERT_TRUE(exact.Evaluate(params, e, nullptr));
+  EXPECT_NEAR(e[0], 0.0, 1e-9);
+  EXPECT_NEAR(e[1], 0.0, 1e-9);
 }
 
 TEST(DistanceCost, Eq32) {

@@ -1,5 +1,5 @@
 // Self-calibration of the whole camera model (c, cx, cy, a, b, k1, k2, k3, p1, p2): the analytic
-// Jacobian against numeric differentiation and autodiff, the "estimate" list's errors, recovery of
+// Jacobian against numeric differentiation, the "estimate" list's errors, recovery of
 // every parameter within 3 sigma on a free-block network and on a circular block, the Schur
 // statistics against the dense reference, and the result's "camera" object.
 #include <cmath>
@@ -92,7 +92,7 @@ std::vector<double> CameraSteps() {
           1e-4 / r2, 1e-4 / r2};
 }
 
-TEST(SelfCalibratedCost, CircularJacobianMatchesNumericAndAutodiff) {
+TEST(SelfCalibratedCost, CircularJacobianMatchesNumeric) {
   const CameraIntrinsics cam = DistortedCamera();
   const double u = 1100.0, v = 120.0, sigma = 0.7;
   SelfCalibratedObservationCost cost(
@@ -104,28 +104,6 @@ TEST(SelfCalibratedCost, CircularJacobianMatchesNumericAndAutodiff) {
   const std::vector<std::vector<double>> steps = {
       {1e-6, 1e-6, 1e-6, 1e-6}, {1e-6}, {1e-6, 1e-6, 1e-6}, {1e-5, 1e-5, 1e-5}, CameraSteps()};
   ExpectJacobianMatchesNumeric(cost, params, steps, 1e-6);
-  // The same residual and Jacobian as automatic differentiation of the templated functor.
-  std::unique_ptr<ceres::CostFunction> ad(
-      CircularObservationSelfCalCost<>::Create(SelfCalibration{u, v}, sigma, RotationOrder::kBlockThenImage));
-  const double* ptrs[5] = {params[0].data(), params[1].data(), params[2].data(), params[3].data(), params[4].data()};
-  double ja[5][2 * kCameraParameterCount], jb[5][2 * kCameraParameterCount], ra[2], rb[2];
-  double* pa[5] = {ja[0], ja[1], ja[2], ja[3], ja[4]};
-  double* pb[5] = {jb[0], jb[1], jb[2], jb[3], jb[4]};
-  ASSERT_TRUE(cost.Evaluate(ptrs, ra, pa));
-  ASSERT_TRUE(ad->Evaluate(ptrs, rb, pb));
-  EXPECT_NEAR(ra[0], rb[0], 1e-9);
-  EXPECT_NEAR(ra[1], rb[1], 1e-9);
-  const int sizes[5] = {4, 1, 3, 3, kCameraParameterCount};
-  for (int b = 0; b < 5; ++b)
-    for (int k = 0; k < 2 * sizes[b]; ++k) EXPECT_NEAR(ja[b][k], jb[b][k], 1e-9 * (1.0 + std::abs(jb[b][k]))) << b;
-  // Whitened residual: (c * x1 - x_corr) / sigma with x_corr the fixed-camera correction.
-  double xc, yc;
-  CorrectedImageCoordinates(cam, u, v, &xc, &yc);
-  CircularObservationCost<> fixed(xc, yc, cam.c, sigma, RotationOrder::kBlockThenImage);
-  double rf[2];
-  ASSERT_TRUE(fixed(params[0].data(), params[1].data(), params[2].data(), params[3].data(), rf));
-  EXPECT_NEAR(ra[0], rf[0], 1e-9);
-  EXPECT_NEAR(ra[1], rf[1], 1e-9);
 }
 
 TEST(SelfCalibratedCost, FreeJacobianMatchesNumeric) {
@@ -273,6 +251,10 @@ Network CircularNetwork(double noise_px, uint64_t seed) {
   net.truth = DistortedCamera();
   Project& p = net.project;
   p.camera = NominalCamera();
+  // A ring of level cameras without distortion cannot tell the affinity a from a vertical scale of
+  // the scene (y = c Y / depth): the rank check would name camera.a. Radial distortion separates
+  // them, so start from a rough k1 (as from a previous calibration, 25 % off).
+  p.camera.k1 = -3e-8;
   p.camera_estimate = AllTen();
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::unordered_map<std::string, std::pair<int, int>> image_of;
@@ -296,13 +278,14 @@ Network CircularNetwork(double noise_px, uint64_t seed) {
   return net;
 }
 
-void ExpectCameraWithin3Sigma(const Adjustment& adj, const CameraIntrinsics& truth) {
+// min_moved: how many parameters started more than 10 sigma from the truth (the test has teeth).
+void ExpectCameraWithin3Sigma(const Adjustment& adj, const CameraIntrinsics& truth, int min_moved) {
   const CameraEstimate est = adj.CameraSolution();
   ASSERT_EQ(est.names.size(), 10u);
   ASSERT_EQ(est.sigma.size(), 10);
   double t[kCameraParameterCount], start[kCameraParameterCount];
   CameraToArray(truth, t);
-  CameraToArray(NominalCamera(), start);
+  CameraToArray(adj.project().camera, start);
   int moved = 0;
   for (int k = 0; k < kCameraParameterCount; ++k) {
     EXPECT_EQ(est.names[k], CameraParameterNames()[k]);
@@ -314,7 +297,7 @@ void ExpectCameraWithin3Sigma(const Adjustment& adj, const CameraIntrinsics& tru
     EXPECT_NEAR(est.correlation(k, k), 1.0, 1e-12);
     for (int j = 0; j < kCameraParameterCount; ++j) EXPECT_NEAR(est.correlation(k, j), est.correlation(j, k), 1e-12);
   }
-  EXPECT_GE(moved, 7);
+  EXPECT_GE(moved, min_moved);
   EXPECT_EQ(est.camera.k1, est.values(5));
 }
 
@@ -325,20 +308,36 @@ TEST(SelfCalibration, FreeNetworkRecoversAllTenWithin3Sigma) {
   ASSERT_TRUE(rep.converged) << rep.message;
   EXPECT_GT(adj.statistics().sigma0, 0.85);
   EXPECT_LT(adj.statistics().sigma0, 1.15);
-  ExpectCameraWithin3Sigma(adj, net.truth);
+  ExpectCameraWithin3Sigma(adj, net.truth, 7);
 }
 
 TEST(SelfCalibration, CircularBlockRecoversAllTenWithin3Sigma) {
   // The affinity a of a ring of level cameras is nearly interchangeable with a vertical scale of the
-  // scene; measured in corrected coordinates its residual noise scales with a, which biases a by
-  // about -n sigma_a^2 (-0.014 at 0.1 px noise, 3 sigma). At 0.02 px that bias is below 1 sigma.
-  Network net = CircularNetwork(0.02, 3);
+  // scene, so it is weakly determined (sigma ~ 0.004): a residual in corrected coordinates would bias
+  // it by -0.014 here (3 sigma, self_calibrated_cost.h); the residual in observed coordinates does not.
+  Network net = CircularNetwork(0.1, 3);
   Adjustment adj(std::move(net.project));
   const SolveReport rep = adj.Solve();
   ASSERT_TRUE(rep.converged) << rep.message;
   EXPECT_GT(adj.statistics().sigma0, 0.85);
   EXPECT_LT(adj.statistics().sigma0, 1.15);
-  ExpectCameraWithin3Sigma(adj, net.truth);
+  // cx, cy, a, b are weakly determined by a ring (few sigma from the nominal start): c, k1, k2, k3, p1, p2 moved.
+  ExpectCameraWithin3Sigma(adj, net.truth, 5);
+}
+
+TEST(SelfCalibration, WeakAffinityIsNotBiased) {
+  // Over 8 noise draws the mean error of a in units of its sigma is near 0; a residual measured in
+  // corrected coordinates gives about -3 here (the noise it sees shrinks with a).
+  double sum_z = 0.0;
+  const int runs = 8;
+  for (int run = 0; run < runs; ++run) {
+    Network net = CircularNetwork(0.1, 3 + run);
+    Adjustment adj(std::move(net.project));
+    ASSERT_TRUE(adj.Solve().converged);
+    const CameraEstimate est = adj.CameraSolution();
+    sum_z += (est.values(3) - net.truth.a) / est.sigma(3);
+  }
+  EXPECT_LT(std::abs(sum_z / runs), 1.2) << "mean z of a: " << sum_z / runs;
 }
 
 TEST(SelfCalibration, OnlyListedParametersMove) {
