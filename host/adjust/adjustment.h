@@ -53,6 +53,10 @@ struct ParamBlock {
   bool eliminated = false;               // eliminated in the Schur complement (an ordinary tie point)
   int elim_index = -1;                   // index among eliminated points
   std::vector<int> col;                  // per local coordinate: reduced column or local point column (0..2); -1 fixed
+  // Free image: coordinates 0..2 (omega, phi, kappa) are solved as a rotation increment about the
+  // camera axes (free_image_rotation.h): Jacobian columns, cofactors and steps are those of the
+  // increment (rad), and a step is applied by FreeImagePlus.
+  bool local_rotation = false;
 };
 
 enum class TermKind { kImage, kDistance, kPrior };
@@ -169,6 +173,14 @@ class Adjustment {
   double CofactorSigma(const double* data, int local) const;
   // Cofactor block of a point (3x3): covariance for sigma0 = 1.
   Eigen::Matrix3d PointCofactor(int point) const;
+  // Free image i of block b: covariance (rad^2) of (omega, phi, kappa), propagated from the rotation
+  // increment about the camera axes that the engine solves for (free_image_rotation.h; Sigma() of the
+  // image's coordinates 0..2 is the sigma of that increment). Returns false at the gimbal lock, i.e.
+  // when phi is within 3 sigma_phi (or kGimbalLockCos) of +-90 deg: omega and kappa are then not
+  // separable (only omega + kappa at phi = 90, omega - kappa at -90) and only the phi entry is filled
+  // (phi's axis is defined at any attitude).
+  bool FreeImageOpkCovariance(int b, int i, Eigen::Matrix3d* cov) const;
+  static constexpr double kGimbalLockCos = 1e-4;  // |phi| within 0.006 deg of 90 deg
   // A-posteriori covariance of a point (3x3, m^2).
   Eigen::Matrix3d PointCovariance(int point) const;
   // Covariance between free coordinates of reduced blocks, in the given (block, local) order.

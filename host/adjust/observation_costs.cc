@@ -1,6 +1,7 @@
 #include "observation_costs.h"
 
 #include "circular_analytic_cost.h"
+#include "free_analytic_cost.h"
 #include "refracted_ray.h"
 #include "residuals.h"
 #include "self_calibrated_cost.h"
@@ -98,7 +99,7 @@ ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx
   CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);
   // Straight rays, fixed camera: the analytic Jacobian (same values as the autodiff functor, faster).
   if (ctx.circular) return new CircularObservationAnalyticCost(xc, yc, cam.c, ctx.sigma_px, ctx.order);
-  return FreeObservationCost<StraightRay>::Create(xc, yc, cam.c, ctx.sigma_px);
+  return new FreeObservationAnalyticCost(xc, yc, cam.c, ctx.sigma_px);
 }
 
 }  // namespace cib::adjust

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "adjustment.h"
+#include "free_image_rotation.h"
 #include "observation_costs.h"
 #include "residuals.h"
 
@@ -228,6 +229,9 @@ void Adjustment::Build(const bool* release_block) {
       } else {
         add_param(bs.images[i].id + ".image", data, 6, {0, 1, 2, 3, 4, 5}, {"omega", "phi", "kappa", "X0", "Y0", "Z0"},
                   -1);
+        // Solved for a rotation increment about the camera axes: no gimbal lock (free_image_rotation.h).
+        problem_->SetManifold(data, new FreeImageManifold);
+        params_.back().local_rotation = true;
       }
     }
     if (bs.circular) first_circular = false;

@@ -15,6 +15,7 @@
 #include <ceres/ceres.h>
 
 #include "camera_model.h"
+#include "free_image_rotation.h"
 
 namespace cib::adjust {
 
@@ -67,7 +68,9 @@ struct CircularObservationCost {
   Ray ray;                // ray policy (a refracted ray carries its surface)
 };
 
-// Image observation in a free block: pose[6] = (omega, phi, kappa (rad), X0, Y0, Z0 (m)).
+// Image observation in a free block: pose[6] = (omega, phi, kappa (rad), X0, Y0, Z0 (m)). The
+// Jacobian columns of omega, phi, kappa are those of the local rotation increment about the camera
+// axes (FreePoseLocal, free_image_rotation.h), which has no gimbal lock.
 template <typename Ray = StraightRay>
 struct FreeObservationCost {
   FreeObservationCost(double x_corr, double y_corr, double c_px, double sigma_px, const Ray& ray = Ray())
@@ -75,7 +78,7 @@ struct FreeObservationCost {
 
   template <typename T>
   bool operator()(const T* pose6, const T* point, T* residual) const {
-    const Pose<T> pose = FreePose(pose6[0], pose6[1], pose6[2], pose6[3], pose6[4], pose6[5]);
+    const Pose<T> pose = FreePoseLocal(pose6);
     T x, y;
     if (!ray(pose, point, T(c_px), &x, &y)) return false;
     residual[0] = (x - x_corr) * inv_sigma;
@@ -130,7 +133,7 @@ struct FreeObservationIfaceCost {
 
   template <typename T>
   bool operator()(const T* pose6, const T* point, const T* iface, T* residual) const {
-    const Pose<T> pose = FreePose(pose6[0], pose6[1], pose6[2], pose6[3], pose6[4], pose6[5]);
+    const Pose<T> pose = FreePoseLocal(pose6);
     T x, y;
     if (!ray(pose, point, iface, T(c_px), &x, &y)) return false;
     residual[0] = (x - x_corr) * inv_sigma;

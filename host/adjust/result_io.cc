@@ -37,6 +37,7 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
   doc["staged"] = report.staged;
   doc["model"] = ModelName(p.model);
   doc["blocks"] = json::array();
+  std::vector<std::string> warnings = p.warnings;  // plus gimbal locks and high camera correlations
   static const char* kBlockNames[4] = {"omega", "phi", "kappa", "radius"};
   for (size_t b = 0; b < p.blocks.size(); ++b) {
     const BlockSpec& bs = p.blocks[b];
@@ -84,18 +85,30 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
     } else {
       for (size_t i = 0; i < bs.images.size(); ++i) {
         const double* im = images_[image_offset_[b] + i].data();
-        jb["images"].push_back({{"id", bs.images[i].id}, {"omega", Deg(im[0])}, {"phi", Deg(im[1])},
-                                {"kappa", Deg(im[2])}, {"X0", im[3]}, {"Y0", im[4]}, {"Z0", im[5]},
-                                {"sigma", {{"omega", Deg(Sigma(im, 0))}, {"phi", Deg(Sigma(im, 1))},
-                                           {"kappa", Deg(Sigma(im, 2))}, {"X0", Sigma(im, 3)},
-                                           {"Y0", Sigma(im, 4)}, {"Z0", Sigma(im, 5)}}}});
+        // sigma of omega, phi, kappa propagated from the solved rotation increment; at the gimbal lock
+        // omega and kappa have none (null) and the image says so.
+        Eigen::Matrix3d opk;
+        const bool separable = FreeImageOpkCovariance(static_cast<int>(b), static_cast<int>(i), &opk);
+        auto angle_sigma = [&](int k) { return separable || k == 1 ? json(Deg(std::sqrt(opk(k, k)))) : json(nullptr); };
+        json ji = {{"id", bs.images[i].id}, {"omega", Deg(im[0])}, {"phi", Deg(im[1])},
+                   {"kappa", Deg(im[2])}, {"X0", im[3]}, {"Y0", im[4]}, {"Z0", im[5]},
+                   {"sigma", {{"omega", angle_sigma(0)}, {"phi", angle_sigma(1)}, {"kappa", angle_sigma(2)},
+                              {"X0", Sigma(im, 3)}, {"Y0", Sigma(im, 4)}, {"Z0", Sigma(im, 5)}}},
+                   {"sigma_rotation", {Deg(Sigma(im, 0)), Deg(Sigma(im, 1)), Deg(Sigma(im, 2))}}};
+        if (!separable) {
+          ji["gimbal_lock"] = true;
+          warnings.push_back("image " + bs.images[i].id + ": phi = " + std::to_string(Deg(im[1])) +
+                             " deg (gimbal lock of omega, phi, kappa): the sigma of omega and kappa is not separable, "
+                             "only omega " + (im[1] > 0 ? "+" : "-") +
+                             " kappa is defined; sigma_rotation gives the rotation's sigma about the camera axes");
+        }
+        jb["images"].push_back(ji);
       }
     }
     doc["blocks"].push_back(jb);
   }
   // Self-calibration (optional field): all ten camera values, the estimated names, their sigma and
   // correlation matrix; pairs with |rho| > 0.9 also go to "warnings".
-  std::vector<std::string> warnings = p.warnings;
   if (!p.camera_estimate.empty()) {
     const CameraEstimate est = CameraSolution();
     json cam;

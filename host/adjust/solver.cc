@@ -7,6 +7,7 @@
 #include <glog/logging.h>
 
 #include "adjustment.h"
+#include "free_image_rotation.h"
 #include "statistics.h"
 
 namespace cib::adjust {
@@ -123,14 +124,18 @@ SolveReport Adjustment::RunSchurLm(int max_iterations) {
       }
       snapshot();
       double step2 = 0.0, x2 = 0.0;
-      for (const ParamBlock& pb : params_)
+      for (const ParamBlock& pb : params_) {
+        double delta[6] = {0, 0, 0, 0, 0, 0};
         for (int l = 0; l < pb.size; ++l) {
           if (pb.col[l] < 0) continue;
           const double d = pb.eliminated ? dx2[pb.elim_index](pb.col[l]) : dx1(pb.col[l]);
           step2 += d * d;
           x2 += pb.data[l] * pb.data[l];
-          pb.data[l] += d;
+          if (pb.local_rotation) delta[l] = d;
+          else pb.data[l] += d;
         }
+        if (pb.local_rotation) FreeImagePlus(pb.data, delta, pb.data);
+      }
       double new_cost;
       if (cost_now(&new_cost) && new_cost <= cost) {
         accepted = true;

@@ -1,5 +1,7 @@
 #include "statistics.h"
 
+#include "free_image_rotation.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -354,6 +356,24 @@ Eigen::MatrixXd Adjustment::ReducedCovariance(const std::vector<std::pair<const 
     for (int j = 0; j < n; ++j)
       if (cols[i] >= 0 && cols[j] >= 0) c(i, j) = s2 * stats_.q_reduced(cols[i], cols[j]);
   return c;
+}
+
+bool Adjustment::FreeImageOpkCovariance(int b, int i, Eigen::Matrix3d* cov) const {
+  const double* im = images_[image_offset_[b] + i].data();
+  const Eigen::Matrix3d q = ReducedCovariance({{im, 0}, {im, 1}, {im, 2}});  // of the increment
+  const Eigen::Matrix3d m = FreeRotationTangent(im[0], im[1], im[2]);   // d increment / d(omega, phi, kappa)
+  cov->setZero();
+  // phi's axis is orthogonal to omega's and kappa's: phi's change is its component of the increment,
+  // defined at any attitude. The linearisation of omega and kappa fails within a few sigma of the pole.
+  const Eigen::Vector3d axis = m.col(1).normalized();
+  const double var_phi = axis.dot(q * axis);
+  if (std::abs(std::cos(im[1])) < std::max(kGimbalLockCos, 3.0 * std::sqrt(std::max(var_phi, 0.0)))) {
+    (*cov)(1, 1) = var_phi;
+    return false;
+  }
+  const Eigen::Matrix3d minv = m.inverse();
+  *cov = minv * q * minv.transpose();
+  return true;
 }
 
 Eigen::Matrix<double, 4, 6> Adjustment::MeanCorrelations(int block) const {

@@ -165,6 +165,78 @@ TEST(FreeBlocks, AloneNeedControlPoints) {
   }
 }
 
+// Every image of the thesis scene as a free image, 18 deg steps: I-05 (alpha = 90) has phi = 90 and
+// II-05 phi = -90 (gimbal lock of omega, phi, kappa). The engine solves for rotation increments, so
+// the adjustment works at any attitude; the result says where omega and kappa are not separable.
+TEST(FreeBlocks, GimbalLockAttitudeAdjusts) {
+  HeikkinenScenario s = Small();
+  s.images_per_block = 20;
+  s.points = 80;
+  s.noise_px = 0.1;
+  HeikkinenTruth truth;
+  Project p = SmallProject(s, &truth, 2);
+  std::vector<Pose<double>> truth_poses;
+  for (size_t b = 0; b < p.blocks.size(); ++b) {
+    BlockSpec& bs = p.blocks[b];
+    bs.circular = false;
+    for (size_t i = 0; i < bs.images.size(); ++i) {
+      const std::array<double, 4>& bl = truth.blocks[b];
+      const Pose<double> pose = CircularPose(bl[0], bl[1], bl[2], bl[3], 0.0, truth.alpha_rad[b][i], 0.0, 0.0);
+      truth_poses.push_back(pose);
+      double om, ph, ka;
+      OpkFromRotation(pose.cam_from_object, &om, &ph, &ka);
+      ImageSpec& im = bs.images[i];
+      // Start off by a little (the locked images too: their omega, kappa are one rotation).
+      im.omega_deg = RadToDeg(om) + 0.2;
+      im.phi_deg = RadToDeg(ph) - 0.1;
+      im.kappa_deg = RadToDeg(ka) + 0.1;
+      im.x0_m = pose.center[0] + 0.003;
+      im.y0_m = pose.center[1] - 0.002;
+      im.z0_m = pose.center[2];
+    }
+  }
+  ASSERT_NEAR(p.blocks[0].images[5].phi_deg, 90.0 - 0.1, 1e-9);
+  for (int k : {0, 10, 20}) {  // datum: three control points (1 cm) and the scale distance
+    p.points[k].control = true;
+    for (double& v : p.points[k].sigma_m) v = 0.01;
+  }
+  Adjustment adj(std::move(p));
+  const SolveReport rep = adj.Solve();
+  ASSERT_TRUE(rep.converged) << rep.message;
+  EXPECT_GT(adj.statistics().sigma0, 0.8);
+  EXPECT_LT(adj.statistics().sigma0, 1.2);
+  // Rotations and centres near the truth (0.1 px noise, datum from 1 cm control points).
+  int n = 0;
+  for (int b = 0; b < 2; ++b)
+    for (int i = 0; i < 20; ++i, ++n) {
+      const Pose<double> got = adj.ImagePose(b, i);
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(got.cam_from_object.m[r][c], truth_poses[n].cam_from_object.m[r][c], 1e-3);
+        EXPECT_NEAR(got.center[r], truth_poses[n].center[r], 0.02);
+      }
+    }
+  // The locked image's phi ends within a few sigma of 90 deg: omega and kappa have no sigma there.
+  const nlohmann::json j = nlohmann::json::parse(adj.ResultJson(rep));
+  const nlohmann::json& locked = j["blocks"][0]["images"][5];
+  EXPECT_TRUE(locked.value("gimbal_lock", false));
+  EXPECT_TRUE(locked["sigma"]["omega"].is_null());
+  EXPECT_TRUE(locked["sigma"]["kappa"].is_null());
+  ASSERT_TRUE(locked["sigma"]["phi"].is_number());
+  EXPECT_GT(locked["sigma"]["phi"].get<double>(), 0.0);
+  EXPECT_EQ(locked["sigma_rotation"].size(), 3u);
+  bool warned = false;
+  for (const auto& w : j["warnings"]) warned |= w.get<std::string>().find("I-05") != std::string::npos;
+  EXPECT_TRUE(warned);
+  // An image away from the lock: omega, phi, kappa sigmas propagated from the increment, all finite.
+  const nlohmann::json& plain = j["blocks"][0]["images"][2];
+  EXPECT_FALSE(plain.value("gimbal_lock", false));
+  for (const char* k : {"omega", "phi", "kappa"}) {
+    ASSERT_TRUE(plain["sigma"][k].is_number()) << k;
+    EXPECT_GT(plain["sigma"][k].get<double>(), 0.0);
+    EXPECT_LT(plain["sigma"][k].get<double>(), 0.5);
+  }
+}
+
 TEST(Staged, PoorStartStillConverges) {
   HeikkinenScenario s = Small();
   s.noise_px = 0.1;

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "free_analytic_cost.h"
 #include "residuals.h"
 
 namespace cib::adjust {
@@ -189,6 +190,96 @@ TEST(JacobianAnalytic, MatchesAutodiff) {
     for (int b = 0; b < 4; ++b)
       for (int k = 0; k < 2 * sizes[b]; ++k) EXPECT_NEAR(ja[b][k], jb[b][k], 1e-9 * (1 + std::abs(ja[b][k]))) << b << " " << k;
   }
+}
+
+}  // namespace
+}  // namespace cib::adjust
+
+namespace cib::adjust {
+namespace {
+
+// Free images are solved for a rotation increment about the camera axes (free_image_rotation.h): the
+// analytic cost, the autodiff functor and numeric differentiation through FreeImagePlus agree.
+TEST(FreeAnalyticCost, MatchesAutodiffAndNumericThroughTheManifold) {
+  for (const double phi : {0.3, kPi / 2.0, -kPi / 2.0 + 1e-9, 2.8}) {
+    const double pose6[6] = {0.2, phi, -0.4, 0.5, -0.3, 8.0};
+    // A point in front of the camera: C + R^T (1, -0.5, -6).
+    const Pose<double> pose = FreePose(pose6[0], pose6[1], pose6[2], pose6[3], pose6[4], pose6[5]);
+    double point[3];
+    for (int j = 0; j < 3; ++j)
+      point[j] = pose6[3 + j] + pose.cam_from_object.m[0][j] * 1.0 - pose.cam_from_object.m[1][j] * 0.5 -
+                 pose.cam_from_object.m[2][j] * 6.0;
+    FreeObservationAnalyticCost analytic(10.0, -20.0, 1400.0, 0.5);
+    std::unique_ptr<ceres::CostFunction> autodiff(FreeObservationCost<>::Create(10.0, -20.0, 1400.0, 0.5));
+    const double* params[2] = {pose6, point};
+    double ja[2][12], jb[2][12], ra[2], rb[2];
+    double* pa[2] = {ja[0], ja[1]};
+    double* pb[2] = {jb[0], jb[1]};
+    ASSERT_TRUE(analytic.Evaluate(params, ra, pa));
+    ASSERT_TRUE(autodiff->Evaluate(params, rb, pb));
+    for (int r = 0; r < 2; ++r) EXPECT_NEAR(ra[r], rb[r], 1e-9);
+    for (int k = 0; k < 12; ++k) EXPECT_NEAR(ja[0][k], jb[0][k], 1e-7 * (1.0 + std::abs(jb[0][k]))) << phi;
+    for (int k = 0; k < 6; ++k) EXPECT_NEAR(ja[1][k], jb[1][k], 1e-7 * (1.0 + std::abs(jb[1][k]))) << phi;
+    // Numeric: e(x (+) h e_k) - e(x (+) -h e_k) over 2h, the step applied by the manifold.
+    for (int k = 0; k < 6; ++k) {
+      const double h = 1e-6;
+      double delta[6] = {0, 0, 0, 0, 0, 0}, xp[6], xm[6], rp[2], rm[2];
+      delta[k] = h;
+      FreeImagePlus(pose6, delta, xp);
+      delta[k] = -h;
+      FreeImagePlus(pose6, delta, xm);
+      const double* pp[2] = {xp, point};
+      const double* pm[2] = {xm, point};
+      ASSERT_TRUE(analytic.Evaluate(pp, rp, nullptr));
+      ASSERT_TRUE(analytic.Evaluate(pm, rm, nullptr));
+      for (int r = 0; r < 2; ++r)
+        EXPECT_NEAR(ja[0][r * 6 + k], (rp[r] - rm[r]) / (2 * h), 1e-5 * (1.0 + std::abs(ja[0][r * 6 + k])))
+            << "phi " << phi << " coordinate " << k;
+    }
+  }
+}
+
+TEST(FreeImageRotation, PlusKeepsTheBranchAndMinusInvertsIt) {
+  // phi beyond 90 deg (a camera turned round, phi = 180 + alpha) stays on its branch.
+  const double x[6] = {0.1, kPi + 0.3, -0.2, 1.0, 2.0, 3.0};
+  const double delta[6] = {1e-3, -2e-3, 5e-4, 0.1, 0.0, -0.1};
+  double y[6];
+  FreeImagePlus(x, delta, y);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(y[k], x[k], 0.01) << k;
+  // Same rotation as exp([delta]x) R(x).
+  const Mat3<double> want = Multiply(RotationExp(delta), RotationOpk(x[0], x[1], x[2]));
+  const Mat3<double> got = RotationOpk(y[0], y[1], y[2]);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(got.m[i][j], want.m[i][j], 1e-12);
+  FreeImageManifold m;
+  double back[6];
+  ASSERT_TRUE(m.Minus(y, x, back));
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(back[k], delta[k], 1e-12) << k;
+  // At the gimbal lock (phi = 90 deg) a step keeps kappa's value and moves omega + kappa.
+  const double lock[6] = {0.2, kPi / 2.0, -0.4, 0, 0, 0};
+  const double turn[6] = {0, 0, 1e-3, 0, 0, 0};  // about the camera's optical axis
+  FreeImagePlus(lock, turn, y);
+  const Mat3<double> w2 = Multiply(RotationExp(turn), RotationOpk(lock[0], lock[1], lock[2]));
+  const Mat3<double> g2 = RotationOpk(y[0], y[1], y[2]);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(g2.m[i][j], w2.m[i][j], 1e-12);
+}
+
+TEST(FreeImageRotation, TangentIsTheInverseOfTheAngleDerivative) {
+  // d(omega, phi, kappa)/d delta by numeric differentiation of the conversion equals M^-1.
+  const double x[6] = {0.4, -0.7, 1.1, 0, 0, 0};
+  const Eigen::Matrix3d minv = FreeRotationTangent(x[0], x[1], x[2]).inverse();
+  for (int k = 0; k < 3; ++k) {
+    const double h = 1e-7;
+    double d[6] = {0, 0, 0, 0, 0, 0}, yp[6], ym[6];
+    d[k] = h;
+    FreeImagePlus(x, d, yp);
+    d[k] = -h;
+    FreeImagePlus(x, d, ym);
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(minv(a, k), (yp[a] - ym[a]) / (2 * h), 1e-6) << a << " " << k;
+  }
+  EXPECT_NEAR(std::abs(FreeRotationTangent(0.3, kPi / 2.0, 0.2).determinant()), 0.0, 1e-12);
+  EXPECT_NEAR(std::abs(FreeRotationTangent(0.3, 0.5, 0.2).determinant()), std::cos(0.5), 1e-12);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "circular_analytic_cost.h"
+#include "free_image_rotation.h"
 #include "observation_costs.h"
 #include "residuals.h"
 #include "self_calibrated_cost.h"
@@ -54,8 +55,10 @@ std::vector<std::string> AllTen() {
 }
 
 // Numeric central difference of every Jacobian column of a cost function; step per block coordinate.
+// Block free_pose (if >= 0) is a free image: its steps go through FreeImagePlus (rotation increment).
 void ExpectJacobianMatchesNumeric(const ceres::CostFunction& cost, std::vector<std::vector<double>> params,
-                                  const std::vector<std::vector<double>>& steps, double rel_tol) {
+                                  const std::vector<std::vector<double>>& steps, double rel_tol,
+                                  int free_pose = -1) {
   const int nb = static_cast<int>(params.size());
   std::vector<const double*> ptrs(nb);
   for (int b = 0; b < nb; ++b) ptrs[b] = params[b].data();
@@ -69,13 +72,20 @@ void ExpectJacobianMatchesNumeric(const ceres::CostFunction& cost, std::vector<s
   ASSERT_TRUE(cost.Evaluate(ptrs.data(), res, jptr.data()));
   for (int b = 0; b < nb; ++b)
     for (size_t k = 0; k < params[b].size(); ++k) {
-      const double x0 = params[b][k], h = steps[b][k];
+      const std::vector<double> x0 = params[b];
+      const double h = steps[b][k];
       double rp[2], rm[2];
-      params[b][k] = x0 + h;
-      ASSERT_TRUE(cost.Evaluate(ptrs.data(), rp, nullptr));
-      params[b][k] = x0 - h;
-      ASSERT_TRUE(cost.Evaluate(ptrs.data(), rm, nullptr));
-      params[b][k] = x0;
+      for (const double sign : {1.0, -1.0}) {
+        if (b == free_pose) {
+          double delta[6] = {0, 0, 0, 0, 0, 0};
+          delta[k] = sign * h;
+          FreeImagePlus(x0.data(), delta, params[b].data());
+        } else {
+          params[b][k] = x0[k] + sign * h;
+        }
+        ASSERT_TRUE(cost.Evaluate(ptrs.data(), sign > 0 ? rp : rm, nullptr));
+        params[b] = x0;
+      }
       for (int r = 0; r < 2; ++r) {
         const double numeric = (rp[r] - rm[r]) / (2.0 * h);
         const double analytic = jac[b][r * params[b].size() + k];
@@ -114,7 +124,7 @@ TEST(SelfCalibratedCost, FreeJacobianMatchesNumeric) {
   const std::vector<std::vector<double>> params = {{0.1, -0.2, 0.3, 0.5, -0.2, 8.0}, {-1.0, 0.5, -1.0}, intr};
   const std::vector<std::vector<double>> steps = {
       {1e-6, 1e-6, 1e-6, 1e-5, 1e-5, 1e-5}, {1e-5, 1e-5, 1e-5}, CameraSteps()};
-  ExpectJacobianMatchesNumeric(cost, params, steps, 1e-6);
+  ExpectJacobianMatchesNumeric(cost, params, steps, 1e-6, 0);
 }
 
 // A valid project whose camera lists `estimate`.

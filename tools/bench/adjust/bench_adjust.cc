@@ -85,11 +85,8 @@ Project AsFreeBlocks(const Project& p) {
     f.blocks[b].circular = false;
     for (size_t i = 0; i < f.blocks[b].images.size(); ++i) {
       const Pose<double> pose = init.ImagePose(static_cast<int>(b), static_cast<int>(i));
-      // Recover omega, phi, kappa from R (eq. 16): r20 = sin(phi), r21 = -sin(omega) cos(phi), r10 = -cos(phi) sin(kappa).
-      const auto& r = pose.cam_from_object.m;
-      const double phi = std::asin(std::max(-1.0, std::min(1.0, r[2][0])));
-      const double omega = std::atan2(-r[2][1], r[2][2]);
-      const double kappa = std::atan2(-r[1][0], r[0][0]);
+      double omega, phi, kappa;
+      OpkFromRotation(pose.cam_from_object, &omega, &phi, &kappa);
       ImageSpec& im = f.blocks[b].images[i];
       im.omega_deg = RadToDeg(omega);
       im.phi_deg = RadToDeg(phi);
