@@ -1,5 +1,5 @@
 // Speed and precision of one adjustment, for the comparison with pycolmap (docs/benchmarks.md).
-//   bench_adjust PROJECT.json TRUTH.json [--repeat N]
+//   bench_adjust PROJECT.json TRUTH.json [--repeat N] [--no-free] [--minimizer auto|ceres|schur]
 // Prints one JSON object: timings of the circular adjustment (solve only; solve with the rank check and
 // all statistics), the same observations as free blocks, and the RMS point error of each after a
 // similarity transform to the truth (Umeyama).
@@ -37,6 +37,8 @@ double RmsAfterSimilarity(Adjustment& adj, const json& truth) {
   return std::sqrt((moved - dst).squaredNorm() / (3.0 * pts.size()));
 }
 
+AdjustOptions::Minimizer g_minimizer = AdjustOptions::Minimizer::kAuto;  // --minimizer
+
 json Run(const Project& project, const json& truth, int repeat) {
   json out;
   double best_solve = 1e30, best_total = 1e30;
@@ -47,14 +49,17 @@ json Run(const Project& project, const json& truth, int repeat) {
       AdjustOptions o;
       o.statistics = false;
       o.numeric_rank_check = false;
+      o.minimizer = g_minimizer;
       const double t0 = Now();
       Adjustment adj(project, o);
       rep = adj.Solve();
       best_solve = std::min(best_solve, Now() - t0);
     }
     {  // Everything: datum/rank check, solve, covariances, redundancy numbers, w, reliability.
+      AdjustOptions o;
+      o.minimizer = g_minimizer;
       const double t0 = Now();
-      Adjustment adj(project);
+      Adjustment adj(project, o);
       rep = adj.Solve();
       best_total = std::min(best_total, Now() - t0);
       sigma0 = adj.statistics().sigma0;
@@ -137,7 +142,7 @@ int Plot(const std::string& in_path, const std::string& out_path) {
 int main(int argc, char** argv) {
   if (argc == 4 && std::string(argv[1]) == "--plot") return Plot(argv[2], argv[3]);
   if (argc < 3) {
-    std::cerr << "usage: bench_adjust PROJECT.json TRUTH.json [--repeat N] [--no-free]\n";
+    std::cerr << "usage: bench_adjust PROJECT.json TRUTH.json [--repeat N] [--no-free] [--minimizer auto|ceres|schur]\n";
     return 2;
   }
   int repeat = 3;
@@ -145,6 +150,15 @@ int main(int argc, char** argv) {
   for (int i = 3; i < argc; ++i) {
     if (std::string(argv[i]) == "--repeat" && i + 1 < argc) repeat = std::stoi(argv[++i]);
     if (std::string(argv[i]) == "--no-free") free_blocks = false;
+    if (std::string(argv[i]) == "--minimizer" && i + 1 < argc) {
+      const std::string m = argv[++i];
+      if (m == "ceres") g_minimizer = AdjustOptions::Minimizer::kCeres;
+      else if (m == "schur") g_minimizer = AdjustOptions::Minimizer::kSchurLm;
+      else if (m != "auto") {
+        std::cerr << "bench_adjust: --minimizer: must be auto, ceres or schur\n";
+        return 2;
+      }
+    }
   }
   try {
     const Project project = LoadProject(argv[1]);
