@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -94,21 +95,24 @@ cv::Mat RenderPlumbImage(const CameraIntrinsics& camera, const std::vector<Plumb
         if (std::abs(t) < half_w + 2.0 && s > l.s_min_px - 2.0 && s < l.s_max_px + 2.0) near = true;
       }
       if (!near) continue;
-      int hits = 0;
+      // Each sub-sample stands for a square of 1/kSub px: its share of the band is a linear ramp
+      // across the band's edge (exact for an edge parallel to a side of the square), which keeps
+      // the discretisation error of a line's centre far below the centroid noise.
+      double cover = 0.0;
       for (int i = 0; i < kSub; ++i)
         for (int k = 0; k < kSub; ++k) {
           const double us = u - 0.5 + (k + 0.5) / kSub, vs = v - 0.5 + (i + 0.5) / kSub;
           adjust::CorrectObservation(dist, us - camera.cx, camera.cy - vs, &xc, &yc);
+          double best = 0.0;
           for (const auto& l : lines) {
             double t, s;
             LineCoordinates(l, xc, yc, &t, &s);
-            if (std::abs(t) < half_w && s >= l.s_min_px && s <= l.s_max_px) {
-              ++hits;
-              break;
-            }
+            if (s < l.s_min_px || s > l.s_max_px) continue;
+            best = std::max(best, std::clamp(0.5 + (half_w - std::abs(t)) * kSub, 0.0, 1.0));
           }
+          cover += best;
         }
-      row[u] = static_cast<float>(hits) / (kSub * kSub);
+      row[u] = static_cast<float>(cover / (kSub * kSub));
     }
   }
   const double bg = options.dark_lines ? options.background_grey : options.line_grey;

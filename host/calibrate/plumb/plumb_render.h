@@ -5,10 +5,11 @@
 // plumb line is described directly in corrected image coordinates: x cos(alpha) + y sin(alpha) = d
 // (eq. 42; pixels, principal-point centred, y up). A pixel is painted by correcting its observed
 // coordinates (CorrectObservation of adjust/camera_model.h, the model the adjustment uses) and
-// measuring the distance to each line, on a 4x4 sample grid per pixel near a line. Then Gaussian
-// blur (defocus), Gaussian sensor noise and 8-bit quantisation. Each image holds lines of one
-// direction (the plumb lines hang vertically); the camera is rolled between images (90 deg steps,
-// as in the thesis) so that the lines run both ways over the frame.
+// measuring the distance to each line, on a 4x4 sample grid per pixel near a line (each sample
+// antialiased by a linear ramp across the line's edge). Then Gaussian blur (defocus), Gaussian
+// sensor noise and 8-bit quantisation. Each image holds lines of one direction (the plumb lines
+// hang vertically); the camera is rolled between images (90 deg steps, as in the thesis) so that
+// the lines run both ways over the frame.
 #ifndef CIB_CALIBRATE_PLUMB_PLUMB_RENDER_H
 #define CIB_CALIBRATE_PLUMB_PLUMB_RENDER_H
 

@@ -22,7 +22,11 @@ TEST(PlumbAlternate, ConvergesToTheTruthFromAWrongPrincipalPoint) {
   const auto lines = AllLines(s.images);
 
   // Field: c, cx, cy with sigma 0.3 px; its principal point moves with the decentring error.
-  const double gain = 0.5 / std::abs(truth.k1);  // px per unit of p
+  // px per unit of p. A principal point shift d moves the plumb lines' p by about k1 d, so the loop
+  // gain is about 0.2 and the fixed point's errors are those of the plumb lines amplified by at
+  // most 1 / (1 - 0.2): the tolerance below is 3 / 0.8 sigma.
+  const double gain = 0.2 / std::abs(truth.k1);
+  const double k = 3.0 / 0.8;
   int calls = 0;
   FieldCalibration field = [&](const adjust::CameraIntrinsics& cam) {
     ++calls;
@@ -46,14 +50,14 @@ TEST(PlumbAlternate, ConvergesToTheTruthFromAWrongPrincipalPoint) {
   // is the truth up to the plumb lines' own error of p (amplified by the field's gain).
   EXPECT_NEAR(r.camera.cx, truth.cx - gain * (r.camera.p1 - truth.p1), 0.03);
   EXPECT_NEAR(r.camera.cy, truth.cy + gain * (r.camera.p2 - truth.p2), 0.03);
-  EXPECT_LT(std::abs(r.camera.cx - truth.cx), gain * 3 * r.plumb.sigma.at("p1"));
-  EXPECT_LT(std::abs(r.camera.cy - truth.cy), gain * 3 * r.plumb.sigma.at("p2"));
+  EXPECT_LT(std::abs(r.camera.cx - truth.cx), gain * k * r.plumb.sigma.at("p1"));
+  EXPECT_LT(std::abs(r.camera.cy - truth.cy), gain * k * r.plumb.sigma.at("p2"));
   // Started 6 and 4 px off.
-  EXPECT_LT(std::abs(r.camera.cx - truth.cx), 2.5);
-  EXPECT_LT(std::abs(r.camera.cy - truth.cy), 2.5);
-  EXPECT_LT(std::abs(r.camera.k1 - truth.k1), 3 * r.plumb.sigma.at("k1"));
-  EXPECT_LT(std::abs(r.camera.p1 - truth.p1), 3 * r.plumb.sigma.at("p1"));
-  EXPECT_LT(std::abs(r.camera.p2 - truth.p2), 3 * r.plumb.sigma.at("p2"));
+  EXPECT_LT(std::abs(r.camera.cx - truth.cx), 1.0);
+  EXPECT_LT(std::abs(r.camera.cy - truth.cy), 1.0);
+  EXPECT_LT(std::abs(r.camera.k1 - truth.k1), k * r.plumb.sigma.at("k1"));
+  EXPECT_LT(std::abs(r.camera.p1 - truth.p1), k * r.plumb.sigma.at("p1"));
+  EXPECT_LT(std::abs(r.camera.p2 - truth.p2), k * r.plumb.sigma.at("p2"));
   // The first plumb solution, with the wrong principal point, was off: the alternation mattered.
   const PlumbSolution first = AdjustPlumbLines(start, lines, PlumbAdjustOptions());
   EXPECT_GT(std::abs(first.camera.p1 - truth.p1), 3 * first.sigma.at("p1"));
