@@ -103,11 +103,27 @@ double EstimateNoise(const cv::Mat& grey) {
   d.reserve(static_cast<size_t>(grey.rows) * grey.cols / 4 + 1);
   for (int v = 0; v < grey.rows; v += 2) {
     const uchar* p = grey.ptr<uchar>(v);
-    for (int u = 0; u + 1 < grey.cols; u += 2) d.push_back(std::abs(double(p[u + 1]) - double(p[u])));
+    for (int u = 0; u + 1 < grey.cols; u += 2) d.push_back(double(p[u + 1]) - double(p[u]));
   }
-  // MAD of the difference of two pixels, sqrt(2) sigma; quantisation keeps it at least 1/sqrt(12).
-  const double s = 1.4826 * Median(d) / std::sqrt(2.0);
-  return std::max(s, 0.3);
+  // The difference of two pixels has sigma sqrt(2) sigma_n. Start from its MAD (coarse: the grey
+  // levels are integers), then the RMS of the differences within 3.5 sigma (lines and edges are
+  // outliers), corrected for the truncation (variance factor 0.99389 at 3.5 sigma).
+  std::vector<double> a(d.size());
+  for (size_t i = 0; i < d.size(); ++i) a[i] = std::abs(d[i]);
+  double s = std::max(1.4826 * Median(a), 0.5);
+  for (int it = 0; it < 4; ++it) {
+    double sum2 = 0;
+    size_t n = 0;
+    for (double x : d)
+      if (std::abs(x) < 3.5 * s) {
+        sum2 += x * x;
+        ++n;
+      }
+    if (n == 0) break;
+    s = std::sqrt(sum2 / n / 0.99389);
+  }
+  // Quantisation keeps it at least 1/sqrt(12).
+  return std::max(s / std::sqrt(2.0), 0.3);
 }
 
 ImageLines MeasurePlumbImage(const cv::Mat& grey_in, const std::string& name, int image_index,

@@ -65,7 +65,7 @@ struct ImageLines {
   std::vector<std::string> warnings;  // e.g. components that are not thin lines
 };
 
-// Image noise sigma (grey levels) from the median absolute difference of horizontal neighbours.
+// Image noise sigma (grey levels) from the differences of horizontal neighbours (robust RMS).
 double EstimateNoise(const cv::Mat& grey);
 // Detects and measures the lines of one 8-bit grey image.
 ImageLines MeasurePlumbImage(const cv::Mat& grey, const std::string& name, int image_index,

@@ -49,12 +49,14 @@ TEST(PlumbAdjust, RecoversBarrelDistortionAndDecentring) {
   EXPECT_EQ(sol.camera.k3, 0.0);
 }
 
-TEST(PlumbAdjust, RecoversPincushionWithBrightLines) {
+TEST(PlumbAdjust, RecoversPincushionWithBrightLinesAffinityAndSkew) {
   PlumbRenderOptions o;
   o.seed = 4;
   o.dark_lines = false;
   o.rolls_deg = {0, 90, 180, 270};
-  const auto truth = testing::Pincushion();
+  auto truth = testing::Pincushion();
+  truth.a = 1.003;  // held at these values, as the field would give them
+  truth.b = -0.002;
   const auto s = RenderAndMeasure(truth, o);
   ExpectRecovered(truth, AdjustPlumbLines(WithoutDistortion(truth), AllLines(s.images), PlumbAdjustOptions()));
 }

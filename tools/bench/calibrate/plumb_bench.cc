@@ -108,13 +108,17 @@ int main(int argc, char** argv) {
     cases.push_back(p);
     Case d{"strong decentring, noise 4 grey, blur 1.2 px", DefaultPlumbCamera(), PlumbRenderOptions()};
     d.camera.k1 = -1.0e-8;
-    d.camera.k2 = 0.0;
     d.camera.k2 = 1.0e-15;
     d.camera.p1 = 2.5e-6;
     d.camera.p2 = -2.0e-6;
     d.render.noise_grey = 4.0;
     d.render.blur_px = 1.2;
     cases.push_back(d);
+    Case a{"barrel + decentring with affinity a = 1.003 and skew b = -0.002 (held at the truth)",
+           DefaultPlumbCamera(), PlumbRenderOptions()};
+    a.camera.a = 1.003;
+    a.camera.b = -0.002;
+    cases.push_back(a);
   }
   std::printf("Seeds per case: %d. Each session: %zu images x %d lines, 1280 x 1024 px; start from zero distortion;\n"
               "c, cx, cy, a, b held at the truth.\n\n",
