@@ -52,6 +52,11 @@ double* CameraField(CameraIntrinsics& cam, int i) {
 void CheckData(const CameraIntrinsics& camera, const std::vector<MeasuredLine>& lines, const PlumbAdjustOptions& o,
                double r0, double* coverage) {
   const int n = static_cast<int>(lines.size());
+  for (const auto& l : lines) {
+    if (l.points.size() < 3) throw std::invalid_argument(l.Describe() + ": fewer than 3 points");
+    for (const auto& p : l.points)
+      if (!(p.sigma_px > 0.0)) throw std::invalid_argument(l.Describe() + ": a point's sigma must be > 0");
+  }
   if (n < o.min_lines)
     throw PlumbDataError("only " + std::to_string(n) + " straight line(s) were found (at least " +
                          std::to_string(o.min_lines) +

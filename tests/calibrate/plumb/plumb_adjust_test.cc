@@ -156,3 +156,19 @@ TEST(PlumbAdjust, RejectsParametersItCannotSolve) {
 
 }  // namespace
 }  // namespace cib::calibrate::plumb
+
+namespace cib::calibrate::plumb {
+namespace {
+
+TEST(PlumbAdjust, RejectsLinesWithoutPointsOrSigma) {
+  MeasuredLine l;
+  l.image = "x.png";
+  l.points = {{10, 10, 0.1}, {10, 20, 0.1}};
+  auto cam = testing::Barrel();
+  EXPECT_THROW(AdjustPlumbLines(cam, std::vector<MeasuredLine>(8, l), PlumbAdjustOptions()), std::invalid_argument);
+  l.points.push_back({10, 30, 0.0});
+  EXPECT_THROW(AdjustPlumbLines(cam, std::vector<MeasuredLine>(8, l), PlumbAdjustOptions()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace cib::calibrate::plumb
