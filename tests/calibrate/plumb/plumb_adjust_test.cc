@@ -49,12 +49,14 @@ TEST(PlumbAdjust, RecoversBarrelDistortionAndDecentring) {
   EXPECT_EQ(sol.camera.k3, 0.0);
 }
 
-TEST(PlumbAdjust, RecoversPincushionWithBrightLines) {
+TEST(PlumbAdjust, RecoversPincushionWithBrightLinesAffinityAndSkew) {
   PlumbRenderOptions o;
   o.seed = 4;
   o.dark_lines = false;
   o.rolls_deg = {0, 90, 180, 270};
-  const auto truth = testing::Pincushion();
+  auto truth = testing::Pincushion();
+  truth.a = 1.003;  // held at these values, as the field would give them
+  truth.b = -0.002;
   const auto s = RenderAndMeasure(truth, o);
   ExpectRecovered(truth, AdjustPlumbLines(WithoutDistortion(truth), AllLines(s.images), PlumbAdjustOptions()));
 }
@@ -150,6 +152,22 @@ TEST(PlumbAdjust, RejectsParametersItCannotSolve) {
   PlumbAdjustOptions o;
   o.estimate = {"k1", "cx"};
   EXPECT_NE(o.Check().find("cannot determine c, cx, cy"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cib::calibrate::plumb
+
+namespace cib::calibrate::plumb {
+namespace {
+
+TEST(PlumbAdjust, RejectsLinesWithoutPointsOrSigma) {
+  MeasuredLine l;
+  l.image = "x.png";
+  l.points = {{10, 10, 0.1}, {10, 20, 0.1}};
+  auto cam = testing::Barrel();
+  EXPECT_THROW(AdjustPlumbLines(cam, std::vector<MeasuredLine>(8, l), PlumbAdjustOptions()), std::invalid_argument);
+  l.points.push_back({10, 30, 0.0});
+  EXPECT_THROW(AdjustPlumbLines(cam, std::vector<MeasuredLine>(8, l), PlumbAdjustOptions()), std::invalid_argument);
 }
 
 }  // namespace
