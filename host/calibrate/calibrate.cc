@@ -111,17 +111,8 @@ CalibrationRun Calibrate(const CalibrationFolder& f, const CalibrateOptions& o) 
   // The project: one free block of all images, self-calibrating.
   adjust::Project p;
   p.camera = initial;
-  for (const std::string& n : EngineCameraParameters())
-    if (std::find(o.fix.begin(), o.fix.end(), n) == o.fix.end()) p.camera_estimate.push_back(n);
-  std::vector<std::string> held;
   for (const std::string& n : CameraParameterNames())
-    if (std::find(EngineCameraParameters().begin(), EngineCameraParameters().end(), n) == EngineCameraParameters().end())
-      held.push_back(n);
-  if (!held.empty()) {
-    std::string list;
-    for (const std::string& n : held) list += (list.empty() ? "" : ", ") + n;
-    run.warnings.push_back("the adjustment engine cannot estimate " + list + ": held at the initial values");
-  }
+    if (std::find(o.fix.begin(), o.fix.end(), n) == o.fix.end()) p.camera_estimate.push_back(n);
   p.sigma_px = o.sigma_px;
   adjust::BlockSpec block;
   block.id = "F";
@@ -129,7 +120,9 @@ CalibrationRun Calibrate(const CalibrationFolder& f, const CalibrateOptions& o) 
   for (size_t v = 0; v < views.size(); ++v) {
     adjust::ImageSpec im;
     im.id = views[v].image;
-    render::RotationToOpkDeg(poses[v].cam_from_object, &im.omega_deg, &im.phi_deg, &im.kappa_deg);
+    adjust::OpkFromRotation(poses[v].cam_from_object, &im.omega_deg, &im.phi_deg, &im.kappa_deg);
+    im.omega_deg = adjust::RadToDeg(im.omega_deg), im.phi_deg = adjust::RadToDeg(im.phi_deg),
+    im.kappa_deg = adjust::RadToDeg(im.kappa_deg);
     im.x0_m = poses[v].center[0], im.y0_m = poses[v].center[1], im.z0_m = poses[v].center[2];
     block.images.push_back(im);
   }
@@ -169,7 +162,7 @@ CalibrationRun Calibrate(const CalibrationFolder& f, const CalibrateOptions& o) 
   adjust::Adjustment adj(p, ao);
   run.solve = adj.Solve();
   if (!run.solve.converged) throw CalibrationError("the adjustment did not converge: " + run.solve.message);
-  run.solution = ExtractCameraSolution(adj, initial, o.max_abs_rho);
+  run.solution = ExtractCameraSolution(adj, o.max_abs_rho);
 
   // Reprojection residuals in pixels with the adjusted camera, poses and points.
   double ss = 0;

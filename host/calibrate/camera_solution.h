@@ -15,14 +15,10 @@
 
 namespace cib::calibrate {
 
-// The camera parameters of the spec, in the order of the camera object.
+// The camera parameters of the spec in the engine's order (adjust::CameraParameterNames()), and
+// one of them by name (throws std::invalid_argument for an unknown name).
 const std::vector<std::string>& CameraParameterNames();
-double& CameraParameter(adjust::CameraIntrinsics& cam, const std::string& name);
 double CameraParameter(const adjust::CameraIntrinsics& cam, const std::string& name);
-
-// The subset of CameraParameterNames() the linked adjustment engine can self-calibrate (probed
-// through its project parser: a name it rejects in "estimate" is not supported).
-const std::vector<std::string>& EngineCameraParameters();
 
 struct CameraSolution {
   adjust::CameraIntrinsics camera;       // all ten (fixed ones at their initial values)
@@ -37,10 +33,9 @@ struct CameraSolution {
   nlohmann::json ToJson() const;         // camera.json (without the run's extras)
 };
 
-// Reads the camera out of a solved adjustment (statistics computed). `initial` supplies the values
-// of the parameters the engine held; correlations above max_abs_rho become warnings.
-CameraSolution ExtractCameraSolution(const adjust::Adjustment& adj, const adjust::CameraIntrinsics& initial,
-                                     double max_abs_rho = 0.9);
+// Reads the camera out of a solved adjustment (statistics computed: Adjustment::CameraSolution());
+// correlations above max_abs_rho become warnings with the advice to fix one of the pair.
+CameraSolution ExtractCameraSolution(const adjust::Adjustment& adj, double max_abs_rho = 0.9);
 
 }  // namespace cib::calibrate
 

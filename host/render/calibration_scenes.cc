@@ -76,8 +76,8 @@ class BoardPattern {
 
 json CameraPoseJson(const std::string& id, const Pose<double>& pose) {
   double o, p, k;
-  RotationToOpkDeg(pose.cam_from_object, &o, &p, &k);
-  return {{"id", id}, {"omega", o}, {"phi", p}, {"kappa", k}, {"X0", pose.center[0]}, {"Y0", pose.center[1]}, {"Z0", pose.center[2]}};
+  adjust::OpkFromRotation(pose.cam_from_object, &o, &p, &k);
+  return {{"id", id}, {"omega", adjust::RadToDeg(o)}, {"phi", adjust::RadToDeg(p)}, {"kappa", adjust::RadToDeg(k)}, {"X0", pose.center[0]}, {"Y0", pose.center[1]}, {"Z0", pose.center[2]}};
 }
 
 std::string ViewId(int k) {
@@ -208,14 +208,6 @@ Pose<double> LookAtPose(const double center[3], const double target[3], double r
     pose.center[k] = center[k];
   }
   return pose;
-}
-
-void RotationToOpkDeg(const Mat3<double>& r, double* omega_deg, double* phi_deg, double* kappa_deg) {
-  // Eq. (16): r31 = sin(phi), r32 = -sin(omega) cos(phi), r33 = cos(omega) cos(phi),
-  // r21 = -cos(phi) sin(kappa), r11 = cos(phi) cos(kappa).
-  *phi_deg = adjust::RadToDeg(std::asin(std::clamp(r.m[2][0], -1.0, 1.0)));
-  *omega_deg = adjust::RadToDeg(std::atan2(-r.m[2][1], r.m[2][2]));
-  *kappa_deg = adjust::RadToDeg(std::atan2(-r.m[1][0], r.m[0][0]));
 }
 
 Scene CalibrationFieldScene(const CameraIntrinsics& camera) {

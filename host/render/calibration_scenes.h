@@ -65,9 +65,8 @@ struct CalibrationPlan {
 adjust::CameraIntrinsics DefaultCalibrationCamera(bool barrel = true);
 
 // Pose of a camera at `center` looking at `target` with `roll_deg` about its axis (0: object Y up
-// in the image), and its omega, phi, kappa (deg) for a free block.
+// in the image).
 adjust::Pose<double> LookAtPose(const double center[3], const double target[3], double roll_deg);
-void RotationToOpkDeg(const adjust::Mat3<double>& r, double* omega_deg, double* phi_deg, double* kappa_deg);
 
 // The 3D test field: coded targets on a wall and on posts in front of it (m, facing +Z).
 Scene CalibrationFieldScene(const adjust::CameraIntrinsics& camera);
