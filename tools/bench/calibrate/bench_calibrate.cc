@@ -31,7 +31,9 @@ double DetectionRms(const std::string& dir, const calibrate::CalibrationRun& run
   int n = 0;
   for (const auto& v : run.views)
     for (size_t i = 0; i < v.points.size(); ++i) {
-      const cv::Point2d d = v.uv[i] - exact.at({v.image, v.points[i]});
+      const auto it = exact.find({v.image, v.points[i]});
+      if (it == exact.end()) continue;  // found although the truth calls it hidden (e.g. > 70 deg oblique)
+      const cv::Point2d d = v.uv[i] - it->second;
       ss += d.dot(d);
       n += 2;
     }
