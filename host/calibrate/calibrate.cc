@@ -161,7 +161,7 @@ CalibrationRun Calibrate(const CalibrationFolder& f, const CalibrateOptions& o) 
   ao.max_iterations = 200;
   adjust::Adjustment adj(p, ao);
   run.solve = adj.Solve();
-  if (!run.solve.converged) throw CalibrationError("the adjustment did not converge: " + run.solve.message);
+  if (!run.solve.converged) throw NotConvergedError("the adjustment did not converge: " + run.solve.message);
   run.solution = ExtractCameraSolution(adj, o.max_abs_rho);
 
   // Reprojection residuals in pixels with the adjusted camera, poses and points.

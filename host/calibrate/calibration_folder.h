@@ -22,6 +22,11 @@ class CalibrationError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+// The adjustment ran but did not converge (exit status 1 of `cib calibrate`).
+class NotConvergedError : public CalibrationError {
+ public:
+  using CalibrationError::CalibrationError;
+};
 
 // The image points measured in one photograph.
 struct ImagePoints {

@@ -12,7 +12,6 @@
 #include <memory>
 #include <sstream>
 
-#include "adjust/project.h"
 #include "calibrate/calibrate.h"
 #include "calibrate/calibration_report.h"
 #include "commands.h"
@@ -88,10 +87,13 @@ cib::cli::CommandRegistrar reg("calibrate", [](CLI::App& app) -> cib::cli::RunFn
     }
     try {
       return it->second(*args);
+    } catch (const cib::calibrate::NotConvergedError& e) {
+      std::cerr << "cib calibrate: " << e.what() << "\n";
+      return cib::cli::kExitNotConverged;
     } catch (const cib::calibrate::CalibrationError& e) {
       std::cerr << "cib calibrate: " << e.what() << "\n";
-      return e.what() == std::string() ? cib::cli::kExitNotConverged : cib::cli::kExitInvalidInput;
-    } catch (const cib::adjust::InputError& e) {
+      return cib::cli::kExitInvalidInput;
+    } catch (const std::exception& e) {  // adjust::InputError (e.g. no datum), render::SceneError (board design)
       std::cerr << "cib calibrate: " << e.what() << "\n";
       return cib::cli::kExitInvalidInput;
     }

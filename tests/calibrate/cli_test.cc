@@ -1,0 +1,68 @@
+// `cib render --calibration` and `cib calibrate` from the command line: files written, exit codes,
+// and the one-line message for bad data.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct CmdResult {
+  int code;
+  std::string err;
+};
+
+CmdResult Cib(const std::string& args) {
+  static int calls = 0;
+  const std::string err_file = std::filesystem::temp_directory_path() /
+                               ("cib_calib_cli_err_" + std::to_string(getpid()) + "_" + std::to_string(calls++) + ".txt");
+  const int status = std::system((std::string(CIB_EXE) + " " + args + " >/dev/null 2>" + err_file).c_str());
+  std::ifstream in(err_file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {WEXITSTATUS(status), ss.str()};
+}
+
+std::string Dir(const std::string& name) {
+  const std::string d = std::filesystem::temp_directory_path() / ("cib_calib_cli_" + std::to_string(getpid()) + "_" + name);
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+TEST(CalibrateCli, BoardRenderedAndCalibrated) {
+  const std::string d = Dir("board");
+  ASSERT_EQ(Cib("render --calibration board --poses 6 --seed 3 --out " + d).code, 0);
+  EXPECT_TRUE(std::filesystem::exists(d + "/V05.png"));
+  const CmdResult r = Cib("calibrate board " + d + " --fix k3 --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(d + "/calibration/camera.json");
+  const nlohmann::json cam = nlohmann::json::parse(in);
+  EXPECT_EQ(cam["method"], "board");
+  EXPECT_EQ(cam["fixed"], nlohmann::json::array({"k3"}));
+  EXPECT_EQ(cam["estimated"].size(), 9u);
+  EXPECT_TRUE(cam["opencv_in_our_model"].contains("p2"));
+}
+
+TEST(CalibrateCli, BadDataIsOneLineWithExitTwo) {
+  const std::string d = Dir("parallel");
+  ASSERT_EQ(Cib("render --calibration board --poses 5 --tilt 0 --out " + d).code, 0);
+  const CmdResult r = Cib("calibrate board " + d);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("parallel to the board"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  // The wrong method for the folder, an unknown method, an unknown parameter to fix.
+  EXPECT_EQ(Cib("calibrate field " + d).code, 2);
+  const CmdResult m = Cib("calibrate spiral " + d);
+  EXPECT_EQ(m.code, 2);
+  EXPECT_NE(m.err.find("not available"), std::string::npos) << m.err;
+  EXPECT_EQ(Cib("calibrate board " + d + " --fix k7").code, 2);
+  EXPECT_EQ(Cib("render --calibration disc --out " + d).code, 2);
+}
+
+}  // namespace
