@@ -6,7 +6,7 @@ foreach(t calibration_render_test opencv_model_test calibrate_board_test calibra
 endforeach()
 if(TARGET cib)
   add_executable(calibrate_cli_test cli_test.cc)
-  target_link_libraries(calibrate_cli_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_link_libraries(calibrate_cli_test PRIVATE cib_calibrate GTest::gtest_main)
   target_compile_definitions(calibrate_cli_test PRIVATE CIB_EXE="$<TARGET_FILE:cib>")
   add_dependencies(calibrate_cli_test cib)
   gtest_discover_tests(calibrate_cli_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
