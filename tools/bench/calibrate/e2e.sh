@@ -6,13 +6,15 @@
 # host/calibrate/opencv_model.h); the station session measured and adjusted with the true camera,
 # with ours and with OpenCV's; point errors against the truth (tools/bench/measure/check_adjust.py).
 #   tools/bench/calibrate/e2e.sh CIB OUTDIR [POSES] [SEED]
+# METHOD=field calibrates on the 3D test field instead (POSES images, datum from its control
+# points); OpenCV's variant is then skipped (it needs the board).
 set -euo pipefail
-CIB=$1; OUT=$2; POSES=${3:-16}; SEED=${4:-1}
+CIB=$1; OUT=$2; POSES=${3:-16}; SEED=${4:-1}; METHOD=${METHOD:-board}
 HERE=$(cd "$(dirname "$0")" && pwd)
 CAMERA=$HERE/bench_camera.json
 mkdir -p "$OUT"
-"$CIB" render --calibration board --camera "$CAMERA" --poses "$POSES" --seed "$SEED" --out "$OUT/board" >/dev/null
-"$CIB" calibrate board "$OUT/board" --quiet
+"$CIB" render --calibration "$METHOD" --camera "$CAMERA" --poses "$POSES" --seed "$SEED" --out "$OUT/$METHOD" >/dev/null
+"$CIB" calibrate "$METHOD" "$OUT/$METHOD" --quiet
 # The station scene with the bench camera.
 python3 - "$HERE/../../scenes/experiment1.json" "$CAMERA" "$OUT/scene.json" <<'PY'
 import json, sys
@@ -22,8 +24,9 @@ json.dump(scene, open(sys.argv[3], "w"), indent=1)
 PY
 "$CIB" render "$OUT/scene.json" --out "$OUT/station" --seed "$SEED" >/dev/null
 cp "$OUT/station/session.json" "$OUT/session.true.json"
-for which in true ours opencv; do
-  python3 - "$OUT/session.true.json" "$OUT/board/calibration/camera.json" "$which" "$OUT/station/session.json" <<'PY'
+VARIANTS="true ours"; [ "$METHOD" = board ] && VARIANTS="true ours opencv"
+for which in $VARIANTS; do
+  python3 - "$OUT/session.true.json" "$OUT/$METHOD/calibration/camera.json" "$which" "$OUT/station/session.json" <<'PY'
 import json, sys
 session = json.load(open(sys.argv[1])); cal = json.load(open(sys.argv[2])); which = sys.argv[3]
 if which == "ours":
