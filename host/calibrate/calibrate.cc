@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <set>
 
 #include "calibrate/board_detection.h"
 #include "calibrate/field_detection.h"
@@ -33,7 +32,6 @@ std::map<std::string, KnownPoint> KnownPoints(const CalibrationFolder& f, const 
     }
     return out;
   }
-  std::vector<KnownPoint> lists;
   if (f.doc.contains("targets")) {
     for (const KnownPoint& k : ReadKnownPoints(f.doc["targets"], "calibration.json: targets")) out[k.id] = k;
   }
