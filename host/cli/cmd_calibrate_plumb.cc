@@ -47,8 +47,7 @@ cib::cli::CommandRegistrar calibrate_reg("calibrate-plumb", [](CLI::App& app) ->
   auto* cmd = app.add_subcommand("calibrate-plumb", "solve the lens distortion from images of straight lines");
   cmd->add_option("dir", args->dir, "folder of plumb-line images")->required();
   cmd->add_option("--camera", args->camera_path, "camera whose c, cx, cy, a, b are held fixed")->required();
-  cmd->add_option("--out", args->out_path, "result file (default DIR/plumb_calibration.json)");
-  cmd->add_option("--report", args->report_dir, "report folder (default DIR/plumb_report)");
+  cmd->add_option("--out", args->out_dir, "folder for camera.json and the report (default DIR/calibration)");
   cmd->add_option("--estimate", args->estimate, "distortion parameters to solve (default k1,k2,p1,p2)")->delimiter(',');
   cmd->add_option("--fix", args->fix, "distortion parameters to hold at the camera's values")->delimiter(',');
   cmd->add_flag("--from-zero", args->from_zero, "start from zero distortion instead of the camera's");

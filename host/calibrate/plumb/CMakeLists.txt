@@ -17,7 +17,8 @@ add_library(cib_plumb STATIC
   plumb_command.cc)
 # Included as "calibrate/plumb/plumb_*.h"; the camera model as "adjust/camera_model.h".
 target_include_directories(cib_plumb PUBLIC ${PROJECT_SOURCE_DIR}/host)
-target_link_libraries(cib_plumb PUBLIC cib_adjust Ceres::ceres Eigen3::Eigen ${OpenCV_LIBS}
+# cib_render for the camera object's JSON (render/scene_io.h).
+target_link_libraries(cib_plumb PUBLIC cib_adjust cib_render Ceres::ceres Eigen3::Eigen ${OpenCV_LIBS}
                                        nlohmann_json::nlohmann_json)
 
 # Benchmark (docs/benchmarks.md, "Camera calibration (issue 8)", "Plumb lines").

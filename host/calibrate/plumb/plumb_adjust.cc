@@ -218,6 +218,7 @@ void Solve(const CameraIntrinsics& camera, const std::vector<MeasuredLine>& line
   for (size_t l = 0; l < lines.size(); ++l) {
     LineResult& lr = sol->lines[l];
     lr.name = lines[l].Describe();
+    lr.image = lines[l].image;
     lr.left_out = !use[l];
     const auto& lp = use[l] ? line_params[l] : InitialLine(cam, lines[l]);
     lr.alpha_rad = lp[0];

@@ -49,6 +49,7 @@ struct PlumbAdjustOptions {
 
 struct LineResult {
   std::string name;                // MeasuredLine::Describe()
+  std::string image;               // its image
   double alpha_rad = 0, d_px = 0;  // eq. 42 line parameters (corrected image)
   std::vector<double> s_px;        // coordinate along the line of every point (corrected image)
   std::vector<double> residual_px; // F of eq. 42 per point (px, across the line)

@@ -98,12 +98,11 @@ int RunCalibratePlumb(const CalibratePlumbArgs& args, std::ostream& out, std::os
     }
     const std::vector<MeasuredLine> lines = AllLines(images);
     const PlumbSolution sol = AdjustPlumbLines(cam, lines, opt);
-    const std::string out_path = args.out_path.empty() ? (fs::path(args.dir) / "plumb_calibration.json").string()
-                                                       : args.out_path;
-    const std::string report_dir = args.report_dir.empty() ? (fs::path(args.dir) / "plumb_report").string()
-                                                           : args.report_dir;
+    const std::string out_dir = args.out_dir.empty() ? (fs::path(args.dir) / "calibration").string() : args.out_dir;
+    fs::create_directories(out_dir);
+    const std::string out_path = (fs::path(out_dir) / "camera.json").string();
     std::ofstream(out_path) << PlumbSolutionToJson(sol).dump(1) << "\n";
-    WritePlumbReport(sol, lines, report_dir);
+    WritePlumbReport(sol, lines, out_dir);
     for (const auto& name : sol.estimated) {
       double v = 0;
       if (name == "k1") v = sol.camera.k1;
@@ -120,7 +119,7 @@ int RunCalibratePlumb(const CalibratePlumbArgs& args, std::ostream& out, std::os
                   sol.sigma0, sol.observations, lines.size(), sol.redundancy);
     out << buf;
     for (const auto& w : sol.warnings) err << "calibrate-plumb: warning: " << w << "\n";
-    out << "wrote " << out_path << " and " << report_dir << "/plumb_report.txt\n";
+    out << "wrote " << out_path << " and the report in " << out_dir << "\n";
     return sol.converged ? kOk : kNotConverged;
   } catch (const PlumbDataError& e) {
     err << "calibrate-plumb: " << e.what() << "\n";

@@ -28,8 +28,7 @@ int RunRenderPlumb(const std::string& out_dir, const std::string& camera_path, c
 struct CalibratePlumbArgs {
   std::string dir;                   // folder of plumb-line images
   std::string camera_path;           // cib-project/1 or any JSON with "camera": c, cx, cy, a, b held fixed
-  std::string out_path;              // result (cib-calibration/1); empty: DIR/plumb_calibration.json
-  std::string report_dir;            // report; empty: DIR/plumb_report
+  std::string out_dir;               // camera.json (cib-camera/1) and the report; empty: DIR/calibration
   std::vector<std::string> estimate; // empty: k1, k2, p1, p2
   std::vector<std::string> fix;      // removed from estimate
   bool from_zero = false;            // start from zero distortion instead of the camera file's

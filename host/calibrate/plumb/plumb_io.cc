@@ -1,21 +1,20 @@
 // Files of the plumb-line calibration: see plumb_io.h.
 #include "calibrate/plumb/plumb_io.h"
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include "adjust/project.h"
+#include "render/scene_io.h"
 
 namespace cib::calibrate::plumb {
 
 using adjust::CameraIntrinsics;
 using nlohmann::json;
-
-json CameraToJson(const CameraIntrinsics& c) {
-  return {{"width", c.width}, {"height", c.height}, {"c", c.c},   {"cx", c.cx}, {"cy", c.cy}, {"a", c.a},
-          {"b", c.b},         {"k1", c.k1},         {"k2", c.k2}, {"k3", c.k3}, {"p1", c.p1}, {"p2", c.p2}};
-}
 
 CameraIntrinsics ReadCameraFile(const std::string& path) {
   std::ifstream in(path);
@@ -48,7 +47,7 @@ CameraIntrinsics ReadCameraFile(const std::string& path) {
 void WritePlumbTruth(const CameraIntrinsics& camera, const PlumbRenderOptions& o,
                      const std::vector<PlumbImageTruth>& images, const std::string& path) {
   json doc = {{"format", "cib-plumb-truth/1"},
-              {"camera", CameraToJson(camera)},
+              {"camera", render::CameraToJson(camera)},
               {"render",
                {{"lines_per_image", o.lines_per_image},
                 {"extent", o.extent},
@@ -81,14 +80,24 @@ void WritePlumbTruth(const CameraIntrinsics& camera, const PlumbRenderOptions& o
 json PlumbSolutionToJson(const PlumbSolution& s) {
   json sigma = json::object();
   for (const auto& [name, v] : s.sigma) sigma[name] = v;
-  json matrix = json::array();
-  for (int a = 0; a < s.correlation.rows(); ++a) {
-    json row = json::array();
-    for (int b = 0; b < s.correlation.cols(); ++b) row.push_back(s.correlation(a, b));
-    matrix.push_back(row);
+  json cov = json::array(), cor = json::array();
+  for (size_t a = 0; a < s.estimated.size(); ++a) {
+    json rc = json::array(), rr = json::array();
+    for (size_t b = 0; b < s.estimated.size(); ++b) {
+      rc.push_back(s.sigma.at(s.estimated[a]) * s.sigma.at(s.estimated[b]) * s.correlation(a, b));
+      rr.push_back(s.correlation(a, b));
+    }
+    cov.push_back(rc);
+    cor.push_back(rr);
   }
+  json fixed = {"c", "cx", "cy", "a", "b"};
+  for (const auto& n : PlumbParameterNames())
+    if (!s.sigma.count(n)) fixed.push_back(n);
   json lines = json::array();
-  for (const auto& l : s.lines)
+  double sum2 = 0;
+  int n = 0;
+  std::set<std::string> images;
+  for (const auto& l : s.lines) {
     lines.push_back({{"line", l.name},
                      {"alpha_deg", adjust::RadToDeg(l.alpha_rad)},
                      {"d_px", l.d_px},
@@ -96,18 +105,25 @@ json PlumbSolutionToJson(const PlumbSolution& s) {
                      {"rms_px", l.rms_px},
                      {"bow_px", l.bow_px},
                      {"left_out", l.left_out}});
-  return {{"format", "cib-calibration/1"},
+    images.insert(l.image);
+    if (l.left_out) continue;
+    for (double v : l.residual_px) sum2 += v * v;
+    n += static_cast<int>(l.residual_px.size());
+  }
+  return {{"format", "cib-camera/1"},
           {"method", "plumb"},
-          {"camera", CameraToJson(s.camera)},
+          {"camera", render::CameraToJson(s.camera)},
           {"estimated", s.estimated},
-          {"held_fixed", {"c", "cx", "cy", "a", "b"}},
-          {"held_fixed_why", "plumb lines cannot determine c, cx, cy, a, b: they are the input camera's"},
+          {"fixed", fixed},
+          {"fixed_why", "plumb lines cannot determine c, cx, cy, a, b: they are the input camera's"},
           {"sigma", sigma},
-          {"correlation", {{"names", s.estimated}, {"matrix", matrix}}},
+          {"covariance", cov},
+          {"correlation", cor},
           {"sigma0", s.sigma0},
-          {"observations", s.observations},
           {"redundancy", s.redundancy},
-          {"converged", s.converged},
+          {"rms_px", std::sqrt(sum2 / std::max(1, n))},
+          {"images", images.size()},
+          {"observations", s.observations},
           {"coverage", s.coverage},
           {"lines", lines},
           {"warnings", s.warnings}};

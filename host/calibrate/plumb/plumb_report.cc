@@ -169,14 +169,14 @@ std::vector<std::string> WritePlumbReport(const PlumbSolution& s, const std::vec
   namespace fs = std::filesystem;
   fs::create_directories(dir);
   std::vector<std::string> files;
-  const std::string text = (fs::path(dir) / "plumb_report.txt").string();
+  const std::string text = (fs::path(dir) / "report.txt").string();
   std::ofstream(text) << PlumbReportText(s);
   files.push_back(text);
-  const std::string curve = (fs::path(dir) / "plumb_distortion.png").string();
+  const std::string curve = (fs::path(dir) / "distortion.png").string();
   PlotDistortion(s, curve);
   files.push_back(curve);
   if (lines.size() == s.lines.size()) {
-    const std::string res = (fs::path(dir) / "plumb_residuals.png").string();
+    const std::string res = (fs::path(dir) / "residuals.png").string();
     PlotResiduals(s, lines, res);
     files.push_back(res);
   }

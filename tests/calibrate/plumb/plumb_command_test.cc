@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "calibrate/plumb/plumb_io.h"
+#include "render/scene_io.h"
 #include "plumb_test_data.h"
 
 namespace cib::calibrate::plumb {
@@ -27,7 +28,7 @@ fs::path TempDir(const std::string& name) {
 TEST(PlumbCommand, RendersAndCalibratesFromTheFolder) {
   const fs::path dir = TempDir("cmd");
   const auto truth = testing::Barrel();
-  std::ofstream(dir / "camera.json") << nlohmann::json({{"camera", CameraToJson(truth)}}).dump();
+  std::ofstream(dir / "camera.json") << nlohmann::json({{"camera", render::CameraToJson(truth)}}).dump();
   PlumbRenderOptions o;
   o.lines_per_image = 8;
   std::ostringstream out, err;
@@ -39,18 +40,21 @@ TEST(PlumbCommand, RendersAndCalibratesFromTheFolder) {
   args.dir = (dir / "s").string();
   args.camera_path = (dir / "s" / "plumb_truth.json").string();
   args.from_zero = true;
-  args.out_path = (dir / "cal.json").string();
+  args.out_dir = (dir / "cal").string();
   const int rc = RunCalibratePlumb(args, out, err);
   ASSERT_EQ(rc, 0) << err.str();
-  const nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "cal.json"));
-  EXPECT_EQ(j.at("format"), "cib-calibration/1");
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "cal" / "camera.json"));
+  EXPECT_EQ(j.at("format"), "cib-camera/1");
+  EXPECT_EQ(j.at("method"), "plumb");
+  EXPECT_EQ(j.at("fixed").size(), 6u);  // c, cx, cy, a, b, k3
   EXPECT_EQ(j.at("camera").at("c").get<double>(), truth.c);
   const double k1 = j.at("camera").at("k1").get<double>(), sk1 = j.at("sigma").at("k1").get<double>();
   EXPECT_LT(std::abs(k1 - truth.k1), 3 * sk1);
-  EXPECT_EQ(j.at("correlation").at("names").size(), 4u);
-  EXPECT_TRUE(fs::exists(dir / "s" / "plumb_report" / "plumb_report.txt"));
-  EXPECT_TRUE(fs::exists(dir / "s" / "plumb_report" / "plumb_distortion.png"));
-  EXPECT_TRUE(fs::exists(dir / "s" / "plumb_report" / "plumb_residuals.png"));
+  EXPECT_NEAR(j.at("covariance")[0][0].get<double>(), sk1 * sk1, 1e-6 * sk1 * sk1);
+  EXPECT_EQ(j.at("correlation").size(), 4u);
+  EXPECT_TRUE(fs::exists(dir / "cal" / "report.txt"));
+  EXPECT_TRUE(fs::exists(dir / "cal" / "distortion.png"));
+  EXPECT_TRUE(fs::exists(dir / "cal" / "residuals.png"));
   fs::remove_all(dir);
 }
 
