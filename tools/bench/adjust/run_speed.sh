@@ -14,8 +14,7 @@ for size in ${SIZES:-30:200 60:500 120:1000 240:2500 360:5000}; do
   dir="$OUT/s${ipb}_${pts}"
   "$CIB" simulate heikkinen --images-per-block "$ipb" --points "$pts" --noise 0.2 --write-project "$dir" > /dev/null
   rep=3; [ "$ipb" -ge 240 ] && rep=1
-  free=""; [ "$ipb" -ge 240 ] && free="--no-free"  # the free ring is singular there (gimbal lock) and slow to fail
-  "$BENCH" "$dir/project.json" "$dir/truth.json" --repeat $rep $free > "$dir/ours.json"
+  "$BENCH" "$dir/project.json" "$dir/truth.json" --repeat $rep > "$dir/ours.json"
   python3 "$HERE/pycolmap_compare.py" "$dir/project.json" "$dir/truth.json" --repeat $rep > "$dir/pycolmap.json" 2>/dev/null
   echo "$ipb $pts $(cat "$dir/ours.json") $(cat "$dir/pycolmap.json")"
 done | tee "$OUT/speed.txt"
