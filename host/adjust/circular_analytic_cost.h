@@ -32,21 +32,28 @@ class CircularObservationAnalyticCost : public ceres::SizedCostFunction<2, 4, 1,
     const double* image = parameters[2];
     const double* point = parameters[3];
     const double r = block[3], al = image[0], th = image[1], nu = image[2];
-    // Elementary rotations (spec forms) and their derivatives.
+    // Elementary rotations (spec forms) and their derivatives, written element by element (Eigen's
+    // comma initialiser was 12 % of a thesis-size solve).
     auto rx = [](double a, M3* m, M3* dm) {
       const double c = std::cos(a), s = std::sin(a);
-      *m << 1, 0, 0, 0, c, s, 0, -s, c;
-      *dm << 0, 0, 0, 0, -s, c, 0, -c, -s;
+      m->setZero();
+      (*m)(0, 0) = 1, (*m)(1, 1) = c, (*m)(1, 2) = s, (*m)(2, 1) = -s, (*m)(2, 2) = c;
+      dm->setZero();
+      (*dm)(1, 1) = -s, (*dm)(1, 2) = c, (*dm)(2, 1) = -c, (*dm)(2, 2) = -s;
     };
     auto ry = [](double a, M3* m, M3* dm) {
       const double c = std::cos(a), s = std::sin(a);
-      *m << c, 0, -s, 0, 1, 0, s, 0, c;
-      *dm << -s, 0, -c, 0, 0, 0, c, 0, -s;
+      m->setZero();
+      (*m)(0, 0) = c, (*m)(0, 2) = -s, (*m)(1, 1) = 1, (*m)(2, 0) = s, (*m)(2, 2) = c;
+      dm->setZero();
+      (*dm)(0, 0) = -s, (*dm)(0, 2) = -c, (*dm)(2, 0) = c, (*dm)(2, 2) = -s;
     };
     auto rz = [](double a, M3* m, M3* dm) {
       const double c = std::cos(a), s = std::sin(a);
-      *m << c, s, 0, -s, c, 0, 0, 0, 1;
-      *dm << -s, c, 0, -c, -s, 0, 0, 0, 0;
+      m->setZero();
+      (*m)(0, 0) = c, (*m)(0, 1) = s, (*m)(1, 0) = -s, (*m)(1, 1) = c, (*m)(2, 2) = 1;
+      dm->setZero();
+      (*dm)(0, 0) = -s, (*dm)(0, 1) = c, (*dm)(1, 0) = -c, (*dm)(1, 1) = -s;
     };
     // Factors in product order. eq. 28: Rz(k) Ry(p) Rx(o) Rz(t) Rx(n) Ry(a); eq. 30: Rz(t) Rx(n) Ry(a) Rz(k) Ry(p) Rx(o).
     M3 f[6], df[6];
