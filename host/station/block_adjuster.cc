@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "adjust/adjustment.h"
 
@@ -69,6 +70,11 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
   for (const std::string& b : block_ids) s.blocks += (s.blocks.empty() ? "" : "+") + b;
   step(0, "building the problem");
   const json restricted = Restrict(project, block_ids, alpha_prior_deg);
+  // Say what is missing rather than what the project format refuses ("blocks: must not be empty").
+  if (restricted["blocks"].empty() || restricted["observations"].empty())
+    throw std::runtime_error(s.blocks + ": nothing to adjust: no target was measured in two or more of its images "
+                             "with rays that intersect (a far target seen in one block only is adjusted once "
+                             "block II is complete)");
   const bool scale_from_radius = restricted["distances"].empty();
   Project p = ParseProject(restricted.dump());
   if (warm_start) Adjustment::ApplyWarmStart(&p, warm_start->dump());

@@ -16,6 +16,12 @@ if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_meas
   gtest_discover_tests(session_control_test)
 endif()
 
+if(TARGET cib_adjust)
+  add_executable(block_adjuster_test block_adjuster_test.cc)
+  target_link_libraries(block_adjuster_test PRIVATE cib_station GTest::gtest_main)
+  gtest_discover_tests(block_adjuster_test)
+endif()
+
 add_executable(progress_test progress_test.cc)
 target_link_libraries(progress_test PRIVATE cib_station GTest::gtest_main)
 gtest_discover_tests(progress_test)
