@@ -2,7 +2,8 @@
 // calibration in the adjustment's own camera model (docs/calibration.md). METHOD:
 //   board   a ChArUco board photographed from several poses (its corners are fixed control points)
 //   field   a 3D test field of coded targets (free points, datum from control points)
-//   plumb   straight lines (the plumb-line method: wired in by its own part, see kMethods below)
+//   plumb   straight lines: the distortion only, c, cx, cy, a, b held at --camera's values
+//           (host/calibrate/plumb/plumb_command.h)
 // Writes DIR/calibration (or --out): camera.json, report.txt, residuals.png, distortion.png.
 // Exit 0 calibrated, 1 not converged, 2 bad data or input (one line saying what to photograph or
 // fix differently).
@@ -14,6 +15,7 @@
 
 #include "calibrate/calibrate.h"
 #include "calibrate/calibration_report.h"
+#include "calibrate/plumb/plumb_command.h"
 #include "commands.h"
 
 namespace {
@@ -22,6 +24,10 @@ struct CalibrateArgs {
   std::string method, dir, out, fix, control;
   double sigma_px = 0.05;
   bool quiet = false;
+  // plumb only
+  std::string camera_path, estimate;
+  bool from_zero = false, keep_bent = false;
+  cib::calibrate::plumb::PlumbMeasureOptions measure;
 };
 
 std::vector<std::string> SplitList(const std::string& s) {
@@ -54,15 +60,28 @@ int RunBoardOrField(const CalibrateArgs& args) {
   return cib::cli::kExitOk;
 }
 
-// The calibration methods by name. PLUMB-LINE HOOK: the plumb-line part adds its entry here, e.g.
-//   {"plumb", [](const CalibrateArgs& a) { return RunPlumb(a); }},
-// with RunPlumb (in this file) calling its host/calibrate/plumb_*.h entry point on a.dir with
-// a.fix / a.out / a.sigma_px, writing the same camera.json / report files, and throwing
-// cib::calibrate::CalibrationError for bad data (e.g. lines that are not straight).
+// plumb: the lines measured and adjusted for the distortion (host/calibrate/plumb/), written like
+// board and field into DIR/calibration (or --out).
+int RunPlumb(const CalibrateArgs& args) {
+  cib::calibrate::plumb::CalibratePlumbArgs p;
+  p.dir = args.dir;
+  p.camera_path = args.camera_path;
+  p.out_dir = args.out;
+  p.estimate = SplitList(args.estimate);
+  p.fix = SplitList(args.fix);
+  p.from_zero = args.from_zero;
+  p.keep_bent = args.keep_bent;
+  p.measure = args.measure;
+  std::ostringstream quiet;
+  return cib::calibrate::plumb::RunCalibratePlumb(p, args.quiet ? static_cast<std::ostream&>(quiet) : std::cout, std::cerr);
+}
+
+// The calibration methods by name.
 const std::map<std::string, std::function<int(const CalibrateArgs&)>>& Methods() {
   static const std::map<std::string, std::function<int(const CalibrateArgs&)>> kMethods = {
       {"board", RunBoardOrField},
       {"field", RunBoardOrField},
+      {"plumb", RunPlumb},
   };
   return kMethods;
 }
@@ -77,6 +96,13 @@ cib::cli::CommandRegistrar reg("calibrate", [](CLI::App& app) -> cib::cli::RunFn
   cmd->add_option("--control", args->control, "field: control points (JSON list of id, X, Y, Z, sigma)");
   cmd->add_option("--sigma-px", args->sigma_px, "a-priori sigma of an image point (px, default 0.05)");
   cmd->add_flag("--quiet", args->quiet, "print nothing but errors");
+  cmd->add_option("--camera", args->camera_path, "plumb: camera whose c, cx, cy, a, b are held fixed (required)");
+  cmd->add_option("--estimate", args->estimate, "plumb: distortion parameters to solve (default k1,k2,p1,p2)");
+  cmd->add_flag("--from-zero", args->from_zero, "plumb: start from zero distortion instead of the camera's");
+  cmd->add_flag("--keep-bent", args->keep_bent, "plumb: keep lines that are not straight (only warn)");
+  cmd->add_option("--polarity", args->measure.polarity, "plumb: dark, bright or auto");
+  cmd->add_option("--step", args->measure.step_px, "plumb: spacing of the centroids along a line (px)");
+  cmd->add_option("--max-width", args->measure.max_width_px, "plumb: widest line expected (px)");
   return [args]() -> int {
     const auto it = Methods().find(args->method);
     if (it == Methods().end()) {

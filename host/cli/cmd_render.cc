@@ -3,12 +3,15 @@
 // host/render/session_writer.h). `--emit-default-scene FILE` writes the built-in default scene.
 // `cib render --calibration board|field --out DIR [--camera JSON] [--poses N] [--tilt DEG] [--no-rolls]
 // [--pincushion] [--noise G] [--blur PX] [--seed S]`: a calibration session with a known camera
-// (host/render/calibration_scenes.h, docs/calibration.md).
+// (host/render/calibration_scenes.h, docs/calibration.md). `--calibration plumb` renders straight
+// lines instead ([--lines N] [--rolls 0,90,180] [--bright] [--bend I --sag PX] [--one-direction]:
+// host/calibrate/plumb/plumb_render.h).
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
 
+#include "calibrate/plumb/plumb_command.h"
 #include "commands.h"
 #include "render/calibration_scenes.h"
 #include "render/default_scene.h"
@@ -25,18 +28,28 @@ struct RenderArgs {
   int poses = -1;
   double tilt = 40.0;
   bool no_rolls = false, pincushion = false;
+  cib::calibrate::plumb::PlumbRenderOptions plumb;  // --calibration plumb
+  bool bright = false;
 };
 
 // `--calibration board|field`: the calibration session of host/render/calibration_scenes.h.
 int RenderCalibration(const RenderArgs& args) {
   using cib::render::CalibrationPlan;
   CalibrationPlan plan;
+  if (args.calibration == "plumb") {
+    cib::calibrate::plumb::PlumbRenderOptions o = args.plumb;
+    o.dark_lines = !args.bright;
+    if (args.noise >= 0) o.noise_grey = args.noise;
+    if (args.blur >= 0) o.blur_px = args.blur;
+    o.seed = args.seed;
+    return cib::calibrate::plumb::RunRenderPlumb(args.out_dir, args.camera_path, o, std::cout, std::cerr);
+  }
   if (args.calibration == "board") {
     plan.kind = CalibrationPlan::Kind::kBoard;
   } else if (args.calibration == "field") {
     plan.kind = CalibrationPlan::Kind::kField;
   } else {
-    std::cerr << "cib render: --calibration: must be board or field, not \"" << args.calibration << "\"\n";
+    std::cerr << "cib render: --calibration: must be board, field or plumb, not \"" << args.calibration << "\"\n";
     return cib::cli::kExitInvalidInput;
   }
   plan.camera = cib::render::DefaultCalibrationCamera(!args.pincushion);
@@ -75,12 +88,21 @@ cib::cli::CommandRegistrar reg("render", [](CLI::App& app) -> cib::cli::RunFn {
   cmd->add_option("--blur", args->blur, "Gaussian defocus sigma (px), overrides the scene");
   cmd->add_option("--seed", args->seed, "random seed (noise, exposure, alpha jitter)");
   cmd->add_option("--emit-default-scene", args->emit_default, "write the built-in default scene to this file");
-  cmd->add_option("--calibration", args->calibration, "render a calibration session instead: board or field");
+  cmd->add_option("--calibration", args->calibration, "render a calibration session instead: board, field or plumb");
   cmd->add_option("--camera", args->camera_path, "calibration: the true camera (JSON camera object or a file holding one)");
   cmd->add_option("--poses", args->poses, "calibration: number of photographs (board 12, field 20)");
   cmd->add_option("--tilt", args->tilt, "calibration: largest tilt of the views (deg, 0 = all parallel to the board)");
   cmd->add_flag("--no-rolls", args->no_rolls, "calibration: no 90 deg rolls of the camera between views");
   cmd->add_flag("--pincushion", args->pincushion, "calibration: default camera with pincushion instead of barrel distortion");
+  cmd->add_option("--rolls", args->plumb.rolls_deg, "plumb: camera roll of each image (deg)")->delimiter(',');
+  cmd->add_option("--lines", args->plumb.lines_per_image, "plumb: lines per image");
+  cmd->add_option("--width", args->plumb.width_px, "plumb: line width (px)");
+  cmd->add_option("--extent", args->plumb.extent, "plumb: fraction of the frame the lines spread over");
+  cmd->add_option("--length", args->plumb.length, "plumb: fraction of the frame the lines run along");
+  cmd->add_flag("--bright", args->bright, "plumb: bright lines on a dark background (thesis Fig. 18)");
+  cmd->add_option("--bend", args->plumb.bent_line, "plumb: index of a line to bend (bad-data tests)");
+  cmd->add_option("--sag", args->plumb.bent_sag_px, "plumb: bow of the bent line (px)");
+  cmd->add_flag("--one-direction", args->plumb.single_direction, "plumb: every image with the first roll's lines");
   return [args]() -> int {
     if (!args->calibration.empty()) {
       if (args->out_dir.empty()) {

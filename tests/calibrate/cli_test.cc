@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -63,6 +64,27 @@ TEST(CalibrateCli, BadDataIsOneLineWithExitTwo) {
   EXPECT_NE(m.err.find("not available"), std::string::npos) << m.err;
   EXPECT_EQ(Cib("calibrate board " + d + " --fix k7").code, 2);
   EXPECT_EQ(Cib("render --calibration disc --out " + d).code, 2);
+}
+
+TEST(CalibrateCli, PlumbLinesRenderedAndCalibrated) {
+  const std::string d = Dir("plumb");
+  ASSERT_EQ(Cib("render --calibration plumb --lines 10 --seed 2 --out " + d).code, 0);
+  EXPECT_TRUE(std::filesystem::exists(d + "/plumb_truth.json"));
+  // The camera's c, cx, cy, a, b are needed: without --camera the method says so.
+  const CmdResult none = Cib("calibrate plumb " + d);
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("--camera"), std::string::npos) << none.err;
+  const CmdResult r = Cib("calibrate plumb " + d + " --camera " + d + "/plumb_truth.json --from-zero --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(d + "/calibration/camera.json");
+  const nlohmann::json cam = nlohmann::json::parse(in);
+  EXPECT_EQ(cam["method"], "plumb");
+  std::ifstream tin(d + "/plumb_truth.json");
+  const nlohmann::json truth = nlohmann::json::parse(tin);
+  // Started from no distortion, the solution found the true k1 (not the zero it started from).
+  const double k1 = cam["camera"]["k1"].get<double>(), k1_true = truth["camera"]["k1"].get<double>();
+  EXPECT_NE(k1_true, 0.0);
+  EXPECT_NEAR(k1, k1_true, 0.05 * std::abs(k1_true)) << cam.dump();
 }
 
 }  // namespace

@@ -34,12 +34,12 @@ adjust::CameraIntrinsics DefaultPlumbCamera() {
 int RunRenderPlumb(const std::string& out_dir, const std::string& camera_path, const PlumbRenderOptions& options,
                    std::ostream& out, std::ostream& err) {
   if (out_dir.empty()) {
-    err << "render-plumb: --out: an output folder is required\n";
+    err << "cib render: --out: an output folder is required\n";
     return kInvalid;
   }
   const std::string problem = options.Check();
   if (!problem.empty()) {
-    err << "render-plumb: " << problem << "\n";
+    err << "cib render: " << problem << "\n";
     return kInvalid;
   }
   try {
@@ -49,7 +49,7 @@ int RunRenderPlumb(const std::string& out_dir, const std::string& camera_path, c
         << out_dir << " (truth: plumb_truth.json)\n";
     return kOk;
   } catch (const std::exception& e) {
-    err << "render-plumb: " << e.what() << "\n";
+    err << "cib render: " << e.what() << "\n";
     return kInvalid;
   }
 }
@@ -57,11 +57,11 @@ int RunRenderPlumb(const std::string& out_dir, const std::string& camera_path, c
 int RunCalibratePlumb(const CalibratePlumbArgs& args, std::ostream& out, std::ostream& err) {
   namespace fs = std::filesystem;
   if (args.dir.empty()) {
-    err << "calibrate-plumb: DIR: a folder of plumb-line images is required\n";
+    err << "cib calibrate plumb: DIR: a folder of plumb-line images is required\n";
     return kInvalid;
   }
   if (args.camera_path.empty()) {
-    err << "calibrate-plumb: --camera: a camera file is required (cib-project/1 or JSON with \"camera\"): plumb "
+    err << "cib calibrate plumb: --camera: a camera file is required (cib-project/1 or JSON with \"camera\"): plumb "
            "lines cannot determine c, cx, cy, which are held at its values\n";
     return kInvalid;
   }
@@ -69,7 +69,7 @@ int RunCalibratePlumb(const CalibratePlumbArgs& args, std::ostream& out, std::os
   if (!args.estimate.empty()) opt.estimate = args.estimate;
   for (const auto& f : args.fix) {
     if (std::find(PlumbParameterNames().begin(), PlumbParameterNames().end(), f) == PlumbParameterNames().end()) {
-      err << "calibrate-plumb: --fix: \"" << f << "\" is not one of k1, k2, k3, p1, p2\n";
+      err << "cib calibrate plumb: --fix: \"" << f << "\" is not one of k1, k2, k3, p1, p2\n";
       return kInvalid;
     }
     opt.estimate.erase(std::remove(opt.estimate.begin(), opt.estimate.end(), f), opt.estimate.end());
@@ -77,7 +77,7 @@ int RunCalibratePlumb(const CalibratePlumbArgs& args, std::ostream& out, std::os
   opt.drop_bent_lines = !args.keep_bent;
   for (const std::string& problem : {opt.Check(), args.measure.Check()})
     if (!problem.empty()) {
-      err << "calibrate-plumb: " << problem << "\n";
+      err << "cib calibrate plumb: " << problem << "\n";
       return kInvalid;
     }
   try {
@@ -86,7 +86,7 @@ int RunCalibratePlumb(const CalibratePlumbArgs& args, std::ostream& out, std::os
     const std::vector<ImageLines> images = MeasurePlumbFolder(args.dir, args.measure);
     for (const auto& im : images) {
       if (im.width != cam.width || im.height != cam.height) {
-        err << "calibrate-plumb: " << im.image << ": " << im.width << " x " << im.height
+        err << "cib calibrate plumb: " << im.image << ": " << im.width << " x " << im.height
             << " px, but the camera is " << cam.width << " x " << cam.height << "\n";
         return kInvalid;
       }
@@ -94,7 +94,7 @@ int RunCalibratePlumb(const CalibratePlumbArgs& args, std::ostream& out, std::os
       for (const auto& l : im.lines) points += l.points.size();
       out << im.image << ": " << im.lines.size() << " lines (" << im.polarity << "), " << points
           << " centroids, image noise " << im.noise_grey << " grey\n";
-      for (const auto& w : im.warnings) err << "calibrate-plumb: " << w << "\n";
+      for (const auto& w : im.warnings) err << "cib calibrate plumb: " << w << "\n";
     }
     const std::vector<MeasuredLine> lines = AllLines(images);
     const PlumbSolution sol = AdjustPlumbLines(cam, lines, opt);
@@ -118,17 +118,17 @@ int RunCalibratePlumb(const CalibratePlumbArgs& args, std::ostream& out, std::os
     std::snprintf(buf, sizeof buf, "sigma0 %.3f, %d centroids on %zu lines, redundancy %d; c, cx, cy, a, b held fixed\n",
                   sol.sigma0, sol.observations, lines.size(), sol.redundancy);
     out << buf;
-    for (const auto& w : sol.warnings) err << "calibrate-plumb: warning: " << w << "\n";
+    for (const auto& w : sol.warnings) err << "cib calibrate plumb: warning: " << w << "\n";
     out << "wrote " << out_path << " and the report in " << out_dir << "\n";
     return sol.converged ? kOk : kNotConverged;
   } catch (const PlumbDataError& e) {
-    err << "calibrate-plumb: " << e.what() << "\n";
+    err << "cib calibrate plumb: " << e.what() << "\n";
     return kInvalid;
   } catch (const adjust::InputError& e) {
-    err << "calibrate-plumb: " << args.camera_path << ": " << e.what() << "\n";
+    err << "cib calibrate plumb: " << args.camera_path << ": " << e.what() << "\n";
     return kInvalid;
   } catch (const std::exception& e) {
-    err << "calibrate-plumb: " << e.what() << "\n";
+    err << "cib calibrate plumb: " << e.what() << "\n";
     return kInvalid;
   }
 }

@@ -1,6 +1,6 @@
 // Entry points of the plumb-line commands, with plain arguments so that any command line can wire
-// them (`cib render --calibration plumb`, `cib calibrate plumb DIR`; until then the standalone
-// `cib render-plumb` and `cib calibrate-plumb` of host/cli/cmd_calibrate_plumb.cc). They print a
+// them (`cib render --calibration plumb` in host/cli/cmd_render.cc, `cib calibrate plumb DIR` in
+// host/cli/cmd_calibrate.cc). They print a
 // summary on `out`, one-line messages on `err`, and return the process exit status: 0 done, 1 the
 // adjustment did not converge (result still written), 2 invalid input or data that cannot
 // determine the distortion (the message says what to photograph differently).
