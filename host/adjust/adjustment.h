@@ -15,6 +15,7 @@
 #include <ceres/ceres.h>
 
 #include "project.h"
+#include "refraction_status.h"  // cib_refraction
 
 namespace cib::adjust {
 
@@ -136,7 +137,17 @@ class Adjustment {
   double* point_params(int p) { return points_[p].data(); }
   double* intrinsics() { return intrinsics_.data(); }  // c, cx, cy, k1, k2
   // Estimated interface block ([H, n] or [H, n, a..., b...]), nullptr when the interface is fixed.
+  // With per_image waves it is [H, n] and every image seeing the water has its own [a..., b...]
+  // block (nullptr for an image without refracted observations).
   double* interface_params() { return interface_.empty() ? nullptr : interface_.data(); }
+  double* interface_image_params(int b, int i) {
+    std::vector<double>& v = interface_images_[image_offset_[b] + i];
+    return v.empty() ? nullptr : v.data();
+  }
+  // Ray model of observation o at the initial values: kOk, or why it was rejected before the solve.
+  refraction::RefractionStatus refraction_status(int o) const {
+    return o < static_cast<int>(refraction_status_.size()) ? refraction_status_[o] : refraction::RefractionStatus::kOk;
+  }
   const double* point_params(int p) const { return points_[p].data(); }
 
   // Index of the parameter block holding `data`, or -1.
@@ -174,7 +185,10 @@ class Adjustment {
   friend struct ProblemBuilder;
   void Build(const bool* release_block = nullptr);
   void CheckDatumStructure() const;
-  void CheckRefraction() const;  // interface features and refracted rays at the initial values
+  void CheckRefraction();  // interface features; rejects rays the model cannot form at the initial values
+  refraction::InterfaceModel CurrentInterface() const;
+  std::vector<refraction::RefractionStatus> RayStatuses() const;  // per observation, at the current values
+  int RejectRays(const std::vector<refraction::RefractionStatus>& status);  // returns the newly rejected
   void CheckDatumNumeric();
   SolveReport RunCeres(int max_iterations);
   SolveReport RunSchurLm(int max_iterations);
@@ -192,6 +206,9 @@ class Adjustment {
   std::vector<std::array<double, 3>> points_;
   std::array<double, 5> intrinsics_{};
   std::vector<double> interface_;  // interface parameter block (interface_io.h), empty unless estimated
+  std::vector<std::vector<double>> interface_images_;        // per_image wave blocks, per image (or empty)
+  std::vector<refraction::RefractionStatus> refraction_status_;  // per observation (empty: all kOk)
+  double amplitude_sigma_ = 1.0;  // sigma of the per-image amplitude constraint (m), read by its costs
   std::unordered_map<std::string, ImageRef> image_index_;
   std::unordered_map<std::string, int> point_index_;
   std::vector<ParamBlock> params_;

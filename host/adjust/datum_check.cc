@@ -26,9 +26,12 @@ void Adjustment::CheckDatumStructure() const {
     throw InputError("points", "no datum: free blocks alone need at least 3 control points (have " +
                                    std::to_string(control) + ")");
 
-  // Every image must see something; every tie point must be seen twice.
+  // Every image must see something; every tie point must be seen twice (rays rejected by the
+  // refraction check do not count).
   std::unordered_map<std::string, int> per_image, per_point;
-  for (const ObservationSpec& o : p.observations) {
+  for (size_t k = 0; k < p.observations.size(); ++k) {
+    if (refraction_status(static_cast<int>(k)) != refraction::RefractionStatus::kOk) continue;
+    const ObservationSpec& o = p.observations[k];
     ++per_image[o.image];
     ++per_point[o.point];
   }

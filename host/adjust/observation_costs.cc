@@ -1,6 +1,7 @@
 #include "observation_costs.h"
 
 #include "circular_analytic_cost.h"
+#include "per_image_wave_costs.h"
 #include "refracted_ray.h"
 #include "residuals.h"
 
@@ -52,6 +53,22 @@ ceres::CostFunction* MakeWaveIfaceCost(const ImageObservationContext& ctx, const
   }
 }
 
+// Per-image waves: [H, n] and a wave block of 2m entries.
+template <int M>
+ceres::CostFunction* MakeWaveImageCost(const ImageObservationContext& ctx, const refraction::WaveRay& ray) {
+  if constexpr (M > refraction::kMaxWaves) {
+    return nullptr;
+  } else {
+    if (ray.wave.count != M) return MakeWaveImageCost<M + 1>(ctx, ray);
+    const CameraIntrinsics& cam = *ctx.camera;
+    double xc, yc;
+    CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);
+    if (ctx.circular)
+      return CircularObservationWaveImageCost<2 * M>::Create(xc, yc, cam.c, ctx.sigma_px, ctx.order, ray);
+    return FreeObservationWaveImageCost<2 * M>::Create(xc, yc, cam.c, ctx.sigma_px, ray);
+  }
+}
+
 }  // namespace
 
 bool IsRefracted(const ImageObservationContext& ctx) {
@@ -63,7 +80,10 @@ refraction::RefractionStatus CheckImageObservation(const ImageObservationContext
   if (!IsRefracted(ctx)) return refraction::RefractionStatus::kOk;
   if (ctx.interface->type == refraction::InterfaceType::kPlane)
     return refraction::CheckPlaneObservation(ctx.interface->plane, center, point);
-  return refraction::CheckWaveObservation(ctx.interface->wave, center, point);
+  refraction::WaveSurface wave = ctx.interface->wave;
+  if (ctx.image_ab)
+    for (int j = 0; j < wave.count; ++j) wave.waves[j].a_m = ctx.image_ab[j], wave.waves[j].b_m = ctx.image_ab[wave.count + j];
+  return refraction::CheckWaveObservation(wave, center, point);
 }
 
 ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx) {
@@ -79,6 +99,10 @@ ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx
     }
     refraction::WaveRay ray;
     ray.wave = ctx.interface->wave;
+    // During the iterations a ray with several refraction points follows the principal one (least
+    // optical path); the engine rejects such rays at the initial values and at the solution.
+    ray.options.policy = refraction::MultipleRootPolicy::kLeastOpticalPath;
+    if (ctx.per_image) return MakeWaveImageCost<1>(ctx, ray);
     if (ctx.interface_block) return MakeWaveIfaceCost<1>(ctx, ray);
     return MakeAutoDiffCost(ctx, ray);
   }

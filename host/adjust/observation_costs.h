@@ -28,6 +28,10 @@ struct ImageObservationContext {
   // The interface parameters are a parameter block (estimate): a refracted observation then takes
   // it after the point (interface_io.h layout). Not with self-calibration.
   bool interface_block = false;
+  // per_image (wave): the observation takes the common [H, n] block and its image's wave block
+  // [a..., b...] after the point (per_image_wave_costs.h); image_ab holds that image's values.
+  bool per_image = false;
+  const double* image_ab = nullptr;
 };
 
 // True when the observation's ray is refracted (point in water and an interface present).

@@ -7,6 +7,7 @@
 
 #include "adjustment.h"
 #include "observation_costs.h"
+#include "per_image_wave_costs.h"
 #include "residuals.h"
 
 namespace cib::adjust {
@@ -93,10 +94,22 @@ Adjustment::Adjustment(Project project, AdjustOptions options)
   }
   {
     const refraction::InterfaceModel& m = p.interface;
-    if (m.type != refraction::InterfaceType::kNone &&
-        (m.estimate_offset || m.estimate_n || m.estimate_a || m.estimate_b))
+    if (m.type != refraction::InterfaceType::kNone && m.per_image)
+      interface_ = {m.wave.offset_m, m.wave.n};  // common [H, n]; the waves per image
+    else if (m.type != refraction::InterfaceType::kNone &&
+             (m.estimate_offset || m.estimate_n || m.estimate_a || m.estimate_b))
       interface_ = refraction::InterfaceBlock(m);
+    interface_images_.assign(images_.size(), {});
+    for (size_t k = 0; k < m.images.size(); ++k)
+      if (!image_index_.count(m.images[k].id))
+        throw InputError("interface.images[" + std::to_string(k) + "].id", "unknown image \"" + m.images[k].id + "\"");
+    if (m.per_image)
+      for (const auto& [id, ref] : image_index_)
+        interface_images_[image_offset_[ref.block] + ref.image] = refraction::InterfaceWaveBlock(m, id);
   }
+  if (p.interface.per_image)
+    amplitude_sigma_ =
+        p.interface.amplitude_sigma_m > 0.0 ? p.interface.amplitude_sigma_m : refraction::kHardAmplitudeSigma;
   CheckRefraction();
   Build();
   if (options_.numeric_rank_check) CheckDatumNumeric();
@@ -119,32 +132,94 @@ int Adjustment::ParamIndex(const double* data) const {
   return it == param_of_data_.end() ? -1 : it->second;
 }
 
-// Refraction: what the engine supports of the interface, and every refracted observation's ray
-// model answering at the initial values (else the observation is refused, naming the reason).
-void Adjustment::CheckRefraction() const {
+// The interface at the current values: the estimated block's entries replace the initial ones.
+refraction::InterfaceModel Adjustment::CurrentInterface() const {
+  refraction::InterfaceModel m = project_.interface;
+  if (interface_.empty()) return m;
+  if (m.type == refraction::InterfaceType::kPlane) {
+    m.plane.offset_m = interface_[0];
+    m.plane.n = interface_[1];
+  } else if (m.type == refraction::InterfaceType::kWave) {
+    m.wave.offset_m = interface_[0];
+    m.wave.n = interface_[1];
+    if (!m.per_image)
+      for (int j = 0; j < m.wave.count; ++j)
+        m.wave.waves[j].a_m = interface_[2 + j], m.wave.waves[j].b_m = interface_[2 + m.wave.count + j];
+  }
+  return m;
+}
+
+// Status of every refracted observation's ray at the current values (the ray model's own test:
+// several refraction points are rejected, not resolved); kOk for the others.
+std::vector<refraction::RefractionStatus> Adjustment::RayStatuses() const {
   const Project& p = project_;
-  const refraction::InterfaceModel& m = p.interface;
-  if (m.type == refraction::InterfaceType::kNone) return;
-  if (m.per_image) throw InputError("interface.per_image", "per-image wave coefficients are not supported by the engine yet");
-  if (m.estimate_normal)
-    throw InputError("interface.estimate", "estimating the normal is not supported by the engine yet");
-  if (!interface_.empty() && !p.camera_estimate.empty())
-    throw InputError("interface.estimate", "estimating the interface together with the camera is not supported yet");
+  const refraction::InterfaceModel m = CurrentInterface();
+  std::vector<refraction::RefractionStatus> st(p.observations.size(), refraction::RefractionStatus::kOk);
   for (size_t o = 0; o < p.observations.size(); ++o) {
     const ObservationSpec& ob = p.observations[o];
     const int pt = point_index_.at(ob.point);
     if (p.points[pt].medium != "water") continue;
     const ImageRef ref = image_index_.at(ob.image);
-    const Pose<double> pose = ImagePose(ref.block, ref.image);
+    const std::vector<double>& ab = interface_images_[image_offset_[ref.block] + ref.image];
     ImageObservationContext ctx;
     ctx.medium = p.points[pt].medium;
     ctx.interface = &m;
-    const refraction::RefractionStatus st = CheckImageObservation(ctx, pose.center, points_[pt].data());
-    if (st != refraction::RefractionStatus::kOk)
-      throw InputError("observations[" + std::to_string(o) + "]",
-                       "ray from image \"" + ob.image + "\" to point \"" + ob.point +
-                           "\" through the interface: " + refraction::RefractionStatusName(st));
+    if (m.per_image && !ab.empty()) ctx.image_ab = ab.data();
+    st[o] = CheckImageObservation(ctx, ImagePose(ref.block, ref.image).center, points_[pt].data());
   }
+  return st;
+}
+
+// Marks the observations of `status` that are not kOk as rejected (refraction_status_), drops the
+// per-image waves of images left without refracted observations, and re-checks the datum without
+// the rejected observations (InputError naming what has too few). Returns the newly rejected count.
+int Adjustment::RejectRays(const std::vector<refraction::RefractionStatus>& status) {
+  const Project& p = project_;
+  if (refraction_status_.empty()) refraction_status_.assign(p.observations.size(), refraction::RefractionStatus::kOk);
+  int rejected = 0, total = 0;
+  std::vector<int> accepted_of_image(images_.size(), 0);
+  for (size_t o = 0; o < p.observations.size(); ++o) {
+    if (refraction_status_[o] == refraction::RefractionStatus::kOk && status[o] != refraction::RefractionStatus::kOk) {
+      refraction_status_[o] = status[o];
+      ++rejected;
+    }
+    if (refraction_status_[o] != refraction::RefractionStatus::kOk) {
+      ++total;
+      continue;
+    }
+    const ObservationSpec& ob = p.observations[o];
+    if (p.points[point_index_.at(ob.point)].medium != "water") continue;
+    const ImageRef ref = image_index_.at(ob.image);
+    ++accepted_of_image[image_offset_[ref.block] + ref.image];
+  }
+  for (size_t gi = 0; gi < images_.size(); ++gi)
+    if (accepted_of_image[gi] == 0) interface_images_[gi].clear();  // an image that sees no water has no waves
+  if (total == 0) return 0;
+  try {
+    CheckDatumStructure();  // now without the rejected observations
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    throw InputError(e.field(), what.substr(std::min(what.size(), e.field().size() + 2)) + " (after rejecting " +
+                                    std::to_string(total) + " observation(s) whose ray through the interface " +
+                                    "cannot be formed, see cib-result/1 \"reason\")");
+  }
+  return rejected;
+}
+
+// Refraction: what the engine supports of the interface, and every refracted observation's ray
+// model at the initial values. An observation whose ray cannot be formed (no refraction point,
+// several, occluded...) is rejected with that reason (refraction_status_) and left out of the
+// problem; the project is refused only when too few observations remain for the datum. Solve()
+// repeats the test at the solution (RejectRays after RayStatuses) and re-adjusts without new ones.
+void Adjustment::CheckRefraction() {
+  const Project& p = project_;
+  const refraction::InterfaceModel& m = p.interface;
+  if (m.type == refraction::InterfaceType::kNone) return;
+  if (m.estimate_normal)
+    throw InputError("interface.estimate", "estimating the normal is not supported by the engine yet");
+  if (!interface_.empty() && !p.camera_estimate.empty())
+    throw InputError("interface.estimate", "estimating the interface together with the camera is not supported yet");
+  RejectRays(RayStatuses());
 }
 
 // Builds the Ceres problem from the current values. release_block (4 flags: omega, phi, kappa, r)
@@ -241,7 +316,8 @@ void Adjustment::Build(const bool* release_block) {
     add_param("camera", intrinsics_.data(), 5, free_local, {"c", "cx", "cy", "k1", "k2"}, -1);
   }
   if (!interface_.empty()) {
-    const std::vector<int> fixed = refraction::InterfaceBlockConstantIndices(p.interface);
+    std::vector<int> fixed = refraction::InterfaceBlockConstantIndices(p.interface);
+    if (p.interface.per_image) fixed.erase(std::remove_if(fixed.begin(), fixed.end(), [](int k) { return k > 1; }), fixed.end());
     std::vector<int> free_local;
     std::vector<std::string> names = {"offset", "n"};
     for (int j = 2; j < static_cast<int>(interface_.size()); ++j) {
@@ -251,6 +327,21 @@ void Adjustment::Build(const bool* release_block) {
     for (int k = 0; k < static_cast<int>(interface_.size()); ++k)
       if (std::find(fixed.begin(), fixed.end(), k) == fixed.end()) free_local.push_back(k);
     add_param("interface", interface_.data(), static_cast<int>(interface_.size()), free_local, names, -1);
+  }
+  // Per-image waves (non-simultaneous photography): [a_1..a_m, b_1..b_m] of every image seeing the water.
+  for (size_t b = 0; b < p.blocks.size(); ++b) {
+    for (size_t i = 0; i < p.blocks[b].images.size(); ++i) {
+      std::vector<double>& ab = interface_images_[image_offset_[b] + i];
+      if (ab.empty()) continue;
+      const int m = static_cast<int>(ab.size()) / 2;
+      std::vector<int> free_local;
+      std::vector<std::string> names;
+      for (int k = 0; k < 2 * m; ++k) {
+        names.push_back((k < m ? "a" : "b") + std::to_string(k % m + 1));
+        if (k < m ? p.interface.estimate_a : p.interface.estimate_b) free_local.push_back(k);
+      }
+      add_param(p.blocks[b].images[i].id + ".waves", ab.data(), 2 * m, free_local, names, -1);
+    }
   }
   // Points: which are tied to another point by a distance (not eliminated: the eliminated blocks
   // of the Schur complement must not be coupled to each other).
@@ -284,7 +375,7 @@ void Adjustment::Build(const bool* release_block) {
 
   // Residual blocks.
   auto add_term = [&](TermKind kind, int index, std::string label, ceres::CostFunction* cost,
-                      std::vector<double*> blocks) {
+                      std::vector<double*> blocks, bool in_problem = true) {
     Term t;
     t.kind = kind;
     t.index = index;
@@ -293,7 +384,8 @@ void Adjustment::Build(const bool* release_block) {
     t.blocks = std::move(blocks);
     t.rows = cost->num_residuals();
     costs_.emplace_back(cost);
-    t.id = problem_->AddResidualBlock(cost, nullptr, t.blocks);
+    t.active = in_problem;  // false: rejected before the solve (a ray the interface cannot refract)
+    if (in_problem) t.id = problem_->AddResidualBlock(cost, nullptr, t.blocks);
     terms_.push_back(std::move(t));
   };
   for (size_t o = 0; o < p.observations.size(); ++o) {
@@ -312,13 +404,20 @@ void Adjustment::Build(const bool* release_block) {
     ctx.medium = p.points[pt].medium;
     ctx.interface = &p.interface;
     ctx.interface_block = !interface_.empty();
+    const int gi = image_offset_[ref.block] + ref.image;
+    const bool accepted = refraction_status(static_cast<int>(o)) == refraction::RefractionStatus::kOk;
+    ctx.per_image = p.interface.per_image && IsRefracted(ctx) && accepted;
+    if (ctx.per_image) ctx.image_ab = interface_images_[gi].data();
     std::vector<double*> blocks;
     if (bs.circular) blocks = {blocks_[ref.block].data(), heights_[ref.block].data()};
-    blocks.push_back(images_[image_offset_[ref.block] + ref.image].data());
+    blocks.push_back(images_[gi].data());
     blocks.push_back(points_[pt].data());
-    if (ctx.interface_block && IsRefracted(ctx)) blocks.push_back(interface_.data());
+    if (ctx.interface_block && IsRefracted(ctx) && accepted) blocks.push_back(interface_.data());
+    if (ctx.per_image) blocks.push_back(interface_images_[gi].data());
+    if (!accepted) ctx.interface_block = false;  // never evaluated: the fixed-surface cost keeps the blocks simple
     if (selfcal) blocks.push_back(intrinsics_.data());
-    add_term(TermKind::kImage, static_cast<int>(o), ob.image + "/" + ob.point, MakeImageObservationCost(ctx), blocks);
+    add_term(TermKind::kImage, static_cast<int>(o), ob.image + "/" + ob.point, MakeImageObservationCost(ctx), blocks,
+             accepted);
   }
   for (size_t d = 0; d < p.distances.size(); ++d) {
     const DistanceSpec& ds = p.distances[d];
@@ -354,6 +453,25 @@ void Adjustment::Build(const bool* release_block) {
         add_term(TermKind::kPrior, prior_index++, bs.images[i].id + ".prior.alpha",
                  new ParameterPriorCost<3>(0, DegToRad(bs.images[i].alpha_deg), DegToRad(*bs.prior.alpha_deg)),
                  {data});
+      }
+    }
+  }
+  // Okamoto's amplitude constraint between the per-image waves: A_ij = A_1j, image 1 being the first
+  // image seeing the water (a weighted observation; amplitude_sigma 0 stands for a hard constraint).
+  if (p.interface.per_image && (p.interface.estimate_a || p.interface.estimate_b)) {
+    double* first = nullptr;
+    for (size_t b = 0; b < p.blocks.size(); ++b) {
+      for (size_t i = 0; i < p.blocks[b].images.size(); ++i) {
+        std::vector<double>& ab = interface_images_[image_offset_[b] + i];
+        if (ab.empty()) continue;
+        if (!first) {
+          first = ab.data();
+          continue;
+        }
+        const int m = static_cast<int>(ab.size()) / 2;
+        for (int j = 0; j < m; ++j)
+          add_term(TermKind::kPrior, prior_index++, p.blocks[b].images[i].id + ".amplitude" + std::to_string(j + 1),
+                   new AmplitudeConstraintCost(j, m, &amplitude_sigma_), {first, ab.data()});
       }
     }
   }

@@ -115,6 +115,17 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
     if (term.kind != TermKind::kImage) continue;
     const ObservationSpec& ob = p.observations[term.index];
     json jo = {{"image", ob.image}, {"point", ob.point}};
+    const refraction::RefractionStatus ray = refraction_status(term.index);
+    if (ray != refraction::RefractionStatus::kOk) {  // rejected before the solve: the ray has no residual
+      jo["vx"] = nullptr;
+      jo["vy"] = nullptr;
+      jo["r"] = nullptr;
+      jo["w"] = nullptr;
+      jo["rejected"] = true;
+      jo["reason"] = refraction::RefractionStatusName(ray);
+      doc["observations"].push_back(jo);
+      continue;
+    }
     double e[3] = {0, 0, 0};
     if (term.active && st.valid) {
       e[0] = st.e[t][0];
@@ -148,7 +159,8 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
     ji["offset"] = interface_[0];
     ji["n"] = interface_[1];
     json sig = {{"offset", sigma(0)}, {"n", sigma(1)}};
-    if (p.interface.type == refraction::InterfaceType::kWave && ji.contains("waves") && ji["waves"].is_array()) {
+    if (p.interface.type == refraction::InterfaceType::kWave && !p.interface.per_image && ji.contains("waves") &&
+        ji["waves"].is_array()) {
       const int m = p.interface.wave.count;
       json sa = json::array(), sb = json::array();
       for (int j = 0; j < m && j < static_cast<int>(ji["waves"].size()); ++j) {
@@ -161,6 +173,29 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
       sig["b"] = sb;
     }
     ji["sigma"] = sig;
+    if (p.interface.per_image) {
+      // Per-image waves (the form the interface's "images" reads back), with sigmas and amplitudes.
+      ji["images"] = json::array();
+      for (size_t b = 0; b < p.blocks.size(); ++b) {
+        for (size_t i = 0; i < p.blocks[b].images.size(); ++i) {
+          const std::vector<double>& ab = interface_images_[image_offset_[b] + i];
+          if (ab.empty()) continue;
+          const int m = static_cast<int>(ab.size()) / 2;
+          const bool ws = st.valid && ParamIndex(ab.data()) >= 0;
+          json waves = json::array(), sa = json::array(), sb = json::array(), amp = json::array();
+          for (int j = 0; j < m; ++j) {
+            waves.push_back({{"a", ab[j]}, {"b", ab[m + j]}});
+            sa.push_back(ws ? json(Sigma(ab.data(), j)) : json(nullptr));
+            sb.push_back(ws ? json(Sigma(ab.data(), m + j)) : json(nullptr));
+            amp.push_back(std::hypot(ab[j], ab[m + j]));
+          }
+          ji["images"].push_back({{"id", p.blocks[b].images[i].id},
+                                  {"waves", waves},
+                                  {"amplitude", amp},
+                                  {"sigma", {{"a", sa}, {"b", sb}}}});
+        }
+      }
+    }
   }
   doc["warnings"] = p.warnings;
   doc["seconds"] = report.seconds;

@@ -196,7 +196,18 @@ SolveReport Adjustment::Solve() {
   const auto images0 = images_;
   const auto points0 = points_;
   const auto intr0 = intrinsics_;
+  // A hard amplitude constraint (per-image waves) is approached from the weighted one: straight at
+  // sigma 1e-6 m Levenberg-Marquardt crawls along the circle sqrt(a^2 + b^2) = A.
+  SolveReport soft;
+  if (amplitude_sigma_ < refraction::kSoftAmplitudeSigma) {
+    const double hard = amplitude_sigma_;
+    amplitude_sigma_ = refraction::kSoftAmplitudeSigma;
+    soft = RunMinimizer(options_.max_iterations);
+    amplitude_sigma_ = hard;
+  }
   SolveReport rep = RunMinimizer(options_.max_iterations);
+  rep.iterations += soft.iterations;
+  rep.seconds += soft.seconds;
   // A direct solve "fails" if Ceres did not converge or if the fit is far worse than the given
   // sigmas allow (a wrong local minimum: sigma0 > 10).
   int rows = 0;
@@ -230,6 +241,20 @@ SolveReport Adjustment::Solve() {
       Build();
     }
   }
+  // Rays that cannot be refracted at the solution (a point moved beyond a caustic: several
+  // refraction points; the solve used the principal ray) are rejected with their reason and the
+  // adjustment is repeated without them.
+  for (int round = 0; round < 5 && rep.converged && project_.interface.type != refraction::InterfaceType::kNone &&
+                      RejectRays(RayStatuses()) > 0;
+       ++round) {
+    Build();
+    const SolveReport again = RunMinimizer(options_.max_iterations);
+    rep.iterations += again.iterations;
+    rep.seconds += again.seconds;
+    rep.converged = again.converged;
+    rep.final_cost = again.final_cost;
+    rep.message = again.message;
+  }
   if (options_.statistics && rep.converged) ComputeStatistics();
   return rep;
 }
@@ -252,7 +277,9 @@ int Adjustment::Snoop() {
       if (!terms_[t].active || terms_[t].kind != TermKind::kImage) continue;
       const double w = std::max(std::abs(stats_.w[t][0]), std::abs(stats_.w[t][1]));
       if (w <= k || w < 0.5 * wmax) continue;
-      const double* pt = terms_[t].blocks[terms_[t].blocks.size() - (project_.camera_estimate.empty() ? 1 : 2)];
+      const double* pt = nullptr;  // the point block (interface and camera blocks may follow it)
+      for (const double* b : terms_[t].blocks)
+        if (params_[ParamIndex(b)].point >= 0) pt = b;
       auto it = best_of_point.find(pt);
       if (it == best_of_point.end() || it->second.first < w) best_of_point[pt] = {w, static_cast<int>(t)};
     }

@@ -1,6 +1,9 @@
 // `cib simulate heikkinen`: thesis Chapter 4 (Tables 1 and 2, Fig. 7) by Monte-Carlo, with every
 // setting overridable; --json writes cib-simulation/1, --write-project writes one run as
 // cib-project/1 with its ground truth beside it.
+// `cib simulate okamoto` and `cib simulate tank`: the two-media scenarios of docs/refraction.md
+// through the engine (okamoto_simulation.h, tank_engine.h), same --runs --seed --json --write-project.
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -8,7 +11,10 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "okamoto_engine.h"
+#include "okamoto_simulation.h"
 #include "simulate_heikkinen.h"
+#include "tank_engine.h"
 
 namespace {
 
@@ -40,8 +46,107 @@ void WriteProjectAndTruth(const HeikkinenScenario& s, const std::string& dir) {
   std::ofstream(dir + "/truth.json") << t.dump(1) << "\n";
 }
 
+void WriteJson(const std::string& path, const nlohmann::json& j) { std::ofstream(path) << j.dump(1) << "\n"; }
+
+// `cib simulate okamoto`: Okamoto's Tables 2-7 (check-point sigma X, Y, Z against the paper).
+int RunOkamoto(const cib::adjust::refraction::OkamotoSimulationOptions& o, const std::string& json_path,
+               const std::string& write_dir) {
+  using namespace cib::adjust::refraction;
+  if (!write_dir.empty()) {
+    OkamotoOptions so;
+    so.depth_m = o.depth_m;
+    so.simultaneous = o.simultaneous;
+    so.seed = o.seed * 1000003u;  // the first run's
+    const OkamotoScenario sc = MakeOkamotoScenario(so);
+    std::filesystem::create_directories(write_dir);
+    std::ofstream(write_dir + "/project.json") << nlohmann::json::parse(OkamotoProjectJson(sc, OkamotoRayModel::kWave,
+                                                                                           o.amplitude_sigma_m))
+                                                      .dump(1)
+                                               << "\n";
+    nlohmann::json t = {{"format", "cib-truth/1"}, {"images", nlohmann::json::array()}, {"points", nlohmann::json::array()}};
+    for (const OkamotoImageTruth& im : sc.images) {
+      InterfaceModel w;
+      w.type = InterfaceType::kWave;
+      w.wave = im.wave;
+      t["images"].push_back({{"id", im.id}, {"omega", im.omega_deg}, {"phi", im.phi_deg}, {"kappa", im.kappa_deg},
+                             {"X0", im.x0_m}, {"Y0", im.y0_m}, {"Z0", im.z0_m}, {"waves", InterfaceToJson(w)["waves"]}});
+    }
+    for (const OkamotoPointTruth& p : sc.points)
+      t["points"].push_back({{"id", p.id}, {"X", p.xyz_m[0]}, {"Y", p.xyz_m[1]}, {"Z", p.xyz_m[2]}, {"control", p.control}});
+    WriteJson(write_dir + "/truth.json", t);
+    std::cout << "wrote " << write_dir << "/project.json and truth.json\n";
+    return cib::cli::kExitOk;
+  }
+  const nlohmann::json j = RunOkamotoSimulation(o);
+  std::printf("okamoto: depth %.0f m, %s photography, %d runs, seed %llu, photo noise 10 um, %d check points\n",
+              o.depth_m, o.simultaneous ? "simultaneous" : "non-simultaneous", o.runs,
+              static_cast<unsigned long long>(o.seed), 221);
+  auto row = [](const char* name, const nlohmann::json& s) {
+    std::printf("  %-28s sX %.3f  sY %.3f  sZ %.3f m\n", name, s[0].get<double>(), s[1].get<double>(), s[2].get<double>());
+  };
+  row("engine (cib adjust)", j["check_points"]["sigma_m"]);
+  if (j.contains("reference")) row("reference adjustment", j["reference"]["check_points"]["sigma_m"]);
+  if (j.contains("paper")) {
+    row(("paper, Table " + j["paper"]["table"].get<std::string>()).c_str(), j["paper"]["sigma_m"]);
+    const nlohmann::json& r = j["paper"]["ratio"];
+    std::printf("  %-28s    %.2f      %.2f      %.2f\n", "ratio engine / paper", r[0].get<double>(), r[1].get<double>(),
+                r[2].get<double>());
+  }
+  if (j.contains("straight_rays")) row("engine, straight rays", j["straight_rays"]["check_points"]["sigma_m"]);
+  std::printf("  sigma0 %.3f, converged %d/%d, %.1f iterations, %.3f s per run", j["sigma0_mean"].get<double>(),
+              j["converged_runs"].get<int>(), o.runs, j["iterations_mean"].get<double>(),
+              j["seconds_per_run"].get<double>());
+  if (j.contains("reference"))
+    std::printf("; engine - reference: max point difference %.2g m", j["reference"]["max_point_difference_m"].get<double>());
+  std::printf("\n");
+  if (j.contains("max_amplitude_difference_m"))
+    std::printf("  amplitude constraint (sigma %g m): max |A_L - A_R| %.2g m\n", o.amplitude_sigma_m,
+                j["max_amplitude_difference_m"].get<double>());
+  if (j.contains("straight_rays"))
+    std::printf("  slowdown of the whole adjustment per iteration, wave vs straight rays: x %.1f\n",
+                j["straight_rays"]["slowdown_per_iteration"].get<double>());
+  if (!json_path.empty()) WriteJson(json_path, j);
+  return j["converged_runs"].get<int>() == o.runs ? cib::cli::kExitOk : cib::cli::kExitNotConverged;
+}
+
+// `cib simulate tank`: the circular block over a tank, with and without the flat model.
+int RunTank(const cib::adjust::refraction::TankSimulationOptions& o, const std::string& json_path,
+            const std::string& write_dir) {
+  using namespace cib::adjust::refraction;
+  if (!write_dir.empty()) {
+    const TankScenario sc = MakeTankScenario(o.seed * 1000003u, o.noise_px);  // the first run's
+    std::filesystem::create_directories(write_dir);
+    std::ofstream(write_dir + "/project.json") << sc.project.dump(1) << "\n";
+    std::ofstream(write_dir + "/project-no-interface.json") << nlohmann::json::parse(TankProjectJson(sc, false)).dump(1)
+                                                            << "\n";
+    WriteJson(write_dir + "/truth.json", TankTruthJson(sc));
+    std::cout << "wrote " << write_dir << "/project.json, project-no-interface.json and truth.json\n";
+    return cib::cli::kExitOk;
+  }
+  const nlohmann::json j = RunTankSimulation(o);
+  std::printf("tank: circular block of 36 images over a tank, 216 targets 0.2-0.9 m deep (24 control), %.2f px noise, "
+              "%d runs, seed %llu\n",
+              o.noise_px, o.runs, static_cast<unsigned long long>(o.seed));
+  std::printf("  %-20s %-26s %-29s %7s %9s %8s %9s %6s\n", "ray model", "check RMS X Y Z (m)", "mean X Y Z (m)", "sigma0",
+              "|e/sigma|", "<3sigma", "|dr| mm", "conv");
+  for (const char* key : {"with_refraction", "without_refraction"}) {
+    const nlohmann::json& r = j[key];
+    const nlohmann::json &s = r["check_points"]["sigma_m"], &m = r["check_points"]["mean_m"];
+    std::printf("  %-20s %.4f %.4f %.4f    %+.4f %+.4f %+.4f  %7.3f %9.2f %7.1f%% %9.2f %3d/%d\n",
+                key == std::string("with_refraction") ? "flat refraction" : "straight rays", s[0].get<double>(),
+                s[1].get<double>(), s[2].get<double>(), m[0].get<double>(), m[1].get<double>(), m[2].get<double>(),
+                r["sigma0_mean"].get<double>(), r["normalized_rms"].get<double>(), 100.0 * r["within_3sigma"].get<double>(),
+                r["radius_error_mm"].get<double>(), r["converged_runs"].get<int>(), o.runs);
+  }
+  std::printf("  seconds per run %.3f (refraction) / %.3f (straight); slowdown per iteration x %.2f\n",
+              j["with_refraction"]["seconds_per_run"].get<double>(), j["without_refraction"]["seconds_per_run"].get<double>(),
+              j["slowdown_per_iteration"].get<double>());
+  if (!json_path.empty()) WriteJson(json_path, j);
+  return j["with_refraction"]["converged_runs"].get<int>() == o.runs ? cib::cli::kExitOk : cib::cli::kExitNotConverged;
+}
+
 cib::cli::CommandRegistrar reg("simulate", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("simulate", "Monte-Carlo simulation of a named scenario (heikkinen)");
+  auto* cmd = app.add_subcommand("simulate", "Monte-Carlo simulation of a named scenario (heikkinen, okamoto, tank)");
   auto s = std::make_shared<HeikkinenScenario>();
   auto scenario = std::make_shared<std::string>();
   auto json_path = std::make_shared<std::string>();
@@ -51,9 +156,16 @@ cib::cli::CommandRegistrar reg("simulate", [](CLI::App& app) {
   auto seed = std::make_shared<uint64_t>(1);
   auto no_staged = std::make_shared<bool>(false);
   auto quiet = std::make_shared<bool>(false);
-  cmd->add_option("scenario", *scenario, "scenario name: heikkinen")->required();
-  cmd->add_option("--noise", s->noise_px, "image noise sigma (px)")->capture_default_str();
-  cmd->add_option("--runs", s->runs, "Monte-Carlo runs")->capture_default_str();
+  cmd->add_option("scenario", *scenario, "scenario name: heikkinen, okamoto or tank")->required();
+  auto okamoto = std::make_shared<cib::adjust::refraction::OkamotoSimulationOptions>();
+  auto photography = std::make_shared<std::string>("simultaneous");
+  cmd->add_option("--depth", okamoto->depth_m, "okamoto: water depth (m); Tables 2-7 have 5, 10, 20")->capture_default_str();
+  cmd->add_option("--photography", *photography, "okamoto: simultaneous or non-simultaneous")->capture_default_str();
+  cmd->add_option("--amplitude-sigma", okamoto->amplitude_sigma_m,
+                  "okamoto, non-simultaneous: sigma of the amplitude constraint (m), 0 = hard")->capture_default_str();
+  cmd->add_flag("--straight", okamoto->with_straight, "okamoto: also adjust with straight rays (bias, slowdown)");
+  auto* noise_opt = cmd->add_option("--noise", s->noise_px, "image noise sigma (px); tank: default 0.2")->capture_default_str();
+  auto* runs_opt = cmd->add_option("--runs", s->runs, "Monte-Carlo runs (okamoto, tank: default 10)")->capture_default_str();
   cmd->add_option("--seed", *seed, "random seed (scene and noise)")->capture_default_str();
   cmd->add_option("--points", s->points, "tie points")->capture_default_str();
   cmd->add_option("--radius", s->radius_m, "bar radius (m)")->capture_default_str();
@@ -80,8 +192,31 @@ cib::cli::CommandRegistrar reg("simulate", [](CLI::App& app) {
   cmd->add_option("--write-project", *write_dir, "write one run as DIR/project.json and DIR/truth.json");
   cmd->add_flag("--quiet", *quiet, "no progress lines");
   return [=]() -> int {
+    const int refr_runs = runs_opt->count() ? s->runs : 10;
+    try {
+      if (*scenario == "okamoto") {
+        cib::adjust::refraction::OkamotoSimulationOptions o = *okamoto;
+        if (*photography != "simultaneous" && *photography != "non-simultaneous")
+          throw std::invalid_argument("--photography: must be simultaneous or non-simultaneous");
+        if (!(o.amplitude_sigma_m >= 0.0)) throw std::invalid_argument("--amplitude-sigma: must be >= 0 m");
+        o.simultaneous = *photography == "simultaneous";
+        o.runs = refr_runs;
+        o.seed = *seed;
+        return RunOkamoto(o, *json_path, *write_dir);
+      }
+      if (*scenario == "tank") {
+        cib::adjust::refraction::TankSimulationOptions o;
+        o.runs = refr_runs;
+        o.seed = *seed;
+        if (noise_opt->count()) o.noise_px = s->noise_px;
+        return RunTank(o, *json_path, *write_dir);
+      }
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "cib simulate " << *scenario << ": " << e.what() << "\n";
+      return cib::cli::kExitInvalidInput;
+    }
     if (*scenario != "heikkinen") {
-      std::cerr << "cib simulate: scenario: unknown \"" << *scenario << "\" (known: heikkinen)\n";
+      std::cerr << "cib simulate: scenario: unknown \"" << *scenario << "\" (known: heikkinen, okamoto, tank)\n";
       return cib::cli::kExitInvalidInput;
     }
     HeikkinenScenario sc = *s;

@@ -35,7 +35,9 @@ std::string PlaneInterface(double n) {
 
 // noise_px: observation noise (and sigma); n_sim: index used to generate the observations.
 // wave: when given (type wave), the observations of water points are generated through it instead.
-Scene MakeTankScene(double noise_px, double n_sim, uint64_t seed = 7, const refraction::InterfaceModel* wave = nullptr) {
+// least_path: rays with several refraction points are simulated along the principal ray.
+Scene MakeTankScene(double noise_px, double n_sim, uint64_t seed = 7, const refraction::InterfaceModel* wave = nullptr,
+                    bool least_path = false) {
   Scene s;
   Project& p = s.project;
   p.camera.width = 1280;
@@ -108,8 +110,10 @@ Scene MakeTankScene(double noise_px, double n_sim, uint64_t seed = 7, const refr
           const refraction::WaveSurface& w = wave->wave;
           double a[refraction::kMaxWaves], bb[refraction::kMaxWaves];
           for (int j = 0; j < w.count; ++j) a[j] = w.waves[j].a_m, bb[j] = w.waves[j].b_m;
+          refraction::WaveSolveOptions wo;
+          if (least_path) wo.policy = refraction::MultipleRootPolicy::kLeastOpticalPath;
           ok = refraction::ProjectThroughWave(pose, s.truth[k].data(), w.offset_m, w.n, a, bb, w, p.camera.c, &x, &y,
-                                              &st);
+                                              &st, wo);
         } else {
           ok = refraction::ProjectThroughPlane(pose, s.truth[k].data(), kSurface, n_sim, normal, p.camera.c, &x, &y,
                                                &st);
@@ -313,7 +317,9 @@ TEST(RefractionAdjust, UnsupportedEstimateIsRefused) {
   }
 }
 
-TEST(RefractionAdjust, PointAboveTheSurfaceInWaterIsRefusedNamingTheObservation) {
+TEST(RefractionAdjust, PointAboveTheSurfaceInWaterLosesItsRaysAndIsRefusedNamingIt) {
+  // Its initial value above the water: none of its rays can be refracted, so all six are rejected
+  // and the tie point is left with no observation: the project is refused, naming the point and why.
   Scene s = MakeTankScene(0.0, kIndex);
   for (PointSpec& ps : s.project.points)
     if (ps.id == "W22") ps.xyz_m[2] = 0.3;  // initial value above the water
@@ -321,9 +327,101 @@ TEST(RefractionAdjust, PointAboveTheSurfaceInWaterIsRefusedNamingTheObservation)
     Adjustment adj(WithInterface(s.project, PlaneInterface(kIndex)), Options());
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(e.field().rfind("observations[", 0), 0u) << e.what();
+    EXPECT_EQ(e.field().rfind("points[", 0), 0u) << e.what();
     EXPECT_NE(std::string(e.what()).find("W22"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("after rejecting 6 observation(s)"), std::string::npos) << e.what();
   }
+}
+
+TEST(RefractionAdjust, RaysThatCannotBeRefractedAreRejectedWithTheirReason) {
+  // A rim target (control, in air) marked "water" by mistake: its rays have no refraction point
+  // (the point is above the surface). They are rejected with that reason and the adjustment goes on.
+  Scene s = MakeTankScene(0.0, kIndex);
+  s.project.points[0].medium = "water";
+  Adjustment adj(WithInterface(s.project, PlaneInterface(kIndex)), Options());
+  const SolveReport rep = adj.Solve();
+  ASSERT_TRUE(rep.converged) << rep.message;
+  for (size_t k = 0; k < s.truth.size(); ++k)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(adj.point_params(k)[c], s.truth[k][c], 1e-7) << s.project.points[k].id;
+  const nlohmann::json res = nlohmann::json::parse(adj.ResultJson(rep));
+  int rejected = 0, kept = 0;
+  for (const nlohmann::json& o : res["observations"]) {
+    if (o["point"] == s.project.points[0].id) {
+      EXPECT_TRUE(o["rejected"].get<bool>());
+      EXPECT_EQ(o["reason"], "point-not-in-water");
+      EXPECT_TRUE(o["vx"].is_null());
+      ++rejected;
+    } else {
+      EXPECT_FALSE(o["rejected"].get<bool>());
+      EXPECT_FALSE(o.contains("reason"));
+      ++kept;
+    }
+  }
+  EXPECT_EQ(rejected, 6);
+  EXPECT_EQ(kept, static_cast<int>(s.project.observations.size()) - 6);
+  // Statistics count only the kept observations: redundancy = 2 kept - unknowns.
+  EXPECT_EQ(adj.statistics().rows, 2 * kept);
+}
+
+TEST(RefractionAdjust, RaysWithSeveralRefractionPointsAreRejected) {
+  // A short steep wave (10 cm long, 3 mm high) focuses light above the floor: beyond the caustic a
+  // target is seen along several rays. The observations come from the principal (least optical
+  // path) ray; the engine, which cannot tell which ray a measurement belongs to, rejects those with
+  // several refraction points and adjusts the rest.
+  const double k = 2.0 * M_PI / 0.1, a = 0.0, b = 0.003;
+  const refraction::InterfaceModel truth = refraction::ParseInterface(nlohmann::json::parse(
+      nlohmann::json({{"type", "wave"}, {"normal", {0.0, 0.0, 1.0}}, {"offset", kSurface}, {"n", kIndex},
+                      {"direction", {0.0, 1.0, 0.0}}, {"waves", {{{"k", k}, {"a", a}, {"b", b}}}}})
+          .dump()));
+  Scene s = MakeTankScene(0.0, kIndex, 7, &truth, true);
+  // Nine of the 25 floor targets (W00, W02, ... W44): every evaluation of a ray through so steep a
+  // wave scans for further refraction points (about a millisecond each), so the test stays short.
+  {
+    Scene kept;
+    kept.project = s.project;
+    kept.project.points.clear();
+    kept.project.observations.clear();
+    for (size_t p = 0; p < s.truth.size(); ++p) {
+      const std::string& id = s.project.points[p].id;
+      if (id[0] == 'W' && ((id[1] - '0') % 2 || (id[2] - '0') % 2)) continue;
+      kept.project.points.push_back(s.project.points[p]);
+      kept.truth.push_back(s.truth[p]);
+    }
+    for (const ObservationSpec& ob : s.project.observations)
+      for (const PointSpec& ps : kept.project.points)
+        if (ps.id == ob.point) kept.project.observations.push_back(ob);
+    s = kept;
+  }
+  // Initial values within a few mm (a 10 cm wave leaves the solution's basin beyond a quarter
+  // wavelength); the images keep their 0.3 deg / 1 cm start.
+  for (size_t p = 0; p < s.truth.size(); ++p)
+    if (s.project.points[p].medium == "water")
+      for (int c = 0; c < 3; ++c) s.project.points[p].xyz_m[c] = s.truth[p][c] + 0.002 * ((p + c) % 3 - 1.0);
+  const std::string iface = nlohmann::json({{"type", "wave"}, {"normal", {0.0, 0.0, 1.0}}, {"offset", kSurface},
+                                            {"n", kIndex}, {"direction", {0.0, 1.0, 0.0}},
+                                            {"waves", {{{"k", k}, {"a", a}, {"b", b}}}}})
+                                .dump();
+  Adjustment adj(WithInterface(s.project, iface), Options());
+  int multiple = 0;
+  for (size_t o = 0; o < s.project.observations.size(); ++o)
+    multiple += adj.refraction_status(static_cast<int>(o)) == refraction::RefractionStatus::kMultipleRefractionPoints;
+  std::cout << multiple << " of " << s.project.observations.size() << " rays with several refraction points\n";
+  EXPECT_GT(multiple, 0);
+  const SolveReport rep = adj.Solve();
+  ASSERT_TRUE(rep.converged) << rep.message;
+  EXPECT_LT(adj.statistics().sigma0, 1e-6);  // exact observations
+  for (size_t p = 0; p < s.truth.size(); ++p)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(adj.point_params(p)[c], s.truth[p][c], 1e-6) << s.project.points[p].id;
+  const nlohmann::json res = nlohmann::json::parse(adj.ResultJson(rep));
+  // Those found at the initial values and those found at the solution (rays whose point moved
+  // beyond the caustic during the iterations), each with its reason.
+  int reasons = 0, after = 0;
+  for (const nlohmann::json& o : res["observations"]) reasons += o.value("reason", "") == "multiple-refraction-points";
+  for (size_t o = 0; o < s.project.observations.size(); ++o)
+    after += adj.refraction_status(static_cast<int>(o)) == refraction::RefractionStatus::kMultipleRefractionPoints;
+  EXPECT_GE(reasons, multiple);
+  EXPECT_EQ(reasons, after);
+  std::cout << reasons << " rejected after the adjustment, " << rep.iterations << " iterations, " << rep.seconds << " s\n";
 }
 
 }  // namespace

@@ -5,7 +5,11 @@ foreach(t surfaces_test flat_refraction_test wave_refraction_test flat_port_test
   gtest_discover_tests(${t})
 endforeach()
 # The Okamoto project must also be readable by the engine's parser, when the engine is built.
+# The simulations through the engine (cib_refraction_sim) and the engine's refraction paths.
 if(TARGET cib_adjust)
-  target_link_libraries(okamoto_scenario_test PRIVATE cib_adjust)
+  target_link_libraries(okamoto_scenario_test PRIVATE cib_adjust cib_refraction_sim)
   target_compile_definitions(okamoto_scenario_test PRIVATE CIB_HAVE_ADJUST=1)
+  add_executable(refraction_engine_test refraction_engine_test.cc)
+  target_link_libraries(refraction_engine_test PRIVATE cib_refraction_sim GTest::gtest_main)
+  gtest_discover_tests(refraction_engine_test DISCOVERY_TIMEOUT 60)
 endif()

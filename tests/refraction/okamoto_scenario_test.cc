@@ -137,33 +137,3 @@ TEST(OkamotoReference, NoisyAdjustmentHasUnitSigma0AndPaperLikeAccuracy) {
 
 }  // namespace
 }  // namespace cib::adjust::refraction
-
-#include "okamoto_simulation.h"
-
-namespace cib::adjust::refraction {
-namespace {
-
-TEST(OkamotoSimulation, WritesACibSimulationDocumentWithinThirtyPercentOfTheTable) {
-  OkamotoSimulationOptions s;
-  s.depth_m = 20.0;
-  s.simultaneous = false;
-  s.runs = 3;
-  const nlohmann::json j = RunOkamotoSimulation(s);
-  EXPECT_EQ(j["format"], "cib-simulation/1");
-  EXPECT_EQ(j["scenario"], "okamoto");
-  EXPECT_EQ(j["photography"], "non-simultaneous");
-  EXPECT_EQ(j["converged_runs"], 3);
-  EXPECT_EQ(j["paper"]["table"], "7");
-  for (int k = 0; k < 3; ++k) {
-    const double ratio = j["paper"]["ratio"][k];
-    EXPECT_GT(ratio, 0.7) << k;
-    EXPECT_LT(ratio, 1.3) << k;
-    EXPECT_NEAR(j["check_points"]["sigma_um"][k].get<double>(),
-                j["check_points"]["sigma_m"][k].get<double>() * 0.15 / 500.0 * 1e6, 1e-9);
-  }
-  s.runs = 0;
-  EXPECT_THROW(RunOkamotoSimulation(s), std::invalid_argument);
-}
-
-}  // namespace
-}  // namespace cib::adjust::refraction

@@ -17,11 +17,21 @@ add_library(cib_refraction STATIC
   interface_io.cc
   okamoto_scenario.cc
   okamoto_reference.cc
-  okamoto_simulation.cc
+  tank_scenario.cc
   tank_reference.cc
 )
 target_include_directories(cib_refraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CIB_REFRACTION_REPO}/host)
 target_link_libraries(cib_refraction PUBLIC Eigen3::Eigen Ceres::ceres nlohmann_json::nlohmann_json)
+
+# The scenarios run through the engine (host/adjust's Adjustment, added after this folder: the name
+# cib_adjust resolves at generation): `cib simulate okamoto` and `cib simulate tank`. Built only for
+# the targets that link it.
+add_library(cib_refraction_sim STATIC EXCLUDE_FROM_ALL
+  okamoto_engine.cc
+  okamoto_simulation.cc
+  tank_engine.cc
+)
+target_link_libraries(cib_refraction_sim PUBLIC cib_refraction cib_adjust)
 
 # Speed benchmark (tools/bench/refraction, docs/benchmarks.md).
 if(EXISTS ${CIB_REFRACTION_REPO}/tools/bench/refraction/CMakeLists.txt)

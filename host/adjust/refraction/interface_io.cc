@@ -49,7 +49,7 @@ InterfaceModel ParseInterface(const json& j, std::vector<std::string>* warnings)
     ValidatePlane(&m.plane);
   } else if (type == "wave") {
     m.type = InterfaceType::kWave;
-    known.insert(known.end(), {"direction", "waves", "per_image"});
+    known.insert(known.end(), {"direction", "waves", "per_image", "images", "amplitude_sigma"});
     m.wave.normal = normal;
     m.wave.offset_m = offset;
     m.wave.n = n;
@@ -68,6 +68,32 @@ InterfaceModel ParseInterface(const json& j, std::vector<std::string>* warnings)
       m.per_image = j.at("per_image").get<bool>();
     }
     ValidateWave(&m.wave);
+    if (j.contains("amplitude_sigma")) {
+      m.amplitude_sigma_m = Number(j, "amplitude_sigma", "amplitude_sigma");
+      if (!(m.amplitude_sigma_m >= 0.0)) Fail("amplitude_sigma", "must be >= 0 (0: hard constraint)");
+    }
+    if (j.contains("images")) {
+      const json& ims = j.at("images");
+      if (!ims.is_array()) Fail("images", "must be an array of {id, waves}");
+      for (size_t i = 0; i < ims.size(); ++i) {
+        const std::string f = "images[" + std::to_string(i) + "]";
+        if (!ims[i].is_object() || !ims[i].contains("id") || !ims[i].at("id").is_string())
+          Fail(f + ".id", "missing (the image's id)");
+        if (!ims[i].contains("waves") || !ims[i].at("waves").is_array() ||
+            ims[i].at("waves").size() != static_cast<size_t>(m.wave.count))
+          Fail(f + ".waves", "must be an array of " + std::to_string(m.wave.count) + " {a, b} (one per wave)");
+        ImageWaves iw;
+        iw.id = ims[i].at("id").get<std::string>();
+        for (int w = 0; w < m.wave.count; ++w) {
+          const json& c = ims[i].at("waves")[w];
+          const std::string fw = f + ".waves[" + std::to_string(w) + "]";
+          if (!c.is_object()) Fail(fw, "must be an object {a, b}");
+          iw.a_m[w] = Number(c, "a", fw + ".a");
+          iw.b_m[w] = Number(c, "b", fw + ".b");
+        }
+        m.images.push_back(iw);
+      }
+    }
   } else {
     Fail("type", "unknown type \"" + type + "\" (\"plane\" or \"wave\")");
   }
@@ -118,6 +144,15 @@ json InterfaceToJson(const InterfaceModel& m) {
     for (int i = 0; i < m.wave.count; ++i)
       j["waves"].push_back({{"k", m.wave.waves[i].k_rad_per_m}, {"a", m.wave.waves[i].a_m}, {"b", m.wave.waves[i].b_m}});
     j["per_image"] = m.per_image;
+    if (m.per_image) j["amplitude_sigma"] = m.amplitude_sigma_m;
+    if (!m.images.empty()) {
+      j["images"] = json::array();
+      for (const ImageWaves& iw : m.images) {
+        json w = json::array();
+        for (int i = 0; i < m.wave.count; ++i) w.push_back({{"a", iw.a_m[i]}, {"b", iw.b_m[i]}});
+        j["images"].push_back({{"id", iw.id}, {"waves", w}});
+      }
+    }
   }
   j["estimate"] = estimate;
   return j;
@@ -152,6 +187,16 @@ std::vector<double> InterfaceWaveBlock(const InterfaceModel& m) {
   for (int i = 0; i < m.wave.count; ++i) b.push_back(m.wave.waves[i].a_m);
   for (int i = 0; i < m.wave.count; ++i) b.push_back(m.wave.waves[i].b_m);
   return b;
+}
+
+std::vector<double> InterfaceWaveBlock(const InterfaceModel& m, const std::string& image_id) {
+  for (const ImageWaves& iw : m.images) {
+    if (iw.id != image_id) continue;
+    std::vector<double> b(iw.a_m, iw.a_m + m.wave.count);
+    b.insert(b.end(), iw.b_m, iw.b_m + m.wave.count);
+    return b;
+  }
+  return InterfaceWaveBlock(m);
 }
 
 }  // namespace cib::adjust::refraction

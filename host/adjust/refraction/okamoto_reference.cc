@@ -153,6 +153,8 @@ OkamotoAdjustmentResult AdjustOkamotoReference(const OkamotoScenario& sc, double
     r.check_rms_m[k] = r.check_points ? std::sqrt(sum[k] / r.check_points) : 0.0;
     r.check_mean_m[k] = r.check_points ? sum1[k] / r.check_points : 0.0;
   }
+  for (const auto& jp : doc["points"])
+    for (int k = 0; k < 3; ++k) r.points_m.push_back(points[jp["id"]][k]);
   int i = 0;
   for (const auto& [id, block] : ab) {
     for (int k = 0; k < 2 * m; ++k) r.ab_estimate[i][k] = block[k];

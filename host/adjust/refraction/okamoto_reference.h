@@ -9,6 +9,8 @@
 #ifndef CIB_ADJUST_REFRACTION_OKAMOTO_REFERENCE_H
 #define CIB_ADJUST_REFRACTION_OKAMOTO_REFERENCE_H
 
+#include <vector>
+
 #include "okamoto_scenario.h"
 
 namespace cib::adjust::refraction {
@@ -29,6 +31,7 @@ struct OkamotoAdjustmentResult {
   int check_points = 0;
   double ab_estimate[2][2 * kMaxWaves] = {};  // per image [a_1..a_m, b_1..b_m] (image 1 = image 0 if common)
   double seconds = 0.0;
+  std::vector<double> points_m;  // adjusted X, Y, Z of every point, in the document's order
 };
 
 // Adjusts the scenario's project. amplitude_sigma_m: sigma of the observation
