@@ -140,6 +140,8 @@ class Adjustment {
   // With per_image waves it is [H, n] and every image seeing the water has its own [a..., b...]
   // block (nullptr for an image without refracted observations).
   double* interface_params() { return interface_.empty() ? nullptr : interface_.data(); }
+  // estimate "normal": the plane's two tilt coordinates (TiltedPlaneRay), the tilted normal.
+  double* interface_tilt() { return interface_tilt_.data(); }
   double* interface_image_params(int b, int i) {
     std::vector<double>& v = interface_images_[image_offset_[b] + i];
     return v.empty() ? nullptr : v.data();
@@ -208,6 +210,7 @@ class Adjustment {
   std::vector<double> interface_;  // interface parameter block (interface_io.h), empty unless estimated
   std::vector<std::vector<double>> interface_images_;        // per_image wave blocks, per image (or empty)
   std::vector<refraction::RefractionStatus> refraction_status_;  // per observation (empty: all kOk)
+  std::array<double, 2> interface_tilt_{0.0, 0.0};  // estimate "normal": tilt of the plane (TiltedPlaneRay)
   double amplitude_sigma_ = 1.0;  // sigma of the per-image amplitude constraint (m), read by its costs
   std::unordered_map<std::string, ImageRef> image_index_;
   std::unordered_map<std::string, int> point_index_;

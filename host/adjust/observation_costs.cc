@@ -1,7 +1,7 @@
 #include "observation_costs.h"
 
 #include "circular_analytic_cost.h"
-#include "per_image_wave_costs.h"
+#include "iface_pair_costs.h"
 #include "refracted_ray.h"
 #include "residuals.h"
 
@@ -64,8 +64,9 @@ ceres::CostFunction* MakeWaveImageCost(const ImageObservationContext& ctx, const
     double xc, yc;
     CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);
     if (ctx.circular)
-      return CircularObservationWaveImageCost<2 * M>::Create(xc, yc, cam.c, ctx.sigma_px, ctx.order, ray);
-    return FreeObservationWaveImageCost<2 * M>::Create(xc, yc, cam.c, ctx.sigma_px, ray);
+      return CircularObservationIfacePairCost<refraction::WaveRay, 2 * M>::Create(xc, yc, cam.c, ctx.sigma_px, ctx.order,
+                                                                                 ray);
+    return FreeObservationIfacePairCost<refraction::WaveRay, 2 * M>::Create(xc, yc, cam.c, ctx.sigma_px, ray);
   }
 }
 
@@ -92,6 +93,17 @@ ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx
   // policy holds the fixed surface); everything else is a straight ray.
   if (IsRefracted(ctx)) {
     if (ctx.interface->type == refraction::InterfaceType::kPlane) {
+      if (ctx.tilt) {
+        refraction::TiltedPlaneRay ray;
+        ray.plane = ctx.interface->plane;
+        refraction::TiltBasis(ray.plane.normal, &ray.e1, &ray.e2);
+        double xc, yc;
+        CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);
+        if (ctx.circular)
+          return CircularObservationIfacePairCost<refraction::TiltedPlaneRay, 2>::Create(xc, yc, cam.c, ctx.sigma_px,
+                                                                                        ctx.order, ray);
+        return FreeObservationIfacePairCost<refraction::TiltedPlaneRay, 2>::Create(xc, yc, cam.c, ctx.sigma_px, ray);
+      }
       refraction::PlaneRay ray;
       ray.plane = ctx.interface->plane;
       if (ctx.interface_block) return MakeIfaceCost<refraction::PlaneRay, 2>(ctx, ray);

@@ -32,6 +32,8 @@ struct ImageObservationContext {
   // [a..., b...] after the point (per_image_wave_costs.h); image_ab holds that image's values.
   bool per_image = false;
   const double* image_ab = nullptr;
+  // Plane with its tilt estimated: [H, n] and the two tilt angles (TiltedPlaneRay) after the point.
+  bool tilt = false;
 };
 
 // True when the observation's ray is refracted (point in water and an interface present).

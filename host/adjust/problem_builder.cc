@@ -7,7 +7,8 @@
 
 #include "adjustment.h"
 #include "observation_costs.h"
-#include "per_image_wave_costs.h"
+#include "iface_pair_costs.h"
+#include "refracted_ray.h"
 #include "residuals.h"
 
 namespace cib::adjust {
@@ -97,7 +98,7 @@ Adjustment::Adjustment(Project project, AdjustOptions options)
     if (m.type != refraction::InterfaceType::kNone && m.per_image)
       interface_ = {m.wave.offset_m, m.wave.n};  // common [H, n]; the waves per image
     else if (m.type != refraction::InterfaceType::kNone &&
-             (m.estimate_offset || m.estimate_n || m.estimate_a || m.estimate_b))
+             (m.estimate_offset || m.estimate_n || m.estimate_a || m.estimate_b || m.estimate_normal))
       interface_ = refraction::InterfaceBlock(m);
     interface_images_.assign(images_.size(), {});
     for (size_t k = 0; k < m.images.size(); ++k)
@@ -139,6 +140,7 @@ refraction::InterfaceModel Adjustment::CurrentInterface() const {
   if (m.type == refraction::InterfaceType::kPlane) {
     m.plane.offset_m = interface_[0];
     m.plane.n = interface_[1];
+    if (m.estimate_normal) m.plane.normal = refraction::TiltedNormal(m.plane.normal, interface_tilt_.data());
   } else if (m.type == refraction::InterfaceType::kWave) {
     m.wave.offset_m = interface_[0];
     m.wave.n = interface_[1];
@@ -215,8 +217,6 @@ void Adjustment::CheckRefraction() {
   const Project& p = project_;
   const refraction::InterfaceModel& m = p.interface;
   if (m.type == refraction::InterfaceType::kNone) return;
-  if (m.estimate_normal)
-    throw InputError("interface.estimate", "estimating the normal is not supported by the engine yet");
   if (!interface_.empty() && !p.camera_estimate.empty())
     throw InputError("interface.estimate", "estimating the interface together with the camera is not supported yet");
   RejectRays(RayStatuses());
@@ -328,6 +328,8 @@ void Adjustment::Build(const bool* release_block) {
       if (std::find(fixed.begin(), fixed.end(), k) == fixed.end()) free_local.push_back(k);
     add_param("interface", interface_.data(), static_cast<int>(interface_.size()), free_local, names, -1);
   }
+  if (p.interface.estimate_normal)
+    add_param("interface.tilt", interface_tilt_.data(), 2, {0, 1}, {"tilt1", "tilt2"}, -1);
   // Per-image waves (non-simultaneous photography): [a_1..a_m, b_1..b_m] of every image seeing the water.
   for (size_t b = 0; b < p.blocks.size(); ++b) {
     for (size_t i = 0; i < p.blocks[b].images.size(); ++i) {
@@ -414,6 +416,8 @@ void Adjustment::Build(const bool* release_block) {
     blocks.push_back(points_[pt].data());
     if (ctx.interface_block && IsRefracted(ctx) && accepted) blocks.push_back(interface_.data());
     if (ctx.per_image) blocks.push_back(interface_images_[gi].data());
+    ctx.tilt = p.interface.estimate_normal && IsRefracted(ctx) && accepted;
+    if (ctx.tilt) blocks.push_back(interface_tilt_.data());
     if (!accepted) ctx.interface_block = false;  // never evaluated: the fixed-surface cost keeps the blocks simple
     if (selfcal) blocks.push_back(intrinsics_.data());
     add_term(TermKind::kImage, static_cast<int>(o), ob.image + "/" + ob.point, MakeImageObservationCost(ctx), blocks,

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "adjustment.h"
+#include "refracted_ray.h"
 
 namespace cib::adjust {
 
@@ -171,6 +172,15 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
       }
       sig["a"] = sa;
       sig["b"] = sb;
+    }
+    if (p.interface.estimate_normal) {
+      // The tilted plane: its adjusted normal, and the two tilt coordinates (tangents) with sigmas.
+      const Eigen::Vector3d nrm = refraction::TiltedNormal(p.interface.plane.normal, interface_tilt_.data());
+      ji["normal"] = {nrm.x(), nrm.y(), nrm.z()};
+      ji["tilt"] = {interface_tilt_[0], interface_tilt_[1]};
+      const bool ts = st.valid && ParamIndex(interface_tilt_.data()) >= 0;
+      sig["tilt"] = {ts ? json(Sigma(interface_tilt_.data(), 0)) : json(nullptr),
+                     ts ? json(Sigma(interface_tilt_.data(), 1)) : json(nullptr)};
     }
     ji["sigma"] = sig;
     if (p.interface.per_image) {

@@ -36,8 +36,9 @@ std::string PlaneInterface(double n) {
 // noise_px: observation noise (and sigma); n_sim: index used to generate the observations.
 // wave: when given (type wave), the observations of water points are generated through it instead.
 // least_path: rays with several refraction points are simulated along the principal ray.
+// normal: the true surface's normal (a tilted tank).
 Scene MakeTankScene(double noise_px, double n_sim, uint64_t seed = 7, const refraction::InterfaceModel* wave = nullptr,
-                    bool least_path = false) {
+                    bool least_path = false, const Eigen::Vector3d& normal_true = Eigen::Vector3d::UnitZ()) {
   Scene s;
   Project& p = s.project;
   p.camera.width = 1280;
@@ -96,7 +97,7 @@ Scene MakeTankScene(double noise_px, double n_sim, uint64_t seed = 7, const refr
   }
   p.blocks.push_back(b);
   // Observations through the surface (the library's forward projection) or straight.
-  const Eigen::Vector3d normal(0.0, 0.0, 1.0);
+  const Eigen::Vector3d normal = normal_true.normalized();
   for (int i = 0; i < 6; ++i) {
     const std::array<double, 6>& t = poses[i];
     const Pose<double> pose =
@@ -306,7 +307,9 @@ TEST(RefractionAdjust, InterfaceErrorsNameTheField) {
 }
 
 TEST(RefractionAdjust, UnsupportedEstimateIsRefused) {
-  const Scene s = MakeTankScene(0.0, kIndex);
+  // Estimating the interface together with the camera (self-calibration) is not supported.
+  Scene s = MakeTankScene(0.0, kIndex);
+  s.project.camera_estimate = {"c"};
   const std::string iface =
       R"({"type": "plane", "normal": [0, 0, 1], "offset": 0, "n": 1.333, "estimate": ["offset", "normal"]})";
   try {
@@ -422,6 +425,45 @@ TEST(RefractionAdjust, RaysWithSeveralRefractionPointsAreRejected) {
   EXPECT_GE(reasons, multiple);
   EXPECT_EQ(reasons, after);
   std::cout << reasons << " rejected after the adjustment, " << rep.iterations << " iterations, " << rep.seconds << " s\n";
+}
+
+TEST(RefractionAdjust, EstimatesTheTiltOfTheSurface) {
+  // The true surface tilted by about 1 deg (a station whose axis is not quite along gravity); the
+  // project says [0, 0, 1]. "estimate": ["normal"] adjusts two tilt angles; four floor targets are
+  // control. Exact observations give the true normal; noisy ones a normal within 4 sigma.
+  const Eigen::Vector3d truth_n = Eigen::Vector3d(0.015, -0.008, 1.0).normalized();
+  for (double noise : {0.0, 0.2}) {
+    Scene s = MakeTankScene(noise, kIndex, 7, nullptr, false, truth_n);
+    for (size_t k = 0; k < s.project.points.size(); ++k) {
+      PointSpec& ps = s.project.points[k];
+      if (ps.id == "W00" || ps.id == "W04" || ps.id == "W40" || ps.id == "W44") {
+        ps.control = true;
+        for (int c = 0; c < 3; ++c) ps.xyz_m[c] = s.truth[k][c];
+      }
+    }
+    const std::string iface =
+        R"({"type": "plane", "normal": [0, 0, 1], "offset": 0, "n": 1.333, "estimate": ["normal"]})";
+    Adjustment adj(WithInterface(s.project, iface), Options());
+    const SolveReport rep = adj.Solve();
+    ASSERT_TRUE(rep.converged) << rep.message;
+    const nlohmann::json res = nlohmann::json::parse(adj.ResultJson(rep));
+    const Eigen::Vector3d n(res["interface"]["normal"][0].get<double>(), res["interface"]["normal"][1].get<double>(),
+                            res["interface"]["normal"][2].get<double>());
+    const double angle = std::acos(std::min(1.0, n.dot(truth_n)));
+    if (noise == 0.0) {
+      EXPECT_LT(angle, 1e-7) << "normal " << n.transpose();
+      for (size_t k = 0; k < s.truth.size(); ++k)
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(adj.point_params(k)[c], s.truth[k][c], 1e-7) << s.project.points[k].id;
+    } else {
+      const double s1 = adj.Sigma(adj.interface_tilt(), 0), s2 = adj.Sigma(adj.interface_tilt(), 1);
+      EXPECT_GT(s1, 0.0);
+      EXPECT_LT(angle, 4.0 * std::hypot(s1, s2)) << "normal " << n.transpose() << " sigmas " << s1 << " " << s2;
+      EXPECT_GT(adj.statistics().sigma0, 0.8);
+      EXPECT_LT(adj.statistics().sigma0, 1.25);
+      std::cout << "tilt recovered to " << angle * 180.0 / M_PI << " deg, sigma " << std::hypot(s1, s2) * 180.0 / M_PI
+                << " deg\n";
+    }
+  }
 }
 
 }  // namespace

@@ -11,6 +11,8 @@
 #ifndef CIB_ADJUST_REFRACTION_REFRACTED_RAY_H
 #define CIB_ADJUST_REFRACTION_REFRACTED_RAY_H
 
+#include <cmath>
+
 #include "refraction_jet.h"
 #include "surfaces.h"
 
@@ -37,6 +39,36 @@ struct PlaneRay {
     return ProjectThroughTiltedPlane(pose, point, iface[0], iface[1], normal, c, x, y, &st);
   }
 };
+
+// Through a flat surface whose tilt is estimated as two angles (engine, `"estimate": ["normal"]`):
+// normal = N0 + t1 e1 + t2 e2 (then normalised), with e1, e2 a fixed basis of the initial plane
+// (TiltBasis) and t1, t2 the tangents of the tilts towards e1 and e2. No manifold is needed, so the
+// engine's statistics see two ordinary coordinates.
+struct TiltedPlaneRay {
+  PlaneSurface plane;  // initial normal N0
+  Eigen::Vector3d e1{1.0, 0.0, 0.0}, e2{0.0, 0.0, 1.0};
+
+  template <typename T>
+  bool operator()(const Pose<T>& pose, const T* point, const T* iface, const T* tilt, const T& c, T* x, T* y) const {
+    T normal[3];
+    for (int i = 0; i < 3; ++i) normal[i] = T(plane.normal[i]) + tilt[0] * e1[i] + tilt[1] * e2[i];
+    RefractionStatus st;
+    return ProjectThroughTiltedPlane(pose, point, iface[0], iface[1], normal, c, x, y, &st);
+  }
+};
+
+// A right-handed unit basis (e1, e2) of the plane perpendicular to the unit vector n.
+inline void TiltBasis(const Eigen::Vector3d& n, Eigen::Vector3d* e1, Eigen::Vector3d* e2) {
+  const Eigen::Vector3d any = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  *e1 = n.cross(any).normalized();
+  *e2 = n.cross(*e1);
+}
+// The tilted unit normal of TiltedPlaneRay.
+inline Eigen::Vector3d TiltedNormal(const Eigen::Vector3d& n0, const double tilt[2]) {
+  Eigen::Vector3d e1, e2;
+  TiltBasis(n0, &e1, &e2);
+  return (n0 + tilt[0] * e1 + tilt[1] * e2).normalized();
+}
 
 // Through a wave surface.
 struct WaveRay {

@@ -1,10 +1,12 @@
-// Residuals of non-simultaneous two-media photography (Okamoto Tables 5-7; spec interface
-// `"per_image": true`): every image sees its own wave surface, so an observation of a point in the
-// water takes the common interface block [H, n] and its image's wave block [a_1..a_m, b_1..b_m]
-// (refraction/interface_io.h) after the point. The amplitude constraint ties the images' waves
-// together (the waves keep their form while they travel).
-#ifndef CIB_ADJUST_PER_IMAGE_WAVE_COSTS_H
-#define CIB_ADJUST_PER_IMAGE_WAVE_COSTS_H
+// Residuals of observations through an interface described by TWO parameter blocks after the point:
+//  * non-simultaneous two-media photography (Okamoto Tables 5-7; spec interface `"per_image": true`):
+//    every image sees its own wave, so the observation takes the common block [H, n] and its image's
+//    wave block [a_1..a_m, b_1..b_m] (refraction/interface_io.h), Ray = refraction::WaveRay;
+//  * a plane whose tilt is estimated (`"estimate": ["normal"]`): [H, n] and the two tilt angles,
+//    Ray = refraction::TiltedPlaneRay.
+// Plus the amplitude constraint that ties the images' waves together (the waves keep their form).
+#ifndef CIB_ADJUST_IFACE_PAIR_COSTS_H
+#define CIB_ADJUST_IFACE_PAIR_COSTS_H
 
 #include <cmath>
 
@@ -15,60 +17,58 @@
 
 namespace cib::adjust {
 
-// Circular block: block4, height1, image3, point3, [H, n], ab[kAb] (kAb = 2m). Camera fixed.
-template <int kAb>
-struct CircularObservationWaveImageCost {
-  CircularObservationWaveImageCost(double x_corr, double y_corr, double c_px, double sigma_px, RotationOrder order,
-                                   const refraction::WaveRay& ray)
+// Circular block: block4, height1, image3, point3, [H, n], second block (kB entries). Camera fixed.
+template <typename Ray, int kB>
+struct CircularObservationIfacePairCost {
+  CircularObservationIfacePairCost(double x_corr, double y_corr, double c_px, double sigma_px, RotationOrder order,
+                                   const Ray& ray)
       : x_corr(x_corr), y_corr(y_corr), c_px(c_px), inv_sigma(1.0 / sigma_px), order(order), ray(ray) {}
 
   template <typename T>
-  bool operator()(const T* block, const T* height, const T* image, const T* point, const T* h_n, const T* ab,
+  bool operator()(const T* block, const T* height, const T* image, const T* point, const T* h_n, const T* second,
                   T* residual) const {
     const Pose<T> pose = CircularPoseFromBlocks(block, height, image, order);
     T x, y;
-    if (!ray(pose, point, h_n, ab, T(c_px), &x, &y)) return false;
+    if (!ray(pose, point, h_n, second, T(c_px), &x, &y)) return false;
     residual[0] = (x - x_corr) * inv_sigma;
     residual[1] = (y - y_corr) * inv_sigma;
     return true;
   }
 
   static ceres::CostFunction* Create(double x_corr, double y_corr, double c_px, double sigma_px, RotationOrder order,
-                                     const refraction::WaveRay& ray) {
-    return new ceres::AutoDiffCostFunction<CircularObservationWaveImageCost, 2, 4, 1, 3, 3, 2, kAb>(
-        new CircularObservationWaveImageCost(x_corr, y_corr, c_px, sigma_px, order, ray));
+                                     const Ray& ray) {
+    return new ceres::AutoDiffCostFunction<CircularObservationIfacePairCost, 2, 4, 1, 3, 3, 2, kB>(
+        new CircularObservationIfacePairCost(x_corr, y_corr, c_px, sigma_px, order, ray));
   }
 
   double x_corr, y_corr, c_px, inv_sigma;
   RotationOrder order;
-  refraction::WaveRay ray;
+  Ray ray;
 };
 
-// Free block: pose6, point3, [H, n], ab[kAb].
-template <int kAb>
-struct FreeObservationWaveImageCost {
-  FreeObservationWaveImageCost(double x_corr, double y_corr, double c_px, double sigma_px,
-                               const refraction::WaveRay& ray)
+// Free block: pose6, point3, [H, n], second block (kB entries).
+template <typename Ray, int kB>
+struct FreeObservationIfacePairCost {
+  FreeObservationIfacePairCost(double x_corr, double y_corr, double c_px, double sigma_px, const Ray& ray)
       : x_corr(x_corr), y_corr(y_corr), c_px(c_px), inv_sigma(1.0 / sigma_px), ray(ray) {}
 
   template <typename T>
-  bool operator()(const T* pose6, const T* point, const T* h_n, const T* ab, T* residual) const {
+  bool operator()(const T* pose6, const T* point, const T* h_n, const T* second, T* residual) const {
     const Pose<T> pose = FreePose(pose6[0], pose6[1], pose6[2], pose6[3], pose6[4], pose6[5]);
     T x, y;
-    if (!ray(pose, point, h_n, ab, T(c_px), &x, &y)) return false;
+    if (!ray(pose, point, h_n, second, T(c_px), &x, &y)) return false;
     residual[0] = (x - x_corr) * inv_sigma;
     residual[1] = (y - y_corr) * inv_sigma;
     return true;
   }
 
-  static ceres::CostFunction* Create(double x_corr, double y_corr, double c_px, double sigma_px,
-                                     const refraction::WaveRay& ray) {
-    return new ceres::AutoDiffCostFunction<FreeObservationWaveImageCost, 2, 6, 3, 2, kAb>(
-        new FreeObservationWaveImageCost(x_corr, y_corr, c_px, sigma_px, ray));
+  static ceres::CostFunction* Create(double x_corr, double y_corr, double c_px, double sigma_px, const Ray& ray) {
+    return new ceres::AutoDiffCostFunction<FreeObservationIfacePairCost, 2, 6, 3, 2, kB>(
+        new FreeObservationIfacePairCost(x_corr, y_corr, c_px, sigma_px, ray));
   }
 
   double x_corr, y_corr, c_px, inv_sigma;
-  refraction::WaveRay ray;
+  Ray ray;
 };
 
 // Okamoto's constraint for non-simultaneous photography, as a weighted observation:
@@ -110,4 +110,4 @@ class AmplitudeConstraintCost : public ceres::CostFunction {
 
 }  // namespace cib::adjust
 
-#endif  // CIB_ADJUST_PER_IMAGE_WAVE_COSTS_H
+#endif  // CIB_ADJUST_IFACE_PAIR_COSTS_H
