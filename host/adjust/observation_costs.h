@@ -29,7 +29,7 @@ struct ImageObservationContext {
   // it after the point (interface_io.h layout). Not with self-calibration.
   bool interface_block = false;
   // per_image (wave): the observation takes the common [H, n] block and its image's wave block
-  // [a..., b...] after the point (per_image_wave_costs.h); image_ab holds that image's values.
+  // [a..., b...] after the point (iface_pair_costs.h); image_ab holds that image's values.
   bool per_image = false;
   const double* image_ab = nullptr;
   // Plane with its tilt estimated: [H, n] and the two tilt angles (TiltedPlaneRay) after the point.

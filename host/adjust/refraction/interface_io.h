@@ -36,8 +36,8 @@ struct InterfaceModel {
   // images, a weighted observation (extension "amplitude_sigma"; 0: hard, see kHardAmplitudeSigma).
   double amplitude_sigma_m = 0.001;
   bool estimate_offset = false, estimate_n = false, estimate_a = false, estimate_b = false;
-  // Extension (plane only): "normal" in `estimate` adjusts the surface's tilt, a separate 3-vector
-  // block on a sphere manifold (PlaneRay's four-block call).
+  // Extension (plane only): "normal" in `estimate` adjusts the surface's tilt; the engine uses two
+  // tilt angles (refracted_ray.h, TiltedPlaneRay).
   bool estimate_normal = false;
 };
 
