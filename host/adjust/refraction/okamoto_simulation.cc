@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "interface_io.h"
 #include "okamoto_engine.h"
 #include "okamoto_reference.h"
 
@@ -58,6 +59,9 @@ nlohmann::json RunOkamotoSimulation(const OkamotoSimulationOptions& s) {
     }
   } engine, reference, straight;
   double max_point_diff = 0.0, max_amplitude_gap = 0.0;
+  // The reference has no continuation for a (nearly) hard amplitude constraint (the engine solves at
+  // 1 mm first): below 1 mm it is left out of non-simultaneous runs.
+  const bool with_reference = s.with_reference && (s.simultaneous || s.amplitude_sigma_m >= kSoftAmplitudeSigma);
   OkamotoOptions o;
   o.depth_m = s.depth_m;
   o.simultaneous = s.simultaneous;
@@ -70,8 +74,8 @@ nlohmann::json RunOkamotoSimulation(const OkamotoSimulationOptions& s) {
     for (int j = 0; j < 2; ++j)
       max_amplitude_gap = std::max(max_amplitude_gap, std::abs(std::hypot(e.ab_estimate[0][j], e.ab_estimate[0][2 + j]) -
                                                                std::hypot(e.ab_estimate[1][j], e.ab_estimate[1][2 + j])));
-    if (s.with_reference) {
-      const OkamotoAdjustmentResult r = AdjustOkamotoReference(sc, s.amplitude_sigma_m > 0.0 ? s.amplitude_sigma_m : 1e-6);
+    if (with_reference) {
+      const OkamotoAdjustmentResult r = AdjustOkamotoReference(sc, s.amplitude_sigma_m);
       reference.Add(r);
       for (size_t k = 0; k < r.points_m.size() && k < e.points_m.size(); ++k)
         max_point_diff = std::max(max_point_diff, std::abs(r.points_m[k] - e.points_m[k]));
@@ -99,7 +103,7 @@ nlohmann::json RunOkamotoSimulation(const OkamotoSimulationOptions& s) {
     j["amplitude_sigma_m"] = s.amplitude_sigma_m;
     j["max_amplitude_difference_m"] = max_amplitude_gap;  // |A_Lj - A_Rj| after the adjustment, worst run
   }
-  if (s.with_reference)
+  if (with_reference)
     j["reference"] = {{"check_points", {{"sigma_m", reference.Sigma()}}},
                       {"sigma0_mean", reference.sigma0 / s.runs},
                       {"converged_runs", reference.converged},
