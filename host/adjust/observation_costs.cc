@@ -2,6 +2,7 @@
 
 #include "circular_analytic_cost.h"
 #include "free_analytic_cost.h"
+#include "iface_pair_costs.h"
 #include "refracted_ray.h"
 #include "residuals.h"
 #include "self_calibrated_cost.h"
@@ -49,6 +50,23 @@ ceres::CostFunction* MakeWaveIfaceCost(const ImageObservationContext& ctx, const
   }
 }
 
+// Per-image waves: [H, n] and a wave block of 2m entries.
+template <int M>
+ceres::CostFunction* MakeWaveImageCost(const ImageObservationContext& ctx, const refraction::WaveRay& ray) {
+  if constexpr (M > refraction::kMaxWaves) {
+    return nullptr;
+  } else {
+    if (ray.wave.count != M) return MakeWaveImageCost<M + 1>(ctx, ray);
+    const CameraIntrinsics& cam = *ctx.camera;
+    double xc, yc;
+    CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);
+    if (ctx.circular)
+      return CircularObservationIfacePairCost<refraction::WaveRay, 2 * M>::Create(xc, yc, cam.c, ctx.sigma_px, ctx.order,
+                                                                                 ray);
+    return FreeObservationIfacePairCost<refraction::WaveRay, 2 * M>::Create(xc, yc, cam.c, ctx.sigma_px, ray);
+  }
+}
+
 }  // namespace
 
 bool IsRefracted(const ImageObservationContext& ctx) {
@@ -60,7 +78,10 @@ refraction::RefractionStatus CheckImageObservation(const ImageObservationContext
   if (!IsRefracted(ctx)) return refraction::RefractionStatus::kOk;
   if (ctx.interface->type == refraction::InterfaceType::kPlane)
     return refraction::CheckPlaneObservation(ctx.interface->plane, center, point);
-  return refraction::CheckWaveObservation(ctx.interface->wave, center, point);
+  refraction::WaveSurface wave = ctx.interface->wave;
+  if (ctx.image_ab)
+    for (int j = 0; j < wave.count; ++j) wave.waves[j].a_m = ctx.image_ab[j], wave.waves[j].b_m = ctx.image_ab[wave.count + j];
+  return refraction::CheckWaveObservation(wave, center, point);
 }
 
 ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx) {
@@ -85,6 +106,17 @@ ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx
   // policy holds the fixed surface); everything else is a straight ray.
   if (IsRefracted(ctx)) {
     if (ctx.interface->type == refraction::InterfaceType::kPlane) {
+      if (ctx.tilt) {
+        refraction::TiltedPlaneRay ray;
+        ray.plane = ctx.interface->plane;
+        refraction::TiltBasis(ray.plane.normal, &ray.e1, &ray.e2);
+        double xc, yc;
+        CorrectedImageCoordinates(cam, ctx.u_px, ctx.v_px, &xc, &yc);
+        if (ctx.circular)
+          return CircularObservationIfacePairCost<refraction::TiltedPlaneRay, 2>::Create(xc, yc, cam.c, ctx.sigma_px,
+                                                                                        ctx.order, ray);
+        return FreeObservationIfacePairCost<refraction::TiltedPlaneRay, 2>::Create(xc, yc, cam.c, ctx.sigma_px, ray);
+      }
       refraction::PlaneRay ray;
       ray.plane = ctx.interface->plane;
       if (ctx.interface_block) return MakeIfaceCost<refraction::PlaneRay, 2>(ctx, ray);
@@ -92,6 +124,10 @@ ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx
     }
     refraction::WaveRay ray;
     ray.wave = ctx.interface->wave;
+    // During the iterations a ray with several refraction points follows the principal one (least
+    // optical path); the engine rejects such rays at the initial values and at the solution.
+    ray.options.policy = refraction::MultipleRootPolicy::kLeastOpticalPath;
+    if (ctx.per_image) return MakeWaveImageCost<1>(ctx, ray);
     if (ctx.interface_block) return MakeWaveIfaceCost<1>(ctx, ray);
     return MakeAutoDiffCost(ctx, ray);
   }
