@@ -168,6 +168,8 @@ class Adjustment {
   // Index of the parameter block holding `data`, or -1.
   int ParamIndex(const double* data) const;
   // A-posteriori sigma of coordinate `local` of the block at `data` (0 if fixed). Needs statistics.
+  // For a free image's coordinates 0..2 this is the sigma of the rotation increment about the camera
+  // axes (rad); FreeImageOpkCovariance gives omega, phi, kappa.
   double Sigma(const double* data, int local) const;
   // sqrt of the cofactor (N^-1)_jj of a coordinate: its sigma for sigma0 = 1 (0 if fixed).
   double CofactorSigma(const double* data, int local) const;

@@ -62,6 +62,17 @@ std::string ReportText(const Adjustment& adj, const SolveReport& rep) {
     if (!bs.circular) {
       std::snprintf(line, sizeof line, "block %s: free, %zu images\n", bs.id.c_str(), bs.images.size());
       o << line;
+      // Images at the gimbal lock of omega, phi, kappa: their omega and kappa sigma are not separable.
+      for (size_t i = 0; i < bs.images.size(); ++i) {
+        Eigen::Matrix3d opk;
+        if (st.valid && !adj.FreeImageOpkCovariance(static_cast<int>(b), static_cast<int>(i), &opk)) {
+          std::snprintf(line, sizeof line,
+                        "  image %s: phi %.4f deg, gimbal lock: sigma of omega and kappa not separable (sigma phi %.5f deg)\n",
+                        bs.images[i].id.c_str(), RadToDeg(a.image_params(static_cast<int>(b), static_cast<int>(i))[1]),
+                        RadToDeg(std::sqrt(opk(1, 1))));
+          o << line;
+        }
+      }
       continue;
     }
     double* v = a.block_params(static_cast<int>(b));
