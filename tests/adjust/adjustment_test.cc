@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "report.h"
 #include "simulate_heikkinen.h"
 
 namespace cib::adjust {
@@ -227,6 +228,9 @@ TEST(FreeBlocks, GimbalLockAttitudeAdjusts) {
   bool warned = false;
   for (const auto& w : j["warnings"]) warned |= w.get<std::string>().find("I-05") != std::string::npos;
   EXPECT_TRUE(warned);
+  const std::string report = ReportText(adj, rep);
+  EXPECT_NE(report.find("image I-05: phi"), std::string::npos) << report;
+  EXPECT_NE(report.find("gimbal lock"), std::string::npos);
   // An image away from the lock: omega, phi, kappa sigmas propagated from the increment, all finite.
   const nlohmann::json& plain = j["blocks"][0]["images"][2];
   EXPECT_FALSE(plain.value("gimbal_lock", false));
