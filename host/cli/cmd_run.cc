@@ -73,7 +73,7 @@ void AddSessionOptions(CLI::App* cmd, cib::station::RunOptions* o) {
   cmd->add_option("--emulator-program", o->emulator_program, "path of cibfw-sim (default: the one built with cib)");
   cmd->add_option("--emulator-arg", o->emulator_args, "an emulator setting, --emulator-arg=--speed=4 (repeatable)");
   cmd->add_flag("--qemu", [o](int64_t) { o->emulator = o->qemu = true; },
-                "run the firmware's mps2-an385 image under qemu-system-arm instead of cibfw-sim (real time)");
+                "run the firmware's mps2-an385 image under qemu-system-arm instead of cibfw-sim (deterministic virtual time, no host heartbeat)");
   cmd->add_option("--qemu-image", o->qemu_image, "the mps2-an385 image (default: the arm build's cibfw-mps2.elf)");
   cmd->add_option("--qemu-program", o->qemu_program, "qemu-system-arm to use (default: from PATH, or $CIB_QEMU)");
   cmd->add_flag("--yes,-y", [o](int64_t) { o->wait_for_operator = false; },
