@@ -39,16 +39,8 @@ int main(int argc, char** argv) {
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);  // before any thread starts: they inherit the mask
-  // A forked child (the emulator) would inherit the blocked mask through exec and then ignore the
-  // SIGTERM it is stopped with, and its parent-death signal: unblock them in every child.
-  pthread_atfork(nullptr, nullptr, [] {
-    sigset_t s;
-    sigemptyset(&s);
-    sigaddset(&s, SIGINT);
-    sigaddset(&s, SIGTERM);
-    sigprocmask(SIG_UNBLOCK, &s, nullptr);
-  });
+  // Before any thread starts: they inherit the mask. Children unblock them (station/child_process.h).
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   try {
     cib::station::Daemon daemon(o);

@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <iostream>
 #include <memory>
-#include <mutex>
 #include <thread>
 
 #include "commands.h"
@@ -19,7 +18,7 @@ namespace {
 // Runs the session with Ctrl-C (SIGINT) and SIGTERM as the operator's abort: the first stops the
 // session in a controlled way (frames in flight stored, resumable with `cib resume`), a second one
 // leaves at once (exit 130). The signals are taken by a thread with sigwait; children (the emulator)
-// get them unblocked again.
+// unblock them again after fork.
 cib::station::RunResult RunWithSignals(cib::station::RunOptions o) {
   cib::station::SessionControl control;
   o.control = &control;
@@ -27,17 +26,7 @@ cib::station::RunResult RunWithSignals(cib::station::RunOptions o) {
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-  static std::once_flag once;
-  std::call_once(once, [] {
-    pthread_atfork(nullptr, nullptr, [] {
-      sigset_t s;
-      sigemptyset(&s);
-      sigaddset(&s, SIGINT);
-      sigaddset(&s, SIGTERM);
-      sigprocmask(SIG_UNBLOCK, &s, nullptr);
-    });
-  });
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);  // children unblock them (station/child_process.h)
   std::atomic<bool> done{false};
   std::thread watcher([&] {
     int taken = 0;

@@ -1,5 +1,7 @@
 #include "bus_recorder.h"
 
+#include "child_process.h"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -20,6 +22,7 @@ BusRecorder::BusRecorder(const std::string& url, const std::string& path) {
   if (pid_ < 0) throw std::runtime_error(std::string("lcm-logger: fork: ") + std::strerror(errno));
   if (pid_ == 0) {
     ::prctl(PR_SET_PDEATHSIG, SIGINT);  // a killed station process leaves no logger behind
+    UnblockSignalsInChild();
     const int null_fd = ::open("/dev/null", O_WRONLY);  // its "Logger exiting" is not the session's output
     if (null_fd >= 0) ::dup2(null_fd, STDOUT_FILENO);
     ::execlp("lcm-logger", "lcm-logger", "--quiet", "-f", url_arg.c_str(), path.c_str(), static_cast<char*>(nullptr));

@@ -1,5 +1,7 @@
 #include "emulator_process.h"
 
+#include "child_process.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -100,6 +102,7 @@ void EmulatorProcess::Start() {
   if (pid == 0) {
     // The emulator dies with its parent: a station process killed outright leaves no emulator behind.
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    UnblockSignalsInChild();
     ::dup2(out[1], STDOUT_FILENO);
     if (qemu_) ::dup2(out[1], STDERR_FILENO);  // QEMU names its pty on stderr
     ::execvp(argv[0], argv.data());
