@@ -46,7 +46,8 @@ struct CircularObservationIfacePairCost {
   Ray ray;
 };
 
-// Free block: pose6, point3, [H, n], second block (kB entries).
+// Free block: pose6, point3, [H, n], second block (kB entries). The columns of omega, phi, kappa are
+// those of the rotation increment (FreePoseLocal), as for every free-image cost.
 template <typename Ray, int kB>
 struct FreeObservationIfacePairCost {
   FreeObservationIfacePairCost(double x_corr, double y_corr, double c_px, double sigma_px, const Ray& ray)
@@ -54,7 +55,7 @@ struct FreeObservationIfacePairCost {
 
   template <typename T>
   bool operator()(const T* pose6, const T* point, const T* h_n, const T* second, T* residual) const {
-    const Pose<T> pose = FreePose(pose6[0], pose6[1], pose6[2], pose6[3], pose6[4], pose6[5]);
+    const Pose<T> pose = FreePoseLocal(pose6);
     T x, y;
     if (!ray(pose, point, h_n, second, T(c_px), &x, &y)) return false;
     residual[0] = (x - x_corr) * inv_sigma;
