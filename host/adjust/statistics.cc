@@ -4,58 +4,46 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 namespace cib::adjust {
 
-void StatisticsEngine::Assemble() {
+// The structure of the assembled problem, from the terms and their parameter blocks: which reduced
+// columns (ascending) and which point every active term touches, where each of its Jacobian entries
+// goes, and the sorted union of the reduced columns of every point. It does not change while the
+// engine lives (the adjustment is not rebuilt under it), so later Assemble() calls only evaluate.
+// The terms' Jacobians are stored point by point (all terms of point 0, then point 1, ..., then
+// the terms without a point), so that forming N22, N21 per point reads memory in order; the terms
+// themselves are evaluated in their own order (by image), where the pose terms are shared.
+void StatisticsEngine::BuildStructure() {
   const std::vector<Term>& terms = adj_.terms();
   const std::vector<ParamBlock>& params = adj_.params();
   n1_ = adj_.reduced_size();
   const int ne = adj_.num_eliminated_points();
   tj_.assign(terms.size(), TermJ());
-  cols_.clear();
-  jc_.clear();
-  jp_.clear();
+  dest_.clear();
+  block_param_.clear();
   point_terms_.assign(ne, {});
-
-  // 1. Evaluate every active term: whitened residual and Jacobian, split into the reduced part
-  //    (columns of S) and the eliminated point part.
-  std::vector<double> jac_buf;
-  std::vector<double*> jac_ptrs;
-  std::vector<int> tmp_cols;
-  std::vector<double> tmp_jc;
-  std::vector<const double*> pars;
-  std::vector<int> order;
-  size_t total_rows = 0;
-  for (const Term& term : terms) total_rows += term.active ? term.rows : 0;
-  cols_.reserve(total_rows * 6);
-  jc_.reserve(total_rows * 6);
-  jp_.reserve(total_rows * 3);
+  max_jac_ = 0;
+  std::vector<std::vector<int>> term_cols(terms.size());
+  std::vector<int> tmp_cols, order, slot_of;
+  no_point_terms_.clear();
   for (size_t t = 0; t < terms.size(); ++t) {
     const Term& term = terms[t];
     TermJ& tj = tj_[t];
     tj.rows = term.rows;
-    tj.col_off = cols_.size();
-    tj.jc_off = jc_.size();
-    tj.jp_off = jp_.size();
+    tj.param_off = static_cast<std::uint32_t>(block_param_.size());
+    tj.dest_off = static_cast<std::uint32_t>(dest_.size());
     if (!term.active) continue;
-    size_t total = 0;
-    for (double* b : term.blocks) total += static_cast<size_t>(term.rows) * params[adj_.ParamIndex(b)].size;
-    jac_buf.assign(total, 0.0);
-    jac_ptrs.clear();
-    size_t off = 0;
-    for (double* b : term.blocks) {
-      jac_ptrs.push_back(jac_buf.data() + off);
-      off += static_cast<size_t>(term.rows) * params[adj_.ParamIndex(b)].size;
-    }
-    pars.assign(term.blocks.begin(), term.blocks.end());
-    if (!term.cost->Evaluate(pars.data(), tj.e, jac_ptrs.data()))
-      throw std::runtime_error("statistics: residual " + term.label + " cannot be evaluated (point behind the camera?)");
-    // Reduced columns, in ascending order, with the Jacobian entries.
+    size_t jac = 0;
     tmp_cols.clear();
-    for (size_t bi = 0; bi < term.blocks.size(); ++bi) {
-      const ParamBlock& pb = params[adj_.ParamIndex(term.blocks[bi])];
+    for (double* b : term.blocks) {
+      const int pi = adj_.ParamIndex(b);
+      block_param_.push_back(pi);
+      const ParamBlock& pb = params[pi];
+      jac += static_cast<size_t>(term.rows) * pb.size;
       if (pb.eliminated) {
         tj.point = pb.elim_index;
         continue;
@@ -63,44 +51,112 @@ void StatisticsEngine::Assemble() {
       for (int l = 0; l < pb.size; ++l)
         if (pb.col[l] >= 0) tmp_cols.push_back(pb.col[l]);
     }
+    max_jac_ = std::max(max_jac_, jac);
     tj.k = static_cast<int>(tmp_cols.size());
     order.resize(tj.k);
     for (int i = 0; i < tj.k; ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return tmp_cols[a] < tmp_cols[b]; });
-    tmp_jc.assign(static_cast<size_t>(tj.rows) * tj.k, 0.0);
-    double jp[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    std::sort(order.begin(), order.end(), [&](int x, int y) { return tmp_cols[x] < tmp_cols[y]; });
+    slot_of.assign(tj.k, 0);
+    for (int i = 0; i < tj.k; ++i) {
+      slot_of[order[i]] = i;
+      term_cols[t].push_back(tmp_cols[order[i]]);
+    }
+    // Destination of every local coordinate of every block: a reduced slot (>= 0), a point column
+    // (-1 - c) or none (kFixed).
     int kk = 0;
     for (size_t bi = 0; bi < term.blocks.size(); ++bi) {
-      const ParamBlock& pb = params[adj_.ParamIndex(term.blocks[bi])];
-      const double* jb = jac_ptrs[bi];
+      const ParamBlock& pb = params[block_param_[tj.param_off + bi]];
       for (int l = 0; l < pb.size; ++l) {
-        if (pb.col[l] < 0) continue;
-        for (int r = 0; r < tj.rows; ++r) {
-          const double v = jb[r * pb.size + l];
-          if (pb.eliminated) jp[r * 3 + pb.col[l]] = v;
-          else tmp_jc[r * tj.k + kk] = v;
-        }
-        if (!pb.eliminated) ++kk;
+        if (pb.col[l] < 0) dest_.push_back(kFixed);
+        else if (pb.eliminated) dest_.push_back(-1 - pb.col[l]);
+        else dest_.push_back(slot_of[kk++]);
       }
     }
-    for (int i = 0; i < tj.k; ++i) cols_.push_back(tmp_cols[order[i]]);
-    for (int r = 0; r < tj.rows; ++r)
-      for (int i = 0; i < tj.k; ++i) jc_.push_back(tmp_jc[r * tj.k + order[i]]);
-    if (tj.point >= 0) {
-      for (int r = 0; r < tj.rows * 3; ++r) jp_.push_back(jp[r]);
-      point_terms_[tj.point].push_back(static_cast<int>(t));
+    if (tj.point >= 0) point_terms_[tj.point].push_back(static_cast<int>(t));
+    else no_point_terms_.push_back(static_cast<int>(t));
+  }
+  // Storage offsets, point by point.
+  cols_.clear();
+  size_t jc_size = 0, jp_size = 0;
+  auto place = [&](int t) {
+    TermJ& tj = tj_[t];
+    tj.col_off = static_cast<std::uint32_t>(cols_.size());
+    tj.jc_off = static_cast<std::uint32_t>(jc_size);
+    tj.jp_off = static_cast<std::uint32_t>(jp_size);
+    cols_.insert(cols_.end(), term_cols[t].begin(), term_cols[t].end());
+    jc_size += static_cast<size_t>(tj.rows) * tj.k;
+    if (tj.point >= 0) jp_size += static_cast<size_t>(tj.rows) * 3;
+  };
+  for (int j = 0; j < ne; ++j)
+    for (int t : point_terms_[j]) place(t);
+  for (int t : no_point_terms_) place(t);
+  if (jc_size > std::numeric_limits<std::uint32_t>::max() || cols_.size() > std::numeric_limits<std::uint32_t>::max())
+    throw std::length_error("statistics: problem too large for 32-bit offsets");
+  jc_.assign(jc_size, 0.0);
+  jp_.assign(jp_size, 0.0);
+  point_cols_.assign(ne, {});
+  pos_.assign(cols_.size(), -1);
+  for (int j = 0; j < ne; ++j) {
+    std::vector<int>& pc = point_cols_[j];
+    for (int t : point_terms_[j]) pc.insert(pc.end(), term_cols[t].begin(), term_cols[t].end());
+    std::sort(pc.begin(), pc.end());
+    pc.erase(std::unique(pc.begin(), pc.end()), pc.end());
+    for (int t : point_terms_[j])
+      for (int i = 0; i < tj_[t].k; ++i)
+        pos_[tj_[t].col_off + i] =
+            static_cast<int>(std::lower_bound(pc.begin(), pc.end(), term_cols[t][i]) - pc.begin());
+  }
+  structure_built_ = true;
+}
+
+void StatisticsEngine::Assemble() {
+  if (!structure_built_) BuildStructure();
+  const std::vector<Term>& terms = adj_.terms();
+  const std::vector<ParamBlock>& params = adj_.params();
+  const int ne = adj_.num_eliminated_points();
+  reduced_lambda_ = std::nan("");
+
+  // 1. Evaluate every active term: whitened residual and Jacobian, split into the reduced part
+  //    (columns of S) and the eliminated point part.
+  std::vector<double> jac_buf(max_jac_);
+  std::vector<double*> jac_ptrs;
+  std::vector<const double*> pars;
+  for (size_t t = 0; t < terms.size(); ++t) {
+    const Term& term = terms[t];
+    TermJ& tj = tj_[t];
+    if (!term.active) continue;
+    jac_ptrs.clear();
+    size_t off = 0;
+    for (size_t bi = 0; bi < term.blocks.size(); ++bi) {
+      jac_ptrs.push_back(jac_buf.data() + off);
+      off += static_cast<size_t>(term.rows) * params[block_param_[tj.param_off + bi]].size;
+    }
+    pars.assign(term.blocks.begin(), term.blocks.end());
+    if (!term.cost->Evaluate(pars.data(), tj.e, jac_ptrs.data()))
+      throw std::runtime_error("statistics: residual " + term.label + " cannot be evaluated (point behind the camera?)");
+    double* jc = jc_.data() + tj.jc_off;
+    double* jp = tj.point >= 0 ? jp_.data() + tj.jp_off : nullptr;
+    const int* dest = dest_.data() + tj.dest_off;
+    for (size_t bi = 0; bi < term.blocks.size(); ++bi) {
+      const int size = params[block_param_[tj.param_off + bi]].size;
+      const double* jb = jac_ptrs[bi];
+      for (int l = 0; l < size; ++l, ++dest) {
+        if (*dest == kFixed) continue;
+        if (*dest >= 0)
+          for (int r = 0; r < tj.rows; ++r) jc[r * tj.k + *dest] = jb[r * size + l];
+        else
+          for (int r = 0; r < tj.rows; ++r) jp[r * 3 + (-1 - *dest)] = jb[r * size + l];
+      }
     }
   }
 
-  // 2. N11 and g1 from every term; N22_j, N21_j and g2_j per point (g = J^T e, the gradient).
+  // 2. N11 and g1 from every term; N22_j, N21_j and g2_j per point (g = J^T e, the gradient), in
+  //    storage order (point by point, then the terms without a point).
   n11_.setZero(n1_, n1_);
   g1_.setZero(n1_);
   cost_ = 0.0;
-  for (size_t t = 0; t < tj_.size(); ++t) {
-    const TermJ& tj = tj_[t];
-    if (!terms[t].active) continue;
+  auto add_reduced = [&](const TermJ& tj) {
     for (int r = 0; r < tj.rows; ++r) cost_ += 0.5 * tj.e[r] * tj.e[r];
-    if (tj.k == 0) continue;
     const int* c = cols_.data() + tj.col_off;
     const double* a = jc_.data() + tj.jc_off;
     for (int r = 0; r < tj.rows; ++r) {
@@ -110,31 +166,20 @@ void StatisticsEngine::Assemble() {
         for (int j = 0; j < tj.k; ++j) n11_(c[i], c[j]) += ar[i] * ar[j];
       }
     }
-  }
-  point_cols_.assign(ne, {});
+  };
   n22_.assign(ne, Eigen::Matrix3d::Zero());
-  n21_.assign(ne, Eigen::MatrixXd());
+  n21_.resize(ne);
   g2_.assign(ne, Eigen::Vector3d::Zero());
   for (int j = 0; j < ne; ++j) {
-    std::vector<int>& pc = point_cols_[j];
-    for (int t : point_terms_[j]) {
-      const TermJ& tj = tj_[t];
-      pc.insert(pc.end(), cols_.begin() + tj.col_off, cols_.begin() + tj.col_off + tj.k);
-    }
-    std::sort(pc.begin(), pc.end());
-    pc.erase(std::unique(pc.begin(), pc.end()), pc.end());
-    const int k = static_cast<int>(pc.size());
     Eigen::Matrix3d& n22 = n22_[j];
-    Eigen::MatrixXd& n21 = n21_[j];
-    n21.setZero(3, k);
-    std::vector<int> pos;
+    Eigen::Matrix<double, 3, Eigen::Dynamic>& n21 = n21_[j];
+    n21.setZero(3, static_cast<int>(point_cols_[j].size()));
     for (int t : point_terms_[j]) {
       const TermJ& tj = tj_[t];
+      add_reduced(tj);
       const double* jp = jp_.data() + tj.jp_off;
       const double* a = jc_.data() + tj.jc_off;
-      const int* c = cols_.data() + tj.col_off;
-      pos.resize(tj.k);
-      for (int i = 0; i < tj.k; ++i) pos[i] = static_cast<int>(std::lower_bound(pc.begin(), pc.end(), c[i]) - pc.begin());
+      const int* pos = pos_.data() + tj.col_off;
       for (int r = 0; r < tj.rows; ++r) {
         const Eigen::Map<const Eigen::Vector3d> ap(jp + r * 3);
         n22 += ap * ap.transpose();
@@ -143,17 +188,21 @@ void StatisticsEngine::Assemble() {
       }
     }
   }
-  Reduce(0.0);
+  for (int t : no_point_terms_) add_reduced(tj_[t]);
 }
 
-// The reduction of eq. (36) with Marquardt damping lambda on the diagonal of N (0: plain).
+// The reduction of eq. (36) with Marquardt damping lambda on the diagonal of N (0: plain). Each
+// point subtracts N12 N22^-1 N21 = M^T M with M = L^-1 N21 (N22 = L L^T), a rank-3 update formed on
+// the lower triangle of S only (its columns are sorted, so pc[a] >= pc[b] for a >= b) and mirrored
+// once at the end.
 void StatisticsEngine::Reduce(double lambda) {
   const int ne = static_cast<int>(n22_.size());
   s_ = n11_;
   if (lambda > 0.0) s_.diagonal() *= (1.0 + lambda);
   n22_inv_.assign(ne, Eigen::Matrix3d::Zero());
-  w_.assign(ne, Eigen::MatrixXd());
+  w_.resize(ne);
   point_singular_.assign(ne, false);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> m;
   for (int j = 0; j < ne; ++j) {
     Eigen::Matrix3d n22 = n22_[j];
     if (lambda > 0.0) n22.diagonal() *= (1.0 + lambda);
@@ -163,17 +212,27 @@ void StatisticsEngine::Reduce(double lambda) {
       continue;
     }
     n22_inv_[j] = llt.solve(Eigen::Matrix3d::Identity());
-    w_[j] = n22_inv_[j] * n21_[j];
+    w_[j].noalias() = n22_inv_[j] * n21_[j];
+    m = llt.matrixL().solve(n21_[j]);
     const std::vector<int>& pc = point_cols_[j];
     const int k = static_cast<int>(pc.size());
-    const Eigen::MatrixXd sub = n21_[j].transpose() * w_[j];
-    for (int a = 0; a < k; ++a)
-      for (int b = 0; b < k; ++b) s_(pc[a], pc[b]) -= sub(a, b);
+    for (int b = 0; b < k; ++b) {
+      double* col = s_.col(pc[b]).data();
+      const double m0 = m(0, b), m1 = m(1, b), m2 = m(2, b);
+      for (int a = b; a < k; ++a) col[pc[a]] -= m(0, a) * m0 + m(1, a) * m1 + m(2, a) * m2;
+    }
   }
+  for (int c = 0; c < n1_; ++c)
+    for (int r = 0; r < c; ++r) s_(r, c) = s_(c, r);
+  reduced_lambda_ = lambda;
+}
+
+void StatisticsEngine::EnsureReduced(double lambda) {
+  if (!(reduced_lambda_ == lambda)) Reduce(lambda);
 }
 
 bool StatisticsEngine::SolveStep(double lambda, Eigen::VectorXd* dx1, std::vector<Eigen::Vector3d>* dx2) {
-  Reduce(lambda);
+  EnsureReduced(lambda);
   const int ne = static_cast<int>(n22_.size());
   for (int j = 0; j < ne; ++j)
     if (point_singular_[j]) return false;
@@ -197,7 +256,8 @@ bool StatisticsEngine::SolveStep(double lambda, Eigen::VectorXd* dx1, std::vecto
   return dx1->allFinite();
 }
 
-std::vector<std::string> StatisticsEngine::RankDefects() const {
+std::vector<std::string> StatisticsEngine::RankDefects() {
+  EnsureReduced(0.0);
   std::vector<std::string> defects;
   const std::vector<ParamBlock>& params = adj_.params();
   std::vector<std::string> col_name(n1_);
@@ -219,12 +279,29 @@ std::vector<std::string> StatisticsEngine::RankDefects() const {
   Eigen::LDLT<Eigen::MatrixXd> ldlt(scaled);
   const Eigen::VectorXd piv = ldlt.vectorD();
   Eigen::VectorXi perm = ldlt.transpositionsP() * Eigen::VectorXi::LinSpaced(n1_, 0, n1_ - 1);
-  for (int i = 0; i < n1_; ++i)
-    if (!(piv(i) > 1e-10)) defects.push_back(col_name[perm(i)]);
+  // Which column the pivoting meets last is a matter of rounding, so each defect also names the
+  // columns that move with it: the null direction P^T L^-T e_i of that pivot (scaled units), its
+  // largest components first.
+  const Eigen::MatrixXd lt = ldlt.matrixU();
+  for (int i = 0; i < n1_; ++i) {
+    if (piv(i) > 1e-10) continue;
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n1_);
+    x(i) = 1.0;
+    x.head(i + 1) = lt.topLeftCorner(i + 1, i + 1).triangularView<Eigen::UnitUpper>().solve(x.head(i + 1));
+    std::vector<int> with;
+    for (int j = 0; j < i; ++j)
+      if (std::abs(x(j)) >= 0.1 * std::abs(x(i))) with.push_back(j);
+    std::sort(with.begin(), with.end(), [&](int a, int b) { return std::abs(x(a)) > std::abs(x(b)); });
+    std::string name = col_name[perm(i)];
+    for (size_t k = 0; k < with.size() && k < 3; ++k) name += (k ? ", " : " (moves with ") + col_name[perm(with[k])];
+    if (!with.empty()) name += with.size() > 3 ? ", ...)" : ")";
+    defects.push_back(name);
+  }
   return defects;
 }
 
 Statistics StatisticsEngine::Finish() {
+  EnsureReduced(0.0);
   const std::vector<Term>& terms = adj_.terms();
   Statistics st;
   const int ne = adj_.num_eliminated_points();
@@ -258,11 +335,7 @@ Statistics StatisticsEngine::Finish() {
     const TermJ& tj = tj_[t];
     const int* c = cols_.data() + tj.col_off;
     const double* a = jc_.data() + tj.jc_off;
-    std::vector<int> pos;
-    if (tj.point >= 0)
-      for (int i = 0; i < tj.k; ++i)
-        pos.push_back(static_cast<int>(std::lower_bound(point_cols_[tj.point].begin(), point_cols_[tj.point].end(), c[i]) -
-                                       point_cols_[tj.point].begin()));
+    const int* pos = pos_.data() + tj.col_off;
     for (int r = 0; r < tj.rows; ++r) {
       const double* ar = a + r * tj.k;
       double q = 0.0;

@@ -7,6 +7,8 @@
 #ifndef CIB_ADJUST_STATISTICS_H
 #define CIB_ADJUST_STATISTICS_H
 
+#include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -22,10 +24,13 @@ class StatisticsEngine {
   // Evaluates all active terms at the current values and forms S (eq. 36).
   void Assemble();
   // The reduced normal matrix after Assemble().
-  const Eigen::MatrixXd& reduced_normal() const { return s_; }
+  const Eigen::MatrixXd& reduced_normal() {
+    EnsureReduced(0.0);
+    return s_;
+  }
   // Names the parameters whose columns of S are (numerically) dependent; empty if S is regular.
   // Also reports tie points whose 3x3 block is singular.
-  std::vector<std::string> RankDefects() const;
+  std::vector<std::string> RankDefects();
   // Levenberg-Marquardt step of the assembled problem: (N + lambda diag N) dx = -J^T e, solved
   // through the same Schur structure (eq. 36, 37). dx1: reduced columns; dx2: per eliminated point.
   bool SolveStep(double lambda, Eigen::VectorXd* dx1, std::vector<Eigen::Vector3d>* dx2);
@@ -41,25 +46,35 @@ class StatisticsEngine {
   // Per term: residual rows, reduced columns and their Jacobian, point Jacobian (rows x 3), point.
   struct TermJ {
     int rows = 0, point = -1, k = 0;
-    size_t col_off = 0, jc_off = 0, jp_off = 0;
+    std::uint32_t col_off = 0, jc_off = 0, jp_off = 0, param_off = 0, dest_off = 0;
     double e[3] = {0, 0, 0};
   };
   std::vector<TermJ> tj_;
   std::vector<int> cols_;    // flat reduced column lists (sorted within a term)
   std::vector<double> jc_;   // flat row-major rows x k
   std::vector<double> jp_;   // flat row-major rows x 3
+  std::vector<int> pos_;     // per entry of cols_: its position in the term's point_cols_ (-1: no point)
+  std::vector<int> block_param_;  // per term and block: the ParamBlock index
+  static constexpr int kFixed = -1000000;
+  std::vector<int> dest_;    // per term, block and local coordinate: reduced slot, -1 - point column, kFixed
+  size_t max_jac_ = 0;       // largest Jacobian of one term (doubles)
+  bool structure_built_ = false;
+  double reduced_lambda_ = std::numeric_limits<double>::quiet_NaN();  // of the last Reduce(); NaN: none since Assemble()
+  void BuildStructure();
+  void EnsureReduced(double lambda);
   // Per eliminated point.
-  std::vector<std::vector<int>> point_terms_;
+  std::vector<std::vector<int>> point_terms_;   // active terms of each eliminated point
+  std::vector<int> no_point_terms_;              // active terms without one (distances, priors, ...)
   std::vector<std::vector<int>> point_cols_;     // sorted union of the reduced columns of its terms
   void Reduce(double lambda);
   Eigen::MatrixXd n11_;
   Eigen::VectorXd g1_;
   double cost_ = 0.0;
   std::vector<Eigen::Matrix3d> n22_;
-  std::vector<Eigen::MatrixXd> n21_;
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> n21_;
   std::vector<Eigen::Vector3d> g2_;
   std::vector<Eigen::Matrix3d> n22_inv_;
-  std::vector<Eigen::MatrixXd> w_;               // N22^-1 N21 (3 x k_j)
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> w_;  // N22^-1 N21 (3 x k_j)
   std::vector<bool> point_singular_;
 };
 

@@ -41,7 +41,7 @@ AdjustOptions::Minimizer g_minimizer = AdjustOptions::Minimizer::kAuto;  // --mi
 
 json Run(const Project& project, const json& truth, int repeat) {
   json out;
-  double best_solve = 1e30, best_total = 1e30;
+  double best_solve = 1e30, best_total = 1e30, best_minimizer = 1e30;
   SolveReport rep;
   double rms = 0.0, sigma0 = 0.0;
   for (int k = 0; k < repeat; ++k) {
@@ -54,6 +54,7 @@ json Run(const Project& project, const json& truth, int repeat) {
       Adjustment adj(project, o);
       rep = adj.Solve();
       best_solve = std::min(best_solve, Now() - t0);
+      best_minimizer = std::min(best_minimizer, rep.seconds);
     }
     {  // Everything: datum/rank check, solve, covariances, redundancy numbers, w, reliability.
       AdjustOptions o;
@@ -69,6 +70,7 @@ json Run(const Project& project, const json& truth, int repeat) {
   out["converged"] = rep.converged;
   out["iterations"] = rep.iterations;
   out["solve_s"] = best_solve;
+  out["minimizer_s"] = best_minimizer;  // of solve_s: the iterations alone (no problem building)
   out["solve_with_statistics_s"] = best_total;
   out["sigma0"] = sigma0;
   out["point_rms_after_similarity_m"] = rms;
