@@ -124,6 +124,8 @@ struct ImageRef {
   int block = -1, image = -1;  // indices into project.blocks and its images
 };
 
+class StatisticsEngine;
+
 class Adjustment {
  public:
   // Validates the datum (structural checks) and builds the Ceres problem. Throws InputError.
@@ -237,6 +239,10 @@ class Adjustment {
   AdjustOptions options_;
   std::vector<std::unique_ptr<ceres::CostFunction>> costs_;  // owned here, not by problem_ (see Build)
   std::unique_ptr<ceres::Problem> problem_;
+  // The Schur engine of the current problem (rank check, Schur LM, statistics share its structure);
+  // reset whenever Build() or data snooping changes the terms or the columns.
+  std::unique_ptr<StatisticsEngine> engine_;
+  StatisticsEngine& Engine();
   std::vector<std::array<double, 4>> blocks_;
   std::vector<std::array<double, 1>> heights_;
   std::vector<std::array<double, 6>> images_;

@@ -11,6 +11,7 @@
 #include "iface_pair_costs.h"
 #include "refracted_ray.h"
 #include "residuals.h"
+#include "statistics.h"
 
 namespace cib::adjust {
 
@@ -233,6 +234,7 @@ void Adjustment::Build(const bool* release_block) {
   // block, and the result still evaluates its residual (v of a rejected observation).
   popts.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_ = std::make_unique<ceres::Problem>(popts);
+  engine_.reset();
   costs_.clear();
   params_.clear();
   param_of_data_.clear();

@@ -107,7 +107,7 @@ SolveReport Adjustment::RunSchurLm(int max_iterations) {
     *cost = c;
     return std::isfinite(c);
   };
-  StatisticsEngine engine(*this);
+  StatisticsEngine& engine = Engine();
   engine.Assemble();
   double cost = engine.cost();
   rep.initial_cost = cost;
@@ -292,6 +292,7 @@ int Adjustment::Snoop() {
       Term& t = terms_[kv.second.second];
       t.active = false;
       problem_->RemoveResidualBlock(t.id);
+      engine_.reset();
       ++rejected;
     }
     const SolveReport rep = RunMinimizer(options_.max_iterations);

@@ -25,6 +25,7 @@ void StatisticsEngine::BuildStructure() {
   tj_.assign(terms.size(), TermJ());
   dest_.clear();
   block_param_.clear();
+  block_size_.clear();
   point_terms_.assign(ne, {});
   max_jac_ = 0;
   std::vector<std::vector<int>> term_cols(terms.size());
@@ -43,6 +44,7 @@ void StatisticsEngine::BuildStructure() {
       const int pi = adj_.ParamIndex(b);
       block_param_.push_back(pi);
       const ParamBlock& pb = params[pi];
+      block_size_.push_back(static_cast<std::uint8_t>(pb.size));
       jac += static_cast<size_t>(term.rows) * pb.size;
       if (pb.eliminated) {
         tj.point = pb.elim_index;
@@ -77,15 +79,21 @@ void StatisticsEngine::BuildStructure() {
   }
   // Storage offsets, point by point.
   cols_.clear();
-  size_t jc_size = 0, jp_size = 0;
+  slot_rows_k_.clear();
+  size_t jc_size = 0, jp_size = 0, e_size = 0;
   auto place = [&](int t) {
     TermJ& tj = tj_[t];
     tj.col_off = static_cast<std::uint32_t>(cols_.size());
     tj.jc_off = static_cast<std::uint32_t>(jc_size);
     tj.jp_off = static_cast<std::uint32_t>(jp_size);
+    tj.e_off = static_cast<std::uint32_t>(e_size);
     cols_.insert(cols_.end(), term_cols[t].begin(), term_cols[t].end());
     jc_size += static_cast<size_t>(tj.rows) * tj.k;
-    if (tj.point >= 0) jp_size += static_cast<size_t>(tj.rows) * 3;
+    e_size += tj.rows;
+    if (tj.point >= 0) {
+      jp_size += static_cast<size_t>(tj.rows) * 3;
+      slot_rows_k_.push_back({tj.rows, tj.k});
+    }
   };
   for (int j = 0; j < ne; ++j)
     for (int t : point_terms_[j]) place(t);
@@ -94,6 +102,7 @@ void StatisticsEngine::BuildStructure() {
     throw std::length_error("statistics: problem too large for 32-bit offsets");
   jc_.assign(jc_size, 0.0);
   jp_.assign(jp_size, 0.0);
+  e_.assign(e_size, 0.0);
   point_cols_.assign(ne, {});
   pos_.assign(cols_.size(), -1);
   for (int j = 0; j < ne; ++j) {
@@ -112,12 +121,14 @@ void StatisticsEngine::BuildStructure() {
 void StatisticsEngine::Assemble() {
   if (!structure_built_) BuildStructure();
   const std::vector<Term>& terms = adj_.terms();
-  const std::vector<ParamBlock>& params = adj_.params();
   const int ne = adj_.num_eliminated_points();
   reduced_lambda_ = std::nan("");
 
-  // 1. Evaluate every active term: whitened residual and Jacobian, split into the reduced part
-  //    (columns of S) and the eliminated point part.
+  // 1. In the terms' order: evaluate every active term (whitened residual and Jacobian), store the
+  //    reduced part (columns of S) and the point part, and add it to N11, g1 (g = J^T e).
+  n11_.setZero(n1_, n1_);
+  g1_.setZero(n1_);
+  cost_ = 0.0;
   std::vector<double> jac_buf(max_jac_);
   std::vector<double*> jac_ptrs;
   std::vector<const double*> pars;
@@ -125,11 +136,12 @@ void StatisticsEngine::Assemble() {
     const Term& term = terms[t];
     TermJ& tj = tj_[t];
     if (!term.active) continue;
+    const std::uint8_t* sizes = block_size_.data() + tj.param_off;
     jac_ptrs.clear();
     size_t off = 0;
     for (size_t bi = 0; bi < term.blocks.size(); ++bi) {
       jac_ptrs.push_back(jac_buf.data() + off);
-      off += static_cast<size_t>(term.rows) * params[block_param_[tj.param_off + bi]].size;
+      off += static_cast<size_t>(term.rows) * sizes[bi];
     }
     pars.assign(term.blocks.begin(), term.blocks.end());
     if (!term.cost->Evaluate(pars.data(), tj.e, jac_ptrs.data()))
@@ -138,7 +150,7 @@ void StatisticsEngine::Assemble() {
     double* jp = tj.point >= 0 ? jp_.data() + tj.jp_off : nullptr;
     const int* dest = dest_.data() + tj.dest_off;
     for (size_t bi = 0; bi < term.blocks.size(); ++bi) {
-      const int size = params[block_param_[tj.param_off + bi]].size;
+      const int size = sizes[bi];
       const double* jb = jac_ptrs[bi];
       for (int l = 0; l < size; ++l, ++dest) {
         if (*dest == kFixed) continue;
@@ -148,47 +160,47 @@ void StatisticsEngine::Assemble() {
           for (int r = 0; r < tj.rows; ++r) jp[r * 3 + (-1 - *dest)] = jb[r * size + l];
       }
     }
-  }
-
-  // 2. N11 and g1 from every term; N22_j, N21_j and g2_j per point (g = J^T e, the gradient), in
-  //    storage order (point by point, then the terms without a point).
-  n11_.setZero(n1_, n1_);
-  g1_.setZero(n1_);
-  cost_ = 0.0;
-  auto add_reduced = [&](const TermJ& tj) {
-    for (int r = 0; r < tj.rows; ++r) cost_ += 0.5 * tj.e[r] * tj.e[r];
     const int* c = cols_.data() + tj.col_off;
-    const double* a = jc_.data() + tj.jc_off;
     for (int r = 0; r < tj.rows; ++r) {
-      const double* ar = a + r * tj.k;
+      e_[tj.e_off + r] = tj.e[r];
+      cost_ += 0.5 * tj.e[r] * tj.e[r];
+      const double* ar = jc + r * tj.k;
       for (int i = 0; i < tj.k; ++i) {
         g1_(c[i]) += ar[i] * tj.e[r];
-        for (int j = 0; j < tj.k; ++j) n11_(c[i], c[j]) += ar[i] * ar[j];
+        double* col = n11_.col(c[i]).data();
+        for (int j = 0; j < tj.k; ++j) col[c[j]] += ar[i] * ar[j];
       }
     }
-  };
+  }
+
+  // 2. N22_j, N21_j and g2_j per point, reading the point-by-point storage in order.
   n22_.assign(ne, Eigen::Matrix3d::Zero());
   n21_.resize(ne);
   g2_.assign(ne, Eigen::Vector3d::Zero());
+  const double* jp = jp_.data();
+  const double* a = jc_.data();
+  const int* pos = pos_.data();
+  const double* e = e_.data();
+  const std::pair<int, int>* slot = slot_rows_k_.data();
   for (int j = 0; j < ne; ++j) {
     Eigen::Matrix3d& n22 = n22_[j];
+    Eigen::Vector3d& g2 = g2_[j];
     Eigen::Matrix<double, 3, Eigen::Dynamic>& n21 = n21_[j];
     n21.setZero(3, static_cast<int>(point_cols_[j].size()));
-    for (int t : point_terms_[j]) {
-      const TermJ& tj = tj_[t];
-      add_reduced(tj);
-      const double* jp = jp_.data() + tj.jp_off;
-      const double* a = jc_.data() + tj.jc_off;
-      const int* pos = pos_.data() + tj.col_off;
-      for (int r = 0; r < tj.rows; ++r) {
+    for (size_t n = 0; n < point_terms_[j].size(); ++n, ++slot) {
+      const int rows = slot->first, k = slot->second;
+      for (int r = 0; r < rows; ++r) {
         const Eigen::Map<const Eigen::Vector3d> ap(jp + r * 3);
         n22 += ap * ap.transpose();
-        g2_[j] += ap * tj.e[r];
-        for (int i = 0; i < tj.k; ++i) n21.col(pos[i]) += ap * a[r * tj.k + i];
+        g2 += ap * e[r];
+        for (int i = 0; i < k; ++i) n21.col(pos[i]) += ap * a[r * k + i];
       }
+      jp += rows * 3;
+      a += rows * k;
+      pos += k;
+      e += rows;
     }
   }
-  for (int t : no_point_terms_) add_reduced(tj_[t]);
 }
 
 // The reduction of eq. (36) with Marquardt damping lambda on the diagonal of N (0: plain). Each
@@ -370,15 +382,20 @@ Statistics StatisticsEngine::Finish() {
 
 // ---- Adjustment members that read the statistics ----
 
+StatisticsEngine& Adjustment::Engine() {
+  if (!engine_) engine_ = std::make_unique<StatisticsEngine>(*this);
+  return *engine_;
+}
+
 const Statistics& Adjustment::ComputeStatistics() {
-  StatisticsEngine engine(*this);
+  StatisticsEngine& engine = Engine();
   engine.Assemble();
   stats_ = engine.Finish();
   return stats_;
 }
 
 void Adjustment::CheckDatumNumeric() {
-  StatisticsEngine engine(*this);
+  StatisticsEngine& engine = Engine();
   engine.Assemble();
   const std::vector<std::string> defects = engine.RankDefects();
   if (defects.empty()) return;

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -46,7 +47,7 @@ class StatisticsEngine {
   // Per term: residual rows, reduced columns and their Jacobian, point Jacobian (rows x 3), point.
   struct TermJ {
     int rows = 0, point = -1, k = 0;
-    std::uint32_t col_off = 0, jc_off = 0, jp_off = 0, param_off = 0, dest_off = 0;
+    std::uint32_t col_off = 0, jc_off = 0, jp_off = 0, e_off = 0, param_off = 0, dest_off = 0;
     double e[3] = {0, 0, 0};
   };
   std::vector<TermJ> tj_;
@@ -55,6 +56,9 @@ class StatisticsEngine {
   std::vector<double> jp_;   // flat row-major rows x 3
   std::vector<int> pos_;     // per entry of cols_: its position in the term's point_cols_ (-1: no point)
   std::vector<int> block_param_;  // per term and block: the ParamBlock index
+  std::vector<std::uint8_t> block_size_;  // ... and its size
+  std::vector<double> e_;    // whitened residuals, stored point by point as jc_, jp_
+  std::vector<std::pair<int, int>> slot_rows_k_;  // rows and k of the terms with a point, point by point
   static constexpr int kFixed = -1000000;
   std::vector<int> dest_;    // per term, block and local coordinate: reduced slot, -1 - point column, kFixed
   size_t max_jac_ = 0;       // largest Jacobian of one term (doubles)
