@@ -8,6 +8,8 @@ find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
 add_library(cib_adjust STATIC
   project_io.cc
   observation_costs.cc
+  housing_costs.cc
+  housing_engine.cc
   problem_builder.cc
   datum_check.cc
   solver.cc
@@ -15,6 +17,7 @@ add_library(cib_adjust STATIC
   result_io.cc
   self_calibration.cc
   simulate_heikkinen.cc
+  simulate_housing.cc
   report.cc
 )
 target_include_directories(cib_adjust PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -172,6 +172,9 @@ class Adjustment {
     std::vector<double>& v = interface_images_[image_offset_[b] + i];
     return v.empty() ? nullptr : v.data();
   }
+  // Flat-port housing (housing.h): the block [distance, thickness, n_glass, n_water] at the current
+  // values (estimated entries adjusted); nullptr without a housing.
+  double* housing_params() { return project_.housing.present ? housing_.data() : nullptr; }
   // Ray model of observation o at the initial values: kOk, or why it was rejected before the solve.
   refraction::RefractionStatus refraction_status(int o) const {
     return o < static_cast<int>(refraction_status_.size()) ? refraction_status_[o] : refraction::RefractionStatus::kOk;
@@ -226,6 +229,10 @@ class Adjustment {
   void CheckRefraction();  // interface features; rejects rays the model cannot form at the initial values
   refraction::InterfaceModel CurrentInterface() const;
   std::vector<refraction::RefractionStatus> RayStatuses() const;  // per observation, at the current values
+  // Flat-port housing (housing_engine.cc): what is supported, the rays through the port, the result.
+  void CheckHousing();
+  std::vector<refraction::RefractionStatus> HousingStatuses() const;
+  nlohmann::json HousingResultJson(bool with_sigma) const;
   int RejectRays(const std::vector<refraction::RefractionStatus>& status);  // returns the newly rejected
   void CheckDatumNumeric();
   SolveReport RunCeres(int max_iterations);
@@ -247,6 +254,7 @@ class Adjustment {
   std::vector<std::vector<double>> interface_images_;        // per_image wave blocks, per image (or empty)
   std::vector<refraction::RefractionStatus> refraction_status_;  // per observation (empty: all kOk)
   std::array<double, 2> interface_tilt_{0.0, 0.0};  // estimate "normal": tilt of the plane (TiltedPlaneRay)
+  std::array<double, kHousingBlockSize> housing_{};  // housing block (housing.h); a parameter block if estimated
   double amplitude_sigma_ = 1.0;  // sigma of the per-image amplitude constraint (m), read by its costs
   std::unordered_map<std::string, ImageRef> image_index_;
   std::unordered_map<std::string, int> point_index_;

@@ -2,6 +2,7 @@
 
 #include "circular_analytic_cost.h"
 #include "free_analytic_cost.h"
+#include "housing_costs.h"
 #include "iface_pair_costs.h"
 #include "refracted_ray.h"
 #include "residuals.h"
@@ -102,6 +103,7 @@ ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx
     unit.sigma_px = 1.0;
     return new SelfCalibratedObservationCost(MakeImageObservationCost(unit), ctx.u_px, ctx.v_px, ctx.sigma_px);
   }
+  if (ctx.housing) return MakeHousingObservationCost(ctx);  // camera in a flat-port housing: every ray
   // Ray model choice: a point in water with an interface sees the camera through the surface (the
   // policy holds the fixed surface); everything else is a straight ray.
   if (IsRefracted(ctx)) {

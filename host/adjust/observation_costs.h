@@ -34,6 +34,11 @@ struct ImageObservationContext {
   const double* image_ab = nullptr;
   // Plane with its tilt estimated: [H, n] and the two tilt angles (TiltedPlaneRay) after the point.
   bool tilt = false;
+  // A flat-port housing (housing.h): when set, this observation (like every observation of the
+  // project) is seen through the port instead of the straight ray; with housing_block the housing
+  // parameters [distance, thickness, n_glass, n_water] are a block after the point (housing_costs.h).
+  const refraction::FlatPort* housing = nullptr;
+  bool housing_block = false;
 };
 
 // True when the observation's ray is refracted (point in water and an interface present).

@@ -156,6 +156,7 @@ refraction::InterfaceModel Adjustment::CurrentInterface() const {
 // several refraction points are rejected, not resolved); kOk for the others.
 std::vector<refraction::RefractionStatus> Adjustment::RayStatuses() const {
   const Project& p = project_;
+  if (p.housing.present) return HousingStatuses();
   const refraction::InterfaceModel m = CurrentInterface();
   std::vector<refraction::RefractionStatus> st(p.observations.size(), refraction::RefractionStatus::kOk);
   for (size_t o = 0; o < p.observations.size(); ++o) {
@@ -217,6 +218,7 @@ int Adjustment::RejectRays(const std::vector<refraction::RefractionStatus>& stat
 void Adjustment::CheckRefraction() {
   const Project& p = project_;
   const refraction::InterfaceModel& m = p.interface;
+  if (p.housing.present) return CheckHousing();  // never with an interface (project_io.cc)
   if (m.type == refraction::InterfaceType::kNone) return;
   if (!interface_.empty() && !p.camera_estimate.empty())
     throw InputError("interface.estimate", "estimating the interface together with the camera is not supported yet");
@@ -334,6 +336,8 @@ void Adjustment::Build(const bool* release_block) {
   }
   if (p.interface.estimate_normal)
     add_param("interface.tilt", interface_tilt_.data(), 2, {0, 1}, {"tilt1", "tilt2"}, -1);
+  if (p.housing.estimated())
+    add_param("housing", housing_.data(), kHousingBlockSize, HousingFreeIndices(p.housing), HousingBlockNames(), -1);
   // Per-image waves (non-simultaneous photography): [a_1..a_m, b_1..b_m] of every image seeing the water.
   for (size_t b = 0; b < p.blocks.size(); ++b) {
     for (size_t i = 0; i < p.blocks[b].images.size(); ++i) {
@@ -422,6 +426,9 @@ void Adjustment::Build(const bool* release_block) {
     if (ctx.per_image) blocks.push_back(interface_images_[gi].data());
     ctx.tilt = p.interface.estimate_normal && IsRefracted(ctx) && accepted;
     if (ctx.tilt) blocks.push_back(interface_tilt_.data());
+    ctx.housing = p.housing.present ? &p.housing.port : nullptr;
+    ctx.housing_block = p.housing.estimated();
+    if (ctx.housing_block) blocks.push_back(housing_.data());
     if (!accepted) ctx.interface_block = false;  // never evaluated: the fixed-surface cost keeps the blocks simple
     if (selfcal) blocks.push_back(intrinsics_.data());
     add_term(TermKind::kImage, static_cast<int>(o), ob.image + "/" + ob.point, MakeImageObservationCost(ctx), blocks,

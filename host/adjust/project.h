@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "camera_model.h"
+#include "housing.h"
 #include "interface_io.h"  // cib_refraction: the parsed `interface`
 
 namespace cib::adjust {
@@ -89,6 +90,9 @@ struct Project {
   std::vector<DistanceSpec> distances;
   std::string interface_json = "null";  // kept verbatim (written back unchanged)
   refraction::InterfaceModel interface;  // parsed from interface_json (kNone when null or absent)
+  // Extension `housing` (docs/refraction.md): a flat-port housing, every point seen through its port.
+  std::string housing_json = "null";  // kept verbatim (written back unchanged)
+  HousingSpec housing;
   std::vector<std::string> warnings;    // unknown fields and other non-fatal remarks
 };
 

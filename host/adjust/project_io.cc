@@ -214,6 +214,50 @@ void ParsePoint(const json& j, const std::string& path, Project* p, PointSpec* p
   r.WarnUnknown();
 }
 
+// Extension `housing` (docs/refraction.md, "Flat-port housing in the engine"): type "flat-port",
+// normal (camera frame, default [0, 0, -1]), distance, thickness, n_glass (required), n_water
+// (default 1.333), estimate (any of "distance", "n_water").
+void ParseHousing(const json& j, Project* p) {
+  ObjectReader r(j, "housing", &p->warnings);
+  HousingSpec& h = p->housing;
+  const std::string type = r.RequiredString("type");
+  if (type != "flat-port") throw InputError("housing.type", "unknown type \"" + type + "\" (only \"flat-port\")");
+  refraction::FlatPort& port = h.port;
+  if (r.Has("normal")) {
+    const json& n = r.Raw("normal");
+    if (!n.is_array() || n.size() != 3 || !n[0].is_number() || !n[1].is_number() || !n[2].is_number())
+      throw InputError("housing.normal", "must be an array of 3 numbers (camera frame)");
+    port.normal_cam = Eigen::Vector3d(n[0].get<double>(), n[1].get<double>(), n[2].get<double>());
+  } else {
+    port.normal_cam = Eigen::Vector3d(0.0, 0.0, -1.0);  // along the viewing direction
+  }
+  port.distance_m = r.RequiredNumber("distance");
+  port.glass_thickness_m = r.RequiredNumber("thickness");
+  port.n_glass = r.RequiredNumber("n_glass");
+  port.n_water = r.Number("n_water", 1.333);
+  try {
+    refraction::ValidateFlatPort(&port);  // messages read "housing.<field>: <problem>"
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    const size_t colon = msg.find(": ");
+    throw InputError(msg.substr(0, colon), colon == std::string::npos ? msg : msg.substr(colon + 2));
+  }
+  if (port.normal_cam.z() > -0.5)
+    throw InputError("housing.normal", "must point towards the scene (the camera looks along -z): z < -0.5");
+  const json& est = r.Array("estimate", false);
+  for (size_t i = 0; i < est.size(); ++i) {
+    const std::string name = est[i].is_string() ? est[i].get<std::string>() : "";
+    if (name == "distance") h.estimate_distance = true;
+    else if (name == "n_water") h.estimate_n_water = true;
+    else if (name == "thickness" || name == "n_glass")
+      throw InputError(Indexed("housing.estimate", i), "\"" + name + "\" cannot be estimated (not separable from "
+                       "distance and n_water for a thin window: give its value); estimable: distance, n_water");
+    else throw InputError(Indexed("housing.estimate", i), "must be \"distance\" or \"n_water\"");
+  }
+  r.WarnUnknown();
+  h.present = true;
+}
+
 }  // namespace
 
 const char* ModelName(BlockModel model) {
@@ -321,6 +365,13 @@ Project ParseProject(const std::string& json_text) {
       throw InputError(msg.substr(0, colon), msg.substr(colon + 2));
     }
   }
+  if (r.Has("housing")) {
+    p.housing_json = r.Raw("housing").dump();
+    ParseHousing(r.Raw("housing"), &p);
+    if (p.interface.type != refraction::InterfaceType::kNone)
+      throw InputError("housing", "a housing together with a water-surface \"interface\" is not supported (a camera "
+                                  "in a housing sees every point through its port; give one or the other)");
+  }
   r.WarnUnknown();
   return p;
 }
@@ -393,6 +444,7 @@ std::string ProjectToJson(const Project& p) {
   for (const DistanceSpec& d : p.distances)
     doc["distances"].push_back({{"from", d.from}, {"to", d.to}, {"d", d.d_m}, {"sigma", d.sigma_m}});
   doc["interface"] = json::parse(p.interface_json);
+  if (p.housing_json != "null") doc["housing"] = json::parse(p.housing_json);
   return doc.dump(1);
 }
 

@@ -234,6 +234,7 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
       }
     }
   }
+  if (p.housing.present) doc["housing"] = HousingResultJson(st.valid);
   doc["warnings"] = warnings;
   doc["seconds"] = report.seconds;
   return doc.dump(1);
