@@ -1,5 +1,9 @@
 #include "simulate_housing.h"
 
+#include <algorithm>
+#include <map>
+#include <set>
+
 #include "refraction_jet.h"
 
 namespace cib::adjust {
@@ -50,6 +54,18 @@ Project MakeHeikkinenHousingProject(const HeikkinenScenario& s, const HeikkinenT
   clean.gross_fraction = 0.0;
   Project p = MakeHeikkinenProject(clean, truth, rng, nullptr);
   ObserveThroughFlatPort(port, HeikkinenPoses(s, truth), truth.points, s.noise_px, rng, &p);
+  // The port narrows the field of view (about 1 / n_water): drop the tie points seen fewer than twice.
+  std::map<std::string, int> seen;
+  for (const ObservationSpec& o : p.observations) ++seen[o.point];
+  std::set<std::string> dropped;
+  for (const PointSpec& pt : p.points)
+    if (seen[pt.id] < 2 && pt.id != "S1" && pt.id != "S2") dropped.insert(pt.id);
+  p.points.erase(std::remove_if(p.points.begin(), p.points.end(),
+                                [&](const PointSpec& pt) { return dropped.count(pt.id) > 0; }),
+                 p.points.end());
+  p.observations.erase(std::remove_if(p.observations.begin(), p.observations.end(),
+                                      [&](const ObservationSpec& o) { return dropped.count(o.point) > 0; }),
+                       p.observations.end());
   return p;
 }
 

@@ -25,8 +25,9 @@ void ObserveThroughFlatPort(const refraction::FlatPort& port, const std::vector<
 // The true poses of a thesis-simulation scene (per image of block I, then II).
 std::vector<Pose<double>> HeikkinenPoses(const HeikkinenScenario& s, const HeikkinenTruth& truth);
 
-// The thesis simulation observed through `port`: initial values at the truth, the scale distance
-// kept. The project has no `housing` yet (the caller adds it, or adjusts with straight rays).
+// The thesis simulation observed through `port`: initial values at the truth (the points' xyz are
+// the true coordinates), the scale distance kept, tie points seen in fewer than 2 images left out.
+// The project has no `housing` yet (the caller adds it, or adjusts with straight rays).
 Project MakeHeikkinenHousingProject(const HeikkinenScenario& s, const HeikkinenTruth& truth,
                                     const refraction::FlatPort& port, std::mt19937_64& rng);
 
