@@ -1,8 +1,9 @@
 // Slowdown of a whole adjustment with a flat-port housing (docs/benchmarks.md, issue 7), side by
 // side in one run: the thesis simulation (2 circular blocks of 30 images, 200 points, 0.2 px) seen
-// (a) with straight rays and adjusted without a housing, (b) through a flat port (12 mm, 8 mm
-// acrylic, sea water) and adjusted with it (fixed), (c) the same with distance and n_water
-// estimated. Also the residual + Jacobian evaluation per observation of each cost.
+// through a flat port (12 mm, 8 mm acrylic, sea water) and adjusted with it, (a) the same points and
+// (image, point) pairs observed along straight rays and adjusted without a housing, (b) the housing
+// fixed, (c) distance and n_water estimated. Also the residual + Jacobian evaluation per observation
+// of each cost.
 //   bench_housing [--repeat N]
 #include <algorithm>
 #include <chrono>
@@ -16,6 +17,7 @@
 
 #include "adjustment.h"
 #include "observation_costs.h"
+#include "residuals.h"
 #include "simulate_housing.h"
 
 using namespace cib::adjust;
@@ -100,11 +102,27 @@ int main(int argc, char** argv) {
   s.noise_px = 0.2;
   const HeikkinenTruth truth = MakeHeikkinenScene(s);
   const cib::adjust::refraction::FlatPort port{Eigen::Vector3d(0, 0, -1), 0.012, 0.008, 1.49, 1.337};
-  cib::adjust::refraction::FlatPort straight = port;
-  straight.n_glass = straight.n_water = 1.0;  // straight rays, the same frame selection rule
-  std::mt19937_64 rng_a(1), rng_b(1);
-  const Project plain = MakeHeikkinenHousingProject(s, truth, straight, rng_a);
-  const Project through = MakeHeikkinenHousingProject(s, truth, port, rng_b);
+  std::mt19937_64 rng(1);
+  const Project through = MakeHeikkinenHousingProject(s, truth, port, rng);
+  // The same problem with straight rays: the same points and (image, point) pairs, observed along
+  // straight rays with the same noise.
+  Project plain = through;
+  {
+    const std::vector<Pose<double>> poses = HeikkinenPoses(s, truth);
+    std::unordered_map<std::string, size_t> image_index, point_index;
+    for (const BlockSpec& b : plain.blocks)
+      for (const ImageSpec& im : b.images) image_index.emplace(im.id, image_index.size());
+    for (size_t k = 0; k < plain.points.size(); ++k) point_index[plain.points[k].id] = k;
+    std::mt19937_64 noise_rng(2);
+    std::normal_distribution<double> gauss(0.0, s.noise_px);
+    for (ObservationSpec& o : plain.observations) {
+      double x, y;
+      StraightRay()(poses[image_index.at(o.image)], plain.points[point_index.at(o.point)].xyz_m, plain.camera.c, &x, &y);
+      ImageToPixel(plain.camera, x, y, &o.u_px, &o.v_px);
+      o.u_px += gauss(noise_rng);
+      o.v_px += gauss(noise_rng);
+    }
+  }
   const char* fixed =
       R"({"type": "flat-port", "distance": 0.012, "thickness": 0.008, "n_glass": 1.49, "n_water": 1.337})";
   const char* est = R"({"type": "flat-port", "distance": 0.012, "thickness": 0.008, "n_glass": 1.49, "n_water": 1.337,
@@ -115,8 +133,8 @@ int main(int argc, char** argv) {
                tc = TimeAdjustment(with_est, repeat);
   const double na = NsPerObservation(plain, 5 * repeat), nb = NsPerObservation(with_fixed, 5 * repeat),
                nc = NsPerObservation(with_est, 5 * repeat);
-  std::printf("thesis simulation: %zu / %zu observations (straight / through the port), %zu points, best of %d\n",
-              plain.observations.size(), through.observations.size(), plain.points.size(), repeat);
+  std::printf("thesis simulation seen through the port: %zu observations, %zu points, 2 x %d images, best of %d\n",
+              through.observations.size(), through.points.size(), s.images_per_block, repeat);
   std::printf("%-44s %9s %6s %8s %9s %8s %12s\n", "adjustment", "seconds", "iters", "sigma0", "s/iter", "x",
               "ns/obs(r+J)");
   const Timing* t[3] = {&ta, &tb, &tc};
