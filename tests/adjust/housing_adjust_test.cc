@@ -209,6 +209,22 @@ TEST(HousingAdjust, FreeBlockThroughThePort) {
             << straight.statistics().sigma0 << "), joint e'C^-1e/m " << q << "\n";
 }
 
+TEST(HousingAdjust, PointsWithoutCoordinatesStartFromTheStraightIntersection) {
+  // Initial values of points without coordinates come from straight rays (the port ignored): in the
+  // free block they are close enough for the adjustment through the port to converge.
+  Scene s = FreeScene(TruePort(), 0.2);
+  for (PointSpec& ps : s.project.points) ps.has_xyz = ps.has_xyz && ps.control;
+  Adjustment adj(WithHousing(s.project, HousingJson(TruePort())), Options());
+  SolveReport rep;
+  ASSERT_TRUE(SolvesWithSigma0(&adj, 0.8, 1.25, &rep));
+  double worst = 0.0;
+  for (size_t k = 0; k < s.truth.size(); ++k) {
+    const double* x = adj.point_params(static_cast<int>(k));
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(x[c] - s.truth[k][c]));
+  }
+  EXPECT_LT(worst, 0.05);  // m, at 2 m with a 0.24 m base
+}
+
 TEST(HousingAdjust, EstimatesDistanceAndWaterIndex) {
   const refraction::FlatPort truth = TruePort();
   const Scene s = CircularScene(truth, 0.2, 11);
