@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
     std::mt19937_64 noise_rng(2);
     std::normal_distribution<double> gauss(0.0, s.noise_px);
     for (ObservationSpec& o : plain.observations) {
-      double x, y;
+      double x = 0.0, y = 0.0;  // every point is in front of every camera that sees it through the port
       StraightRay()(poses[image_index.at(o.image)], plain.points[point_index.at(o.point)].xyz_m, plain.camera.c, &x, &y);
       ImageToPixel(plain.camera, x, y, &o.u_px, &o.v_px);
       o.u_px += gauss(noise_rng);
