@@ -123,7 +123,7 @@ Eigen::MatrixXd Scaled(const Eigen::MatrixXd& jac, const std::vector<int>& keep)
 
 void PrintSmallest(const char* what, const Eigen::VectorXd& s) {
   std::printf("%s: %d columns, singular values / largest, smallest first:", what, static_cast<int>(s.size()));
-  for (int k = 0; k < std::min<int>(5, s.size()); ++k) std::printf(" %.3g", s(s.size() - 1 - k) / s(0));
+  for (int k = 0; k < std::min<int>(7, s.size()); ++k) std::printf(" %.3g", s(s.size() - 1 - k) / s(0));
   std::printf("\n");
 }
 
@@ -307,6 +307,85 @@ TEST(TiltRollDatum, ExtraHoldIsARealConstraint) {
   // The simulated truth has theta = nu = 0 everywhere, so here the hold is right and the released
   // (noise-fitted) geometry is worse.
   EXPECT_LT(err_held, err_released);
+}
+
+// The proposal of docs/adjust.md: the rigid-bar centre C = h e_y + r M^T e_x (M = Rz(theta) Rx(nu)
+// Ry(alpha)). Same rows as the engine's (image terms re-modelled, the distance term as is), rank only.
+struct RigidBarProjection {
+  double c, sigma;
+  template <typename T>
+  bool operator()(const T* block, const T* height, const T* image, const T* point, T* res) const {
+    Pose<T> pose = CircularPose(block[0], block[1], block[2], block[3], height[0], image[0], image[1], image[2]);
+    const Mat3<T> m = Multiply(RotationTheta(image[1]), Multiply(RotationNu(image[2]), RotationAlpha(image[0])));
+    for (int k = 0; k < 3; ++k) pose.center[k] = block[3] * m.m[0][k];
+    pose.center[1] += height[0];
+    T pc[3];
+    PointInCamera(pose, point, pc);
+    res[0] = -T(c / sigma) * pc[0] / pc[2];
+    res[1] = -T(c / sigma) * pc[1] / pc[2];
+    return true;
+  }
+};
+
+Eigen::MatrixXd RigidBarJacobian(const Adjustment& adj) {
+  ceres::Problem::Options o;
+  o.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem prob(o);
+  std::vector<std::unique_ptr<ceres::CostFunction>> own;
+  for (const ParamBlock& pb : adj.params()) prob.AddParameterBlock(pb.data, pb.size);
+  for (const Term& t : adj.terms()) {
+    if (!t.active) continue;
+    ceres::CostFunction* cost = t.cost;
+    if (t.kind == TermKind::kImage) {
+      own.emplace_back(new ceres::AutoDiffCostFunction<RigidBarProjection, 2, 4, 1, 3, 3>(
+          new RigidBarProjection{adj.project().camera.c, adj.project().sigma_px}));
+      cost = own.back().get();
+    }
+    prob.AddResidualBlock(cost, nullptr, t.blocks);
+  }
+  ceres::Problem::EvaluateOptions eo;
+  for (const ParamBlock& pb : adj.params()) eo.parameter_blocks.push_back(pb.data);
+  ceres::CRSMatrix crs;
+  double cost = 0.0;
+  EXPECT_TRUE(prob.Evaluate(eo, &cost, nullptr, nullptr, &crs));
+  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int i = 0; i < crs.num_rows; ++i)
+    for (int k = crs.rows[i]; k < crs.rows[i + 1]; ++k) jac(i, crs.cols[k]) = crs.values[k];
+  return jac;
+}
+
+TEST(TiltRollDatum, RigidBarModelHasExactGauge) {
+  Scene2 sc;
+  Adjustment& adj = *sc.adj;
+  ASSERT_TRUE(adj.Solve().converged);  // a generic point: theta, nu != 0
+  const Eigen::MatrixXd jac = RigidBarJacobian(adj);
+  // Every image coordinate free (the spec's datum released), heights held as in the engine.
+  std::vector<int> all = sc.spec;
+  for (size_t b = 0; b < adj.project().blocks.size(); ++b) {
+    const int pi = adj.ParamIndex(adj.image_params(static_cast<int>(b), 0));
+    for (int l = 0; l < 3; ++l) all.push_back(sc.cols->offset[pi] + l);
+  }
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  // Exact gauge freedom at a generic point: 6 singular values at round-off, then a clear gap.
+  const Eigen::VectorXd s_all = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac, all)).singularValues();
+  PrintSmallest("rigid bar, no image coordinate held, at the solution", s_all);
+  EXPECT_EQ(Defect(s_all), 6);
+  // The spec's datum leaves exactly one of them (and one weak direction, 6.7e-6 here).
+  const Eigen::VectorXd s_spec = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac, sc.spec)).singularValues();
+  PrintSmallest("rigid bar, spec datum, at the solution", s_spec);
+  const Eigen::Index n = s_spec.size();
+  EXPECT_LT(s_spec(n - 1), kNullTol * s_spec(0));
+  EXPECT_GT(s_spec(n - 2), 1e3 * kNullTol * s_spec(0));
+  // The engine's model for comparison: fewer exact freedoms at the same point.
+  Eigen::MatrixXd jac_model;
+  Evaluate(adj, &jac_model, nullptr, nullptr);
+  const Eigen::VectorXd s_model = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac_model, all)).singularValues();
+  PrintSmallest("spec model, no image coordinate held, at the solution", s_model);
+  int exact = 0;
+  while (s_model(s_model.size() - 1 - exact) < kNullTol * s_model(0)) ++exact;
+  std::printf("  exact null directions: %d\n", exact);
+  EXPECT_LT(exact, 6);
 }
 
 // The model tilt (theta free, nu held): the spec's datum alone already gives full column rank.
