@@ -13,6 +13,8 @@
 //      scene turns about the centre only to first order at theta = nu = 0);
 //  (c) so the hold is a real constraint: released, LM reaches a lower cost at another geometry, and
 //      held at other values the minimum moves.
+//  (d) the proposed fix, a rigid-bar centre r M^T e_x, has 6 exact gauge freedoms at the same noisy
+//      point (the spec's model only 1), so a datum for it can be proved pure gauge.
 // Plus: the model tilt has no defect with the spec's datum alone.
 #include <algorithm>
 #include <cmath>
