@@ -9,6 +9,7 @@
 #include "free_image_rotation.h"
 #include "observation_costs.h"
 #include "iface_pair_costs.h"
+#include "refracted_intersection.h"
 #include "refracted_ray.h"
 #include "residuals.h"
 
@@ -38,6 +39,30 @@ bool IntersectRays(const std::vector<Eigen::Vector3d>& origins, const std::vecto
   if (!(eig.eigenvalues()(0) > 1e-9 * eig.eigenvalues()(2))) return false;
   *point = a.ldlt().solve(b);
   return point->allFinite();
+}
+
+// Water points without coordinates: every ray continues from its refraction point in the refracted
+// direction (refraction/refracted_intersection.h), so the intersection is the true depth, not the
+// apparent one. A ray that cannot enter the water refuses the project naming the point and image.
+void RefractRaysIntoWater(const Project& p, const std::vector<int>& obs, size_t k, std::vector<Eigen::Vector3d>* origins,
+                          std::vector<Eigen::Vector3d>* dirs) {
+  for (size_t r = 0; r < obs.size(); ++r) {
+    const std::string& image = p.observations[obs[r]].image;
+    const refraction::WaterRayStatus st = refraction::RefractIntoWater(p.interface, image, &(*origins)[r], &(*dirs)[r]);
+    if (st != refraction::WaterRayStatus::kOk)
+      throw InputError("points[" + std::to_string(k) + "]", "point \"" + p.points[k].id +
+                                                                "\" has no coordinates and its ray from image \"" +
+                                                                image + "\" " + refraction::WaterRayStatusPhrase(st));
+  }
+}
+
+// The refracted rays of a water point must meet below the surface every image sees.
+void CheckIntersectionInWater(const Project& p, const std::vector<int>& obs, size_t k, const Eigen::Vector3d& x) {
+  for (int o : obs)
+    if (!(refraction::HeightAboveSurface(p.interface, p.observations[o].image, x) < 0.0))
+      throw InputError("points[" + std::to_string(k) + "]", "point \"" + p.points[k].id +
+                                                                "\" has no coordinates and its refracted rays meet " +
+                                                                "above the water surface (give it medium \"air\"?)");
 }
 
 }  // namespace
@@ -88,10 +113,14 @@ Adjustment::Adjustment(Project project, AdjustOptions options)
       origins.emplace_back(pose.center[0], pose.center[1], pose.center[2]);
       dirs.push_back((r.transpose() * d_cam).normalized());
     }
+    const bool in_water = p.points[k].medium == "water" && p.interface.type != refraction::InterfaceType::kNone;
+    if (in_water) RefractRaysIntoWater(p, obs_of_point[k], k, &origins, &dirs);
     Eigen::Vector3d x;
     if (!IntersectRays(origins, dirs, &x))
       throw InputError("points[" + std::to_string(k) + "]",
-                       "point \"" + p.points[k].id + "\" has no coordinates and its rays do not intersect");
+                       "point \"" + p.points[k].id + "\" has no coordinates and its " +
+                           (in_water ? "refracted " : "") + "rays do not intersect");
+    if (in_water) CheckIntersectionInWater(p, obs_of_point[k], k, x);
     for (int i = 0; i < 3; ++i) points_[k][i] = x(i);
   }
   {
@@ -218,8 +247,8 @@ void Adjustment::CheckRefraction() {
   const Project& p = project_;
   const refraction::InterfaceModel& m = p.interface;
   if (m.type == refraction::InterfaceType::kNone) return;
-  if (!interface_.empty() && !p.camera_estimate.empty())
-    throw InputError("interface.estimate", "estimating the interface together with the camera is not supported yet");
+  // An estimated interface with self-calibration needs nothing here: the self-calibrated residual
+  // wraps the refracted one with its interface blocks (observation_costs.cc).
   RejectRays(RayStatuses());
 }
 

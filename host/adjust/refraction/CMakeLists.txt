@@ -15,6 +15,7 @@ add_library(cib_refraction STATIC
   wave_refraction.cc
   flat_port.cc
   interface_io.cc
+  refracted_intersection.cc
   okamoto_scenario.cc
   okamoto_reference.cc
   tank_scenario.cc
