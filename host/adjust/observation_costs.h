@@ -26,7 +26,7 @@ struct ImageObservationContext {
   // The project's interface (null or kNone: none). Rays to "water" points are refracted through it.
   const refraction::InterfaceModel* interface = nullptr;
   // The interface parameters are a parameter block (estimate): a refracted observation then takes
-  // it after the point (interface_io.h layout). Not with self-calibration.
+  // it after the point (interface_io.h layout); with self-calibration the camera block comes last.
   bool interface_block = false;
   // per_image (wave): the observation takes the common [H, n] block and its image's wave block
   // [a..., b...] after the point (iface_pair_costs.h); image_ab holds that image's values.

@@ -306,18 +306,22 @@ TEST(RefractionAdjust, InterfaceErrorsNameTheField) {
   }
 }
 
-TEST(RefractionAdjust, UnsupportedEstimateIsRefused) {
-  // Estimating the interface together with the camera (self-calibration) is not supported.
+TEST(RefractionAdjust, InterfaceEstimatedTogetherWithTheCamera) {
+  // Once refused; now the self-calibrated residual wraps the refracted one with its interface and
+  // tilt blocks (tests/refraction/refraction_selfcal_test.cc recovers both within 3 sigma). Noise
+  // free, from the true values: the solve stays there.
   Scene s = MakeTankScene(0.0, kIndex);
   s.project.camera_estimate = {"c"};
   const std::string iface =
       R"({"type": "plane", "normal": [0, 0, 1], "offset": 0, "n": 1.333, "estimate": ["offset", "normal"]})";
-  try {
-    Adjustment adj(WithInterface(s.project, iface), Options());
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.field(), "interface.estimate");
-  }
+  Adjustment adj(WithInterface(s.project, iface), Options());
+  const SolveReport rep = adj.Solve();
+  ASSERT_TRUE(rep.converged) << rep.message;
+  EXPECT_NEAR(adj.intrinsics()[0], s.project.camera.c, 1e-6 * s.project.camera.c);
+  ASSERT_NE(adj.interface_params(), nullptr);
+  EXPECT_NEAR(adj.interface_params()[0], 0.0, 1e-8);
+  EXPECT_NEAR(adj.interface_tilt()[0], 0.0, 1e-8);
+  EXPECT_NEAR(adj.interface_tilt()[1], 0.0, 1e-8);
 }
 
 TEST(RefractionAdjust, PointAboveTheSurfaceInWaterLosesItsRaysAndIsRefusedNamingIt) {
