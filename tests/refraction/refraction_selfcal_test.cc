@@ -125,10 +125,13 @@ nlohmann::json TankThroughDistortedCamera(const TankScenario& sc, const CameraIn
     const int i = std::stoi(ob["image"].get<std::string>().substr(2));
     const Pose<double> pose = CircularPose(sc.block_true[0], sc.block_true[1], sc.block_true[2], sc.block_true[3], 0.0,
                                            sc.alpha_true_rad[i], 0.0, 0.0);
-    double s[3], u, v;
+    double s[3] = {0.0, 0.0, 0.0}, u = 0.0, v = 0.0;
     const TankTarget& t = sc.targets[target_of.at(ob["point"].get<std::string>())];
-    EXPECT_EQ(RefractionPointFlat(pose.center, t.xyz_m.data(), sc.surface.offset_m, sc.surface.n, sc.surface.normal, s),
-              RefractionStatus::kOk);
+    if (RefractionPointFlat(pose.center, t.xyz_m.data(), sc.surface.offset_m, sc.surface.n, sc.surface.normal, s) !=
+        RefractionStatus::kOk) {
+      ADD_FAILURE() << "no refraction point for " << t.id;
+      continue;
+    }
     if (!ProjectToPixel(cam, pose, s, &u, &v) || u < 5 || v < 5 || u > cam.width - 6 || v > cam.height - 6) continue;
     ob["u"] = u + noise_px * gauss(rng);
     ob["v"] = v + noise_px * gauss(rng);
@@ -145,7 +148,7 @@ nlohmann::json TankThroughDistortedCamera(const TankScenario& sc, const CameraIn
     for (size_t i = 0; i < sc.alpha_true_rad.size(); ++i) {
       const Pose<double> pose = CircularPose(sc.block_true[0], sc.block_true[1], sc.block_true[2], sc.block_true[3],
                                              0.0, sc.alpha_true_rad[i], 0.0, 0.0);
-      double u, v;
+      double u = 0.0, v = 0.0;
       if (!ProjectToPixel(cam, pose, xyz, &u, &v) || u < 5 || v < 5 || u > cam.width - 6 || v > cam.height - 6) continue;
       char image[16];
       std::snprintf(image, sizeof image, "T-%02d", static_cast<int>(i));
