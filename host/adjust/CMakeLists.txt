@@ -10,6 +10,7 @@ add_library(cib_adjust STATIC
   observation_costs.cc
   problem_builder.cc
   datum_check.cc
+  inner_constraints.cc
   solver.cc
   statistics.cc
   result_io.cc

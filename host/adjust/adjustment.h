@@ -33,6 +33,11 @@ struct AdjustOptions {
   double delta0 = 4.13;                 // non-centrality (alpha = 0.001, beta = 0.2)
   int max_snoop_rounds = 100;
   double hard_distance_sigma_m = 1e-7;  // sigma that stands for a hard distance constraint (sigma 0 in the input)
+  // Datum of free blocks: kControl, the spec's (control points, distances; >= 3 control points for
+  // free blocks alone), or kInnerConstraints, a free network: the minimum-norm conditions over the
+  // approximate point coordinates, 7 or 6 with a distance for the scale (inner_constraints.h).
+  enum class Datum { kControl, kInnerConstraints } datum = Datum::kControl;
+  double inner_constraint_sigma_m = 1e-7;  // sigma of the inner-constraint pseudo-observations (m)
   bool verbose = false;
   // Minimizer: Ceres' Levenberg-Marquardt, or our own on the Schur structure of statistics.cc (faster
   // when every tie point is seen in many images: Ceres' block Schur elimination then dominates).
@@ -60,9 +65,10 @@ struct ParamBlock {
   bool local_rotation = false;
 };
 
-enum class TermKind { kImage, kDistance, kPrior };
+enum class TermKind { kImage, kDistance, kPrior, kDatum /* an inner constraint */ };
 
-// One residual block: an image observation (2 rows), a distance (1) or a prior (1).
+// One residual block: an image observation (2 rows), a distance (1), a prior (1) or an inner
+// constraint (1).
 struct Term {
   TermKind kind = TermKind::kImage;
   int index = -1;  // observation index, distance index, or prior index

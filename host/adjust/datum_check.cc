@@ -2,10 +2,12 @@
 // matrix, statistics.cc). The circular model fixes origin (rotation centre), Y axis (normal of the
 // rotation plane) and X axis (alpha of the first image of the first circular block = 0); what it
 // cannot give is the scale, since r is estimated: that needs a distance (eq. 32), two control points
-// or a prior on a radius. Free blocks alone need a datum from control points.
+// or a prior on a radius. Free blocks alone need a datum from control points, or the inner
+// constraints of a free network (AdjustOptions::Datum::kInnerConstraints, inner_constraints.h).
 #include <sstream>
 
 #include "adjustment.h"
+#include "inner_constraints.h"
 
 namespace cib::adjust {
 
@@ -19,10 +21,12 @@ void Adjustment::CheckDatumStructure() const {
   int control = 0;
   for (const PointSpec& pt : p.points)
     if (pt.control) ++control;
-  if (p.distances.empty() && control < 2 && !any_radius_prior)
+  if (options_.datum == AdjustOptions::Datum::kInnerConstraints) {
+    CheckInnerConstraintDatum(p);  // the free network's datum: inner constraints (inner_constraints.h)
+  } else if (p.distances.empty() && control < 2 && !any_radius_prior)
     throw InputError("distances", any_circular ? "no scale: add a distance or a control point"
                                                 : "no scale: add a distance or control points");
-  if (!any_circular && control < 3)
+  if (options_.datum == AdjustOptions::Datum::kControl && !any_circular && control < 3)
     throw InputError("points", "no datum: free blocks alone need at least 3 control points (have " +
                                    std::to_string(control) + ")");
 

@@ -9,6 +9,7 @@
 #include "free_image_rotation.h"
 #include "observation_costs.h"
 #include "iface_pair_costs.h"
+#include "inner_constraints.h"
 #include "refracted_ray.h"
 #include "residuals.h"
 
@@ -20,6 +21,7 @@ void AdjustOptions::Check() const {
   if (!(snoop_alpha > 0.0 && snoop_alpha < 0.5)) throw std::invalid_argument("snoop_alpha: must be in (0, 0.5)");
   if (!(delta0 > 0.0)) throw std::invalid_argument("delta0: must be > 0");
   if (!(hard_distance_sigma_m > 0.0)) throw std::invalid_argument("hard_distance_sigma_m: must be > 0");
+  if (!(inner_constraint_sigma_m > 0.0)) throw std::invalid_argument("inner_constraint_sigma_m: must be > 0");
 }
 
 namespace {
@@ -356,6 +358,9 @@ void Adjustment::Build(const bool* release_block) {
     coupled.insert(point_index_.at(d.from));
     coupled.insert(point_index_.at(d.to));
   }
+  const bool inner = options_.datum == AdjustOptions::Datum::kInnerConstraints;
+  if (inner)
+    for (int k : InnerConstraintPoints(p)) coupled.insert(k);  // every point is in the conditions
   for (size_t k = 0; k < p.points.size(); ++k) {
     const PointSpec& ps = p.points[k];
     std::vector<int> free_local;
@@ -491,6 +496,15 @@ void Adjustment::Build(const bool* release_block) {
       add_term(TermKind::kPrior, prior_index++, ps.id + ".control." + "XYZ"[c],
                new ParameterPriorCost<3>(c, ps.xyz_m[c], ps.sigma_m[c]), {points_[k].data()});
     }
+  }
+  // Free network: the inner constraints over the approximate point coordinates (inner_constraints.h).
+  if (inner) {
+    const std::vector<int> pts = InnerConstraintPoints(p);
+    std::vector<double*> blocks;
+    for (int k : pts) blocks.push_back(points_[k].data());
+    int index = 0;
+    for (InnerConstraint& c : MakeInnerConstraints(p, pts, options_.inner_constraint_sigma_m))
+      add_term(TermKind::kDatum, index++, c.label, c.cost.release(), blocks);
   }
 }
 

@@ -1,6 +1,6 @@
 # Tests of the adjustment engine (host/adjust).
 foreach(t residuals_test jacobian_test project_io_test statistics_test adjustment_test refraction_adjust_test
-          self_calibration_test)
+          self_calibration_test inner_constraints_test)
   add_executable(adjust_${t} ${t}.cc)
   target_link_libraries(adjust_${t} PRIVATE cib_adjust GTest::gtest_main)
   gtest_discover_tests(adjust_${t} DISCOVERY_TIMEOUT 60)
