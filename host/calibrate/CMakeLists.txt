@@ -13,11 +13,12 @@ add_library(cib_calibrate
   data_check.cc
   camera_solution.cc
   calibrate.cc
+  field_with_plumb.cc
   calibration_report.cc)
 file(GLOB cib_plumb_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plumb_*.cc)
 target_sources(cib_calibrate PRIVATE ${cib_plumb_sources})
 target_include_directories(cib_calibrate PUBLIC ${PROJECT_SOURCE_DIR}/host)
-target_link_libraries(cib_calibrate PUBLIC cib_adjust cib_render cib_measure ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_link_libraries(cib_calibrate PUBLIC cib_adjust cib_render cib_measure cib_plumb ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 # Acceptance benchmark (tools/bench/calibrate, docs/benchmarks.md).
 if(EXISTS ${PROJECT_SOURCE_DIR}/tools/bench/calibrate/CMakeLists.txt)

@@ -33,7 +33,13 @@ std::map<std::string, KnownPoint> KnownPoints(const CalibrationFolder& f, const 
     return out;
   }
   if (f.doc.contains("targets")) {
-    for (const KnownPoint& k : ReadKnownPoints(f.doc["targets"], "calibration.json: targets")) out[k.id] = k;
+    try {
+      for (const KnownPoint& k : ReadKnownPoints(f.doc["targets"], "calibration.json: targets")) out[k.id] = k;
+    } catch (const CalibrationError& e) {
+      throw CalibrationError(std::string(e.what()) +
+                             " (the approximate coordinates of every target, a few cm is enough: they are the "
+                             "initial values and, without control points, the datum of the free network)");
+    }
   }
   if (f.doc.contains("control")) {
     for (const KnownPoint& k : ReadKnownPoints(f.doc["control"], "calibration.json: control")) out[k.id] = k;
@@ -80,20 +86,56 @@ std::vector<ImagePoints> DetectViews(const CalibrationFolder& f) {
   return views;
 }
 
-CalibrationRun Calibrate(const CalibrationFolder& f, const CalibrateOptions& o) {
+FieldDatum ParseFieldDatum(const std::string& name) {
+  if (name == "auto" || name.empty()) return FieldDatum::kAuto;
+  if (name == "control") return FieldDatum::kControl;
+  if (name == "inner") return FieldDatum::kInner;
+  throw CalibrationError("--datum: \"" + name + "\" is not one of auto, control, inner");
+}
+
+CalibrationRun Calibrate(const CalibrationFolder& f, const CalibrateOptions& o) { return CalibrateViews(f, DetectViews(f), o); }
+
+CalibrationRun CalibrateViews(const CalibrationFolder& f, const std::vector<ImagePoints>& detected,
+                              const CalibrateOptions& o) {
   CalibrationRun run;
   run.kind = f.kind;
   run.sigma_px = o.sigma_px;
   for (const std::string& n : o.fix)
     if (std::find(CameraParameterNames().begin(), CameraParameterNames().end(), n) == CameraParameterNames().end())
       throw CalibrationError("--fix: unknown camera parameter \"" + n + "\" (one of c, cx, cy, a, b, k1, k2, k3, p1, p2)");
-  const std::map<std::string, KnownPoint> known = KnownPoints(f, o);
-  std::vector<ImagePoints> views = UsableViews(f.kind, DetectViews(f), static_cast<int>(f.images.size()), o.limits, &run.warnings);
+  std::map<std::string, KnownPoint> known = KnownPoints(f, o);
+  std::vector<ImagePoints> views = UsableViews(f.kind, detected, static_cast<int>(f.images.size()), o.limits, &run.warnings);
+  // The field's datum: control points, or inner constraints when fewer than 3 are observed.
+  run.datum = f.kind == "board" ? "board" : "control";
+  if (f.kind == "field") {
+    std::map<std::string, bool> observed;
+    for (const ImagePoints& v : views)
+      for (const std::string& id : v.points) observed[id] = true;
+    int control = 0;
+    for (const auto& [id, k] : known) control += k.sigma_m >= 0 && observed.count(id) ? 1 : 0;
+    const bool inner = o.datum == FieldDatum::kInner || (o.datum == FieldDatum::kAuto && control < 3);
+    if (inner) {
+      run.datum = f.doc.contains("distances") ? "inner+distances" : "inner";
+      for (auto& [id, k] : known) k.sigma_m = -1;  // control coordinates are approximations only
+      if (control > 0 && o.datum == FieldDatum::kAuto)
+        run.warnings.push_back("only " + std::to_string(control) +
+                               " control point(s) observed (3 are needed for a control datum): the field is "
+                               "adjusted as a free network with inner constraints, the control points as approximations");
+    }
+  }
 
   // Initial values: cv::calibrateCamera on the board (our model fitted to its result), solvePnP
   // with the nominal camera on the field's approximate coordinates.
   std::vector<Pose<double>> poses;
   CameraIntrinsics initial = f.nominal;
+  if (o.initial_camera) {
+    if (f.kind != "field") throw CalibrationError("an initial camera is only taken by the field method");
+    if (o.initial_camera->width != f.nominal.width || o.initial_camera->height != f.nominal.height)
+      throw CalibrationError("initial camera: " + std::to_string(o.initial_camera->width) + " x " +
+                             std::to_string(o.initial_camera->height) + " px, but calibration.json says " +
+                             std::to_string(f.nominal.width) + " x " + std::to_string(f.nominal.height));
+    initial = *o.initial_camera;
+  }
   if (f.kind == "board") {
     std::map<std::string, cv::Point3d> obj;
     for (const auto& [id, k] : known) obj[id] = cv::Point3d(k.xyz[0], k.xyz[1], k.xyz[2]);
@@ -101,7 +143,7 @@ CalibrationRun Calibrate(const CalibrationFolder& f, const CalibrateOptions& o) 
     initial = FitOurModelToOpenCv(run.opencv->camera_matrix, run.opencv->dist_coeffs, f.nominal.width, f.nominal.height);
     poses = run.opencv->poses;
   } else {
-    for (const ImagePoints& v : views) poses.push_back(PnpPose(v, known, f.nominal));
+    for (const ImagePoints& v : views) poses.push_back(PnpPose(v, known, initial));
   }
   CheckViewGeometry(f.kind, poses, o.limits);
   run.initial = initial;
@@ -155,8 +197,33 @@ CalibrationRun Calibrate(const CalibrationFolder& f, const CalibrateOptions& o) 
     v = kept;
   }
 
+  // Scale bars of the field ("distances": from, to, d (m), sigma (m, 0 = exact)).
+  if (f.kind == "field" && f.doc.contains("distances")) {
+    const json& list = f.doc["distances"];
+    if (!list.is_array()) throw CalibrationError("calibration.json: distances: a list is required");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const json& d = list[i];
+      const std::string where = "calibration.json: distances[" + std::to_string(i) + "]";
+      if (!d.contains("from") || !d.contains("to") || !d.contains("d") || !d["d"].is_number())
+        throw CalibrationError(where + ": from, to and d (m) are required");
+      adjust::DistanceSpec ds;
+      ds.from = d["from"].get<std::string>();
+      ds.to = d["to"].get<std::string>();
+      ds.d_m = d["d"].get<double>();
+      ds.sigma_m = d.value("sigma", 0.0);
+      if (!point_index.count(ds.from) || !point_index.count(ds.to))
+        throw CalibrationError(where + ": " + (point_index.count(ds.from) ? ds.to : ds.from) +
+                               " is not an observed target with coordinates");
+      p.distances.push_back(ds);
+    }
+  }
+
   adjust::AdjustOptions ao;
   ao.max_iterations = 200;
+  if (run.datum.rfind("inner", 0) == 0) {
+    ao.datum = adjust::AdjustOptions::Datum::kInnerConstraints;
+    ao.inner_constraint_sigma_m = o.inner_constraint_sigma_m;
+  }
   adjust::Adjustment adj(p, ao);
   run.solve = adj.Solve();
   if (!run.solve.converged) throw NotConvergedError("the adjustment did not converge: " + run.solve.message);
@@ -185,7 +252,10 @@ CalibrationRun Calibrate(const CalibrationFolder& f, const CalibrateOptions& o) 
 
 json CalibrationRun::ToJson() const {
   json j = solution.ToJson();
-  j["method"] = kind;
+  j["method"] = method.empty() ? kind : method;
+  j["datum"] = datum;
+  if (!alternation.empty()) j["alternation"] = alternation;
+  if (!plumb.is_null()) j["plumb"] = plumb;
   j["images"] = static_cast<int>(views.size());
   j["observations"] = observations;
   j["rms_px"] = rms_px;

@@ -2,7 +2,10 @@
 // adjustment of one free block of all images in the engine (host/adjust), and the camera read out
 // with its covariance. The board's corners are control points held fixed (the board geometry is
 // known); the field's targets are free points with the datum from control points (the folder's
-// "control" list or --control FILE; sigma 0 holds a coordinate, sigma > 0 weights it).
+// "control" list or --control FILE; sigma 0 holds a coordinate, sigma > 0 weights it) or, with
+// fewer than 3 control points or --datum inner, a free network with inner constraints over the
+// targets' approximate coordinates (adjust/inner_constraints.h; the folder's "distances" give the
+// scale, else the approximate coordinates hold it).
 #ifndef CIB_CALIBRATE_CALIBRATE_H
 #define CIB_CALIBRATE_CALIBRATE_H
 
@@ -18,8 +21,18 @@
 
 namespace cib::calibrate {
 
+// Datum of the field: kAuto is kControl with at least 3 observed control points, else kInner.
+enum class FieldDatum { kAuto, kControl, kInner };
+// "auto", "control", "inner" -> FieldDatum; throws CalibrationError naming --datum.
+FieldDatum ParseFieldDatum(const std::string& name);
+
 struct CalibrateOptions {
   std::vector<std::string> fix;  // camera parameters held at their initial values ("k3", "p1", ...)
+  FieldDatum datum = FieldDatum::kAuto;      // field only
+  double inner_constraint_sigma_m = 1e-7;    // sigma of the inner-constraint pseudo-observations (m)
+  // Field: start from this camera instead of the folder's nominal one (the parameters in `fix` are
+  // held at its values: the plumb-line alternation holds the distortion so).
+  std::optional<adjust::CameraIntrinsics> initial_camera;
   std::string control_path;      // field: control points replacing / adding to the folder's
   double sigma_px = 0.05;        // a-priori sigma of an image point (px)
   double max_abs_rho = 0.9;      // correlations above this are reported
@@ -28,6 +41,14 @@ struct CalibrateOptions {
 
 struct CalibrationRun {
   std::string kind;
+  // The datum: "board" (its corners fixed), "control" (control points) or "inner" (free network,
+  // 7 inner constraints), "inner+distances" (6, the scale from the folder's distances).
+  std::string datum;
+  // Set by the plumb-line alternation (field_with_plumb.h): the method ("field+plumb"), one line
+  // per round, and the JSON of the last plumb-line solution. Empty otherwise.
+  std::string method;
+  std::vector<std::string> alternation;
+  nlohmann::json plumb;
   CameraSolution solution;
   std::vector<std::string> warnings;          // data warnings (dropped images, unsupported parameters)
   adjust::SolveReport solve;
@@ -46,6 +67,9 @@ struct CalibrationRun {
 
 // Detects, checks, solves. Throws CalibrationError (bad data, with advice) or adjust::InputError.
 CalibrationRun Calibrate(const CalibrationFolder& folder, const CalibrateOptions& options);
+// The same on image points already detected (DetectViews): repeated solutions reuse them.
+CalibrationRun CalibrateViews(const CalibrationFolder& folder, const std::vector<ImagePoints>& detected,
+                              const CalibrateOptions& options);
 
 // The image points of every photograph of the folder (board corners or field targets).
 std::vector<ImagePoints> DetectViews(const CalibrationFolder& folder);

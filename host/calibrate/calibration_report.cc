@@ -94,8 +94,16 @@ std::string CalibrationReportText(const CalibrationRun& run) {
   std::ostringstream o;
   char line[256];
   std::snprintf(line, sizeof line, "camera calibration (%s): %zu images, %d image points, %d iterations\n",
-                run.kind.c_str(), run.views.size(), run.observations, run.solve.iterations);
+                run.method.empty() ? run.kind.c_str() : run.method.c_str(), run.views.size(), run.observations,
+                run.solve.iterations);
   o << line;
+  if (run.datum == "inner" || run.datum == "inner+distances")
+    o << "datum: free network, inner constraints over the targets' approximate coordinates ("
+      << (run.datum == "inner" ? "7: the scale is theirs" : "6: the scale from the distances")
+      << "); the camera does not depend on the datum\n";
+  else if (run.datum == "control")
+    o << "datum: control points\n";
+  for (const std::string& a : run.alternation) o << "plumb-line alternation: " << a << "\n";
   std::snprintf(line, sizeof line, "sigma0 %.4f (a-priori image sigma %.4f px), redundancy %d, reprojection RMS %.4f px\n",
                 s.sigma0, run.sigma_px, s.redundancy, run.rms_px);
   o << line;
@@ -106,7 +114,10 @@ std::string CalibrationReportText(const CalibrationRun& run) {
   o << "\nparameter        value            sigma\n";
   for (const std::string& n : CameraParameterNames()) {
     const auto it = std::find(s.estimated.begin(), s.estimated.end(), n);
-    if (it == s.estimated.end()) {
+    if (it == s.estimated.end() && run.plumb.contains("sigma") && run.plumb["sigma"].contains(n)) {
+      std::snprintf(line, sizeof line, "%-6s %18.10g   %.3g (plumb lines)\n", n.c_str(), CameraParameter(s.camera, n),
+                    run.plumb["sigma"][n].get<double>());
+    } else if (it == s.estimated.end()) {
       std::snprintf(line, sizeof line, "%-6s %18.10g   (held)\n", n.c_str(), CameraParameter(s.camera, n));
     } else {
       std::snprintf(line, sizeof line, "%-6s %18.10g   %.3g\n", n.c_str(), CameraParameter(s.camera, n), s.sigma[it - s.estimated.begin()]);

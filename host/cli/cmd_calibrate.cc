@@ -1,7 +1,9 @@
 // `cib calibrate METHOD DIR [--out DIR] [--fix k3,p1,...] [--control FILE] [--sigma-px S]`: camera
 // calibration in the adjustment's own camera model (docs/calibration.md). METHOD:
 //   board   a ChArUco board photographed from several poses (its corners are fixed control points)
-//   field   a 3D test field of coded targets (free points, datum from control points)
+//   field   a 3D test field of coded targets (free points; datum from control points, or a free
+//           network with inner constraints: --datum auto|control|inner); with --plumb PLUMBDIR
+//           alternated with the plumb lines of PLUMBDIR until nothing changes (thesis 5.4)
 //   plumb   straight lines: the distortion only, c, cx, cy, a, b held at --camera's values
 //           (host/calibrate/plumb/plumb_command.h)
 // Writes DIR/calibration (or --out): camera.json, report.txt, residuals.png, distortion.png.
@@ -15,6 +17,7 @@
 
 #include "calibrate/calibrate.h"
 #include "calibrate/calibration_report.h"
+#include "calibrate/field_with_plumb.h"
 #include "calibrate/plumb/plumb_command.h"
 #include "commands.h"
 
@@ -22,6 +25,7 @@ namespace {
 
 struct CalibrateArgs {
   std::string method, dir, out, fix, control;
+  std::string datum = "auto", plumb_dir;  // field only
   double sigma_px = 0.05;
   bool quiet = false;
   // plumb only
@@ -49,8 +53,23 @@ int RunBoardOrField(const CalibrateArgs& args) {
   opt.fix = SplitList(args.fix);
   opt.control_path = args.control;
   opt.sigma_px = args.sigma_px;
+  opt.datum = ParseFieldDatum(args.datum);
   if (!(opt.sigma_px > 0)) throw CalibrationError("--sigma-px: must be positive");
-  const CalibrationRun run = Calibrate(folder, opt);
+  if (folder.kind != "field" && (args.datum != "auto" || !args.plumb_dir.empty()))
+    throw CalibrationError(std::string(args.datum != "auto" ? "--datum" : "--plumb") + ": only for the field method");
+  CalibrationRun run;
+  if (args.plumb_dir.empty()) {
+    run = Calibrate(folder, opt);
+  } else {
+    FieldPlumbOptions fp;
+    fp.field = opt;
+    fp.measure = args.measure;
+    if (!args.estimate.empty()) fp.alternation.plumb.estimate = SplitList(args.estimate);
+    fp.alternation.plumb.drop_bent_lines = !args.keep_bent;
+    for (const std::string& problem : {fp.alternation.plumb.Check(), fp.measure.Check()})
+      if (!problem.empty()) throw CalibrationError(problem);
+    run = CalibrateFieldWithPlumbLines(folder, args.plumb_dir, fp);
+  }
   const std::string out = args.out.empty() ? args.dir + "/calibration" : args.out;
   WriteCalibrationReport(run, out);
   if (!args.quiet) {
@@ -95,9 +114,15 @@ cib::cli::CommandRegistrar reg("calibrate", [](CLI::App& app) -> cib::cli::RunFn
   cmd->add_option("--fix", args->fix, "camera parameters to hold at their initial values, e.g. k3,p1");
   cmd->add_option("--control", args->control, "field: control points (JSON list of id, X, Y, Z, sigma)");
   cmd->add_option("--sigma-px", args->sigma_px, "a-priori sigma of an image point (px, default 0.05)");
+  cmd->add_option("--datum", args->datum,
+                  "field: control (>= 3 control points), inner (free network, inner constraints) or auto (default: "
+                  "inner with fewer than 3 control points)");
+  cmd->add_option("--plumb", args->plumb_dir,
+                  "field: folder of plumb-line images of the same camera; alternate the distortion from them with "
+                  "the field's c, cx, cy, a, b until nothing changes (thesis 5.4)");
   cmd->add_flag("--quiet", args->quiet, "print nothing but errors");
   cmd->add_option("--camera", args->camera_path, "plumb: camera whose c, cx, cy, a, b are held fixed (required)");
-  cmd->add_option("--estimate", args->estimate, "plumb: distortion parameters to solve (default k1,k2,p1,p2)");
+  cmd->add_option("--estimate", args->estimate, "plumb, field --plumb: distortion parameters the lines solve (default k1,k2,p1,p2)");
   cmd->add_flag("--from-zero", args->from_zero, "plumb: start from zero distortion instead of the camera's");
   cmd->add_flag("--keep-bent", args->keep_bent, "plumb: keep lines that are not straight (only warn)");
   cmd->add_option("--polarity", args->measure.polarity, "plumb: dark, bright or auto");

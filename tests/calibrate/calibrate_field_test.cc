@@ -35,11 +35,15 @@ TEST(CalibrateField, ControlFileReplacesTheFolderControl) {
   plan.camera = render::DefaultCalibrationCamera();
   plan.images = 8;
   const std::string dir = testing::RenderSession(plan, "field_control");
-  // Two control points only: not a datum for free blocks (the engine needs three).
+  // Two control points only: not a control datum for free blocks (the engine needs three);
+  // --datum auto then adjusts a free network with inner constraints (calibrate_free_network_test).
   nlohmann::json doc = testing::ReadJson(dir + "/calibration.json");
   doc["control"] = nlohmann::json::array({doc["control"][0], doc["control"][1]});
   std::ofstream(dir + "/calibration.json") << doc.dump();
-  EXPECT_THROW(Calibrate(ReadCalibrationFolder(dir), CalibrateOptions{}), adjust::InputError);
+  CalibrateOptions control_datum;
+  control_datum.datum = FieldDatum::kControl;
+  EXPECT_THROW(Calibrate(ReadCalibrationFolder(dir), control_datum), adjust::InputError);
+  EXPECT_EQ(Calibrate(ReadCalibrationFolder(dir), CalibrateOptions{}).datum, "inner");
   // A control file with the true coordinates of three more targets restores it.
   const nlohmann::json truth = testing::ReadJson(dir + "/truth.json");
   nlohmann::json control = nlohmann::json::array();
@@ -50,6 +54,7 @@ TEST(CalibrateField, ControlFileReplacesTheFolderControl) {
   CalibrateOptions opt;
   opt.control_path = dir + "/control.json";
   const CalibrationRun run = Calibrate(ReadCalibrationFolder(dir), opt);
+  EXPECT_EQ(run.datum, "control");
   EXPECT_LT(run.rms_px, 0.2);
 }
 
