@@ -9,12 +9,15 @@
 // scale comes from it and the scale condition is dropped (6 conditions).
 //
 // The conditions enter the problem as 6 or 7 pseudo-observations with the sigma
-// AdjustOptions::inner_constraint_sigma_m (default 1e-7 m). They are a minimal datum: they act only
+// AdjustOptions::inner_constraint_sigma_m (default 1e-7 m; cib calibrate uses 1e-5 m). They are a minimal datum: they act only
 // along the null space of the normal matrix, so every estimable quantity (the camera's interior
 // orientation, distances, angles, the shape of the field) and its covariance are those of any
-// other minimal datum whatever the weight, and the covariance of the points tends to the
-// minimum-trace one (the inner-constraint / pseudo-inverse covariance, N^+ of the points) with an
-// error of order sigma^2 (1e-14 m^2 against point variances of 1e-9 m^2 and more). The residuals
+// other minimal datum whatever the weight, and the cofactor matrix is the inner-constraint one
+// plus sigma^2 E (C E)^-1 (C E)^-T E^T (E the null space, C the conditions): for the points an
+// error of order sigma^2 / n (1e-12 m^2 against point variances of 1e-9 m^2 and more), the
+// minimum-trace (pseudo-inverse) covariance in the limit. Much smaller sigmas only spoil the
+// normal matrix: after scaling to a unit diagonal a coordinate weaker than about sigma / 3e-5 (at
+// 1e-7 m: 3 mm) looks singular to the numeric rank check. The residuals
 // of the conditions stay zero and their rows add to the redundancy exactly the defect they remove
 // (r = n - u + d). Every point of the condition is coupled to all others, so none is eliminated in
 // the Schur complement (fine for calibration fields of some hundred targets).

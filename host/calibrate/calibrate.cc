@@ -256,6 +256,7 @@ json CalibrationRun::ToJson() const {
   j["datum"] = datum;
   if (!alternation.empty()) j["alternation"] = alternation;
   if (!plumb.is_null()) j["plumb"] = plumb;
+  if (!field_only_sigma.is_null()) j["sigma_field_only"] = field_only_sigma;
   j["images"] = static_cast<int>(views.size());
   j["observations"] = observations;
   j["rms_px"] = rms_px;

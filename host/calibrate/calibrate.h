@@ -29,7 +29,7 @@ FieldDatum ParseFieldDatum(const std::string& name);
 struct CalibrateOptions {
   std::vector<std::string> fix;  // camera parameters held at their initial values ("k3", "p1", ...)
   FieldDatum datum = FieldDatum::kAuto;      // field only
-  double inner_constraint_sigma_m = 1e-7;    // sigma of the inner-constraint pseudo-observations (m)
+  double inner_constraint_sigma_m = 1e-5;    // sigma of the inner-constraint pseudo-observations (m)
   // Field: start from this camera instead of the folder's nominal one (the parameters in `fix` are
   // held at its values: the plumb-line alternation holds the distortion so).
   std::optional<adjust::CameraIntrinsics> initial_camera;
@@ -49,6 +49,7 @@ struct CalibrationRun {
   std::string method;
   std::vector<std::string> alternation;
   nlohmann::json plumb;
+  nlohmann::json field_only_sigma;  // the alternation: the field's own sigma (the distortion held exact)
   CameraSolution solution;
   std::vector<std::string> warnings;          // data warnings (dropped images, unsupported parameters)
   adjust::SolveReport solve;

@@ -146,7 +146,7 @@ TEST(InnerConstraints, AdjustedPointsAreNeitherShiftedTurnedNorScaled) {
 
 TEST(InnerConstraints, CameraAndItsSigmaDoNotDependOnTheWeight) {
   const Net net = MakeNet(3);
-  Adjustment stiff(net.project, Inner(1e-8)), soft(net.project, Inner(1e-4));
+  Adjustment stiff(net.project, Inner(1e-7)), soft(net.project, Inner(1e-3));
   ASSERT_TRUE(stiff.Solve().converged);
   ASSERT_TRUE(soft.Solve().converged);
   const CameraEstimate a = stiff.CameraSolution(), b = soft.CameraSolution();

@@ -57,9 +57,13 @@ TEST(CalibrateFreeNetwork, WithoutControlTheCameraIsTheControlSolutionsAndTheTru
     const std::string& n = a.estimated[i];
     const double est = CameraParameter(a.camera, n), truth = CameraParameter(s.plan.camera, n);
     EXPECT_LT(std::abs(est - truth), 3.0 * a.sigma[i]) << n << ": " << est << ", true " << truth << ", sigma " << a.sigma[i];
-    EXPECT_LT(std::abs(est - CameraParameter(b.camera, n)), 0.3 * a.sigma[i])
+    // The 5 control points (0.1 mm) are more than a datum: they add shape information, which moves
+    // the camera by a fraction of its sigma and can only shrink its sigma (a minimal datum would
+    // change nothing: AScaleBarGivesTheScale, tests/adjust/inner_constraints_test.cc).
+    EXPECT_LT(std::abs(est - CameraParameter(b.camera, n)), 0.75 * a.sigma[i])
         << n << ": inner " << est << ", control " << CameraParameter(b.camera, n) << ", sigma " << a.sigma[i];
-    EXPECT_NEAR(a.sigma[i] / b.sigma[i], 1.0, 0.1) << n;
+    EXPECT_GT(a.sigma[i] / b.sigma[i], 0.95) << n;
+    EXPECT_LT(a.sigma[i] / b.sigma[i], 1.2) << n;
   }
   EXPECT_LT(inner.rms_px, 0.15);
   EXPECT_NEAR(inner.solution.sigma0, with_control.solution.sigma0, 0.05 * with_control.solution.sigma0);
@@ -77,8 +81,8 @@ TEST(CalibrateFreeNetwork, CameraSigmaDoesNotDependOnTheConstraintWeight) {
   const Session& s = FieldSession();
   CalibrateOptions stiff, soft;
   stiff.datum = soft.datum = FieldDatum::kInner;
-  stiff.inner_constraint_sigma_m = 1e-8;
-  soft.inner_constraint_sigma_m = 1e-4;
+  stiff.inner_constraint_sigma_m = 1e-5;  // the default
+  soft.inner_constraint_sigma_m = 1e-3;
   const CameraSolution a = CalibrateViews(s.folder, s.views, stiff).solution;
   const CameraSolution b = CalibrateViews(s.folder, s.views, soft).solution;
   for (size_t i = 0; i < a.estimated.size(); ++i) {

@@ -33,8 +33,9 @@ TEST(FieldWithPlumb, AlternationConvergesToTheTruth) {
   opt.field.fix = {"k3"};
   const CalibrationRun run = CalibrateFieldWithPlumbLines(folder, plumb_dir, opt);
   EXPECT_EQ(run.method, "field+plumb");
-  ASSERT_GE(run.alternation.size(), 3u);  // round 0 (the field alone) and at least two rounds
-  EXPECT_NE(run.alternation.back().find("round"), std::string::npos);
+  ASSERT_GE(run.alternation.size(), 4u);  // round 0 (the field alone), at least two rounds, the sigma line
+  EXPECT_NE(run.alternation[1].find("round 1"), std::string::npos);
+  EXPECT_NE(run.alternation[run.alternation.size() - 2].find("largest change"), std::string::npos);
   const std::string report = CalibrationReportText(run);
   EXPECT_NE(report.find("plumb-line alternation: round 1"), std::string::npos) << report;
   EXPECT_NE(report.find("(plumb lines)"), std::string::npos) << report;
@@ -42,7 +43,10 @@ TEST(FieldWithPlumb, AlternationConvergesToTheTruth) {
   EXPECT_EQ(j["method"], "field+plumb");
   ASSERT_TRUE(j["plumb"].contains("sigma"));
 
-  // c, cx, cy, a, b: the field's estimate and sigma.
+  // c, cx, cy, a, b: the field's estimate, its sigma with the lines' distortion error propagated
+  // (the field's own, with the distortion held exact, is smaller: cx and cy follow p1, p2).
+  ASSERT_TRUE(j.contains("sigma_field_only"));
+  EXPECT_GT(j["sigma"]["cx"].get<double>(), j["sigma_field_only"]["cx"].get<double>());
   const CameraSolution& s = run.solution;
   ASSERT_EQ(s.estimated, (std::vector<std::string>{"c", "cx", "cy", "a", "b"}));
   for (size_t i = 0; i < s.estimated.size(); ++i) {
@@ -51,8 +55,9 @@ TEST(FieldWithPlumb, AlternationConvergesToTheTruth) {
     EXPECT_LT(std::abs(err), 3.0 * s.sigma[i]) << n << ": " << CameraParameter(s.camera, n) << ", true "
                                                << CameraParameter(plan.camera, n) << ", sigma " << s.sigma[i];
   }
-  // The distortion: the plumb lines' estimate and sigma.
-  for (const std::string& n : {"k1", "k2", "p1", "p2"}) {
+  // The distortion: the plumb lines' estimate and sigma (with the field's principal point error propagated).
+  ASSERT_TRUE(j["plumb"].contains("sigma_lines_only"));
+  for (const char* n : {"k1", "k2", "p1", "p2"}) {
     const double sigma = j["plumb"]["sigma"][n].get<double>();
     const double err = CameraParameter(s.camera, n) - CameraParameter(plan.camera, n);
     EXPECT_LT(std::abs(err), 3.0 * sigma) << n << ": " << CameraParameter(s.camera, n) << ", true "
@@ -66,7 +71,7 @@ TEST(FieldWithPlumb, LinesOfAnotherCameraAreRefused) {
   plan.camera = render::DefaultCalibrationCamera();
   plan.images = 4;
   const CalibrationFolder folder = ReadCalibrationFolder(testing::RenderSession(plan, "field_plumb_other"));
-  const std::string plumb_dir = (std::filesystem::path(::testing::TempDir()) / "cib_calib_field_plumb_other").string();
+  const std::string plumb_dir = (std::filesystem::path(::testing::TempDir()) / "cib_plumb_lines_other_camera").string();
   std::filesystem::remove_all(plumb_dir);
   adjust::CameraIntrinsics other = plan.camera;
   other.width = 640, other.height = 480, other.cx = 320, other.cy = 240;
