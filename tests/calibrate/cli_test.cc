@@ -87,4 +87,26 @@ TEST(CalibrateCli, PlumbLinesRenderedAndCalibrated) {
   EXPECT_NEAR(k1, k1_true, 0.05 * std::abs(k1_true)) << cam.dump();
 }
 
+TEST(CalibrateCli, FieldAsFreeNetworkAlternatedWithPlumbLines) {
+  const std::string f = Dir("field_free"), pl = Dir("field_free_plumb");
+  ASSERT_EQ(Cib("render --calibration field --poses 8 --seed 4 --out " + f).code, 0);
+  ASSERT_EQ(Cib("render --calibration plumb --camera " + f + "/truth.json --rolls 0,90,180,270 --out " + pl).code, 0);
+  const CmdResult r = Cib("calibrate field " + f + " --datum inner --plumb " + pl + " --fix k3 --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(f + "/calibration/camera.json");
+  const nlohmann::json cam = nlohmann::json::parse(in);
+  EXPECT_EQ(cam["method"], "field+plumb");
+  EXPECT_EQ(cam["datum"], "inner");
+  EXPECT_GE(cam["alternation"].size(), 3u);
+  std::ifstream rep(f + "/calibration/report.txt");
+  std::stringstream text;
+  text << rep.rdbuf();
+  EXPECT_NE(text.str().find("datum: free network, inner constraints"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("plumb-line alternation: round 1"), std::string::npos) << text.str();
+  // A datum the method does not know, and --datum for the board.
+  const CmdResult bad = Cib("calibrate field " + f + " --datum loose");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--datum"), std::string::npos) << bad.err;
+}
+
 }  // namespace

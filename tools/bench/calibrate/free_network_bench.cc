@@ -70,26 +70,33 @@ int main(int argc, char** argv) {
                 (vc - t) / sc, vi, si, (vi - t) / si, (vi - vc) / si, si / sc);
   }
 
-  calibrate::FieldPlumbOptions fp;
-  fp.field.datum = calibrate::FieldDatum::kInner;
-  t0 = std::chrono::steady_clock::now();
-  const calibrate::CalibrationRun ra = calibrate::CalibrateFieldWithPlumbLines(folder, out + "/plumb", fp);
-  std::printf("\n");
-  Summary("inner, alternated with plumb lines", ra, Seconds(t0));
-  for (const std::string& line : ra.alternation) std::printf("    %s\n", line.c_str());
-  std::printf("\n| parameter | truth | alternated: estimate ± σ | err/σ | σ from |\n|---|---|---|---:|---|\n");
-  for (const std::string& n : calibrate::CameraParameterNames()) {
-    const double t = CameraParameter(plan.camera, n), v = CameraParameter(ra.solution.camera, n);
-    double s = 0;
-    const char* from = "field";
-    for (size_t i = 0; i < ra.solution.estimated.size(); ++i)
-      if (ra.solution.estimated[i] == n) s = ra.solution.sigma[i];
-    if (s == 0 && ra.plumb["sigma"].contains(n)) s = ra.plumb["sigma"][n].get<double>(), from = "plumb lines";
-    if (s == 0) {
-      std::printf("| %s | %.6g | %.6g (round 0's value) | | |\n", n.c_str(), t, v);
-      continue;
+  // The lines solve k1, k2, p1, p2 (the thesis's choice, k3 held at round 0's value), then also k3.
+  for (const std::vector<std::string>& solve :
+       {std::vector<std::string>{"k1", "k2", "p1", "p2"}, std::vector<std::string>{"k1", "k2", "k3", "p1", "p2"}}) {
+    calibrate::FieldPlumbOptions fp;
+    fp.field.datum = calibrate::FieldDatum::kInner;
+    fp.alternation.plumb.estimate = solve;
+    std::string list;
+    for (const std::string& n : solve) list += (list.empty() ? "" : ",") + n;
+    t0 = std::chrono::steady_clock::now();
+    const calibrate::CalibrationRun ra = calibrate::CalibrateFieldWithPlumbLines(folder, out + "/plumb", fp);
+    std::printf("\n");
+    Summary(("inner, alternated with plumb lines solving " + list).c_str(), ra, Seconds(t0));
+    for (const std::string& line : ra.alternation) std::printf("    %s\n", line.c_str());
+    std::printf("\n| parameter | truth | alternated: estimate ± σ | err/σ | σ from |\n|---|---|---|---:|---|\n");
+    for (const std::string& n : calibrate::CameraParameterNames()) {
+      const double t = CameraParameter(plan.camera, n), v = CameraParameter(ra.solution.camera, n);
+      double s = 0;
+      const char* from = "field";
+      for (size_t i = 0; i < ra.solution.estimated.size(); ++i)
+        if (ra.solution.estimated[i] == n) s = ra.solution.sigma[i];
+      if (s == 0 && ra.plumb["sigma"].contains(n)) s = ra.plumb["sigma"][n].get<double>(), from = "plumb lines";
+      if (s == 0) {
+        std::printf("| %s | %.6g | %.6g (round 0's value) | | |\n", n.c_str(), t, v);
+        continue;
+      }
+      std::printf("| %s | %.6g | %.6g ± %.2g | %+.2f | %s |\n", n.c_str(), t, v, s, (v - t) / s, from);
     }
-    std::printf("| %s | %.6g | %.6g ± %.2g | %+.2f | %s |\n", n.c_str(), t, v, s, (v - t) / s, from);
   }
   return 0;
 }
