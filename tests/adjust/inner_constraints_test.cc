@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "adjustment.h"
+#include "free_image_poses.h"
 #include "inner_constraints.h"
 
 namespace cib::adjust {
@@ -26,17 +27,6 @@ CameraIntrinsics TrueCamera() {
   cam.k1 = -4e-8;
   cam.p1 = 1.5e-6;
   return cam;
-}
-
-Mat3<double> LookAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& target, double roll) {
-  const Eigen::Vector3d back = (centre - target).normalized();  // camera +z
-  const Eigen::Vector3d right = Eigen::Vector3d::UnitY().cross(back).normalized();
-  const Eigen::Vector3d up = back.cross(right);
-  const Eigen::Vector3d r1 = std::cos(roll) * right + std::sin(roll) * up;
-  const Eigen::Vector3d r2 = -std::sin(roll) * right + std::cos(roll) * up;
-  Mat3<double> m;
-  for (int j = 0; j < 3; ++j) m.m[0][j] = r1(j), m.m[1][j] = r2(j), m.m[2][j] = back(j);
-  return m;
 }
 
 // 10 convergent, rolled images of 40 points in a 4 x 3 x 2 m box; no control; the points start
@@ -69,19 +59,8 @@ Net MakeNet(uint64_t seed) {
   for (int i = 0; i < 10; ++i) {
     const double az = 2.0 * kPi * i / 10.0;
     const Eigen::Vector3d centre(6.0 * std::cos(az), i % 2 ? 1.0 : -1.0, 6.0 * std::sin(az));
-    Pose<double> pose;
-    pose.cam_from_object = LookAt(centre, Eigen::Vector3d::Zero(), 0.5 * kPi * (i % 4));
-    for (int c = 0; c < 3; ++c) pose.center[c] = centre(c);
-    double om, ph, ka;
-    OpkFromRotation(pose.cam_from_object, &om, &ph, &ka);
-    ImageSpec im;
-    im.id = "F" + std::to_string(i);
-    im.omega_deg = RadToDeg(om) + 0.2 * gauss(rng);
-    im.phi_deg = RadToDeg(ph) + 0.2 * gauss(rng);
-    im.kappa_deg = RadToDeg(ka) + 0.2 * gauss(rng);
-    im.x0_m = centre(0) + 0.03 * gauss(rng);
-    im.y0_m = centre(1) + 0.03 * gauss(rng);
-    im.z0_m = centre(2) + 0.03 * gauss(rng);
+    const Pose<double> pose = testing::LookAtPose(centre, Eigen::Vector3d::Zero(), 0.5 * kPi * (i % 4));
+    const ImageSpec im = testing::PerturbedImage("F" + std::to_string(i), pose, 0.2, 0.03, rng, gauss);
     b.images.push_back(im);
     for (int k = 0; k < 40; ++k) {
       double u, v;

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "circular_analytic_cost.h"
+#include "free_image_poses.h"
 #include "free_image_rotation.h"
 #include "observation_costs.h"
 #include "residuals.h"
@@ -162,23 +163,6 @@ TEST(SelfCalibrationInput, BadNameNamesTheField) {
   EXPECT_EQ(p.camera_estimate, (std::vector<std::string>{"k3", "b", "p2"}));
 }
 
-// Object-to-camera rotation of a camera at `centre` looking at `target` (camera looks along -z),
-// rolled by `roll` about its optical axis.
-Mat3<double> LookAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& target, double roll) {
-  const Eigen::Vector3d back = (centre - target).normalized();  // camera +z
-  Eigen::Vector3d right = Eigen::Vector3d::UnitY().cross(back).normalized();
-  Eigen::Vector3d up = back.cross(right);
-  const Eigen::Vector3d r1 = std::cos(roll) * right + std::sin(roll) * up;
-  const Eigen::Vector3d r2 = -std::sin(roll) * right + std::cos(roll) * up;
-  Mat3<double> m;
-  for (int j = 0; j < 3; ++j) {
-    m.m[0][j] = r1(j);
-    m.m[1][j] = r2(j);
-    m.m[2][j] = back(j);
-  }
-  return m;
-}
-
 struct Network {
   Project project;
   CameraIntrinsics truth;
@@ -214,21 +198,9 @@ Network FreeNetwork(double noise_px, uint64_t seed) {
   for (int i = 0; i < 16; ++i) {
     const double az = 2.0 * kPi * (i % 8) / 8.0 + (i >= 8 ? kPi / 8.0 : 0.0);
     const Eigen::Vector3d centre(7.0 * std::cos(az), i >= 8 ? 1.5 : -1.5, -7.0 * std::sin(az));
-    Pose<double> pose;
-    pose.cam_from_object = LookAt(centre, Eigen::Vector3d::Zero(), 0.5 * kPi * (i % 4));
-    for (int c = 0; c < 3; ++c) pose.center[c] = centre(c);
+    const Pose<double> pose = testing::LookAtPose(centre, Eigen::Vector3d::Zero(), 0.5 * kPi * (i % 4));
     poses.push_back(pose);
-    double om, ph, ka;
-    OpkFromRotation(pose.cam_from_object, &om, &ph, &ka);
-    ImageSpec im;
-    im.id = "F" + std::to_string(i);
-    im.omega_deg = RadToDeg(om) + 0.3 * gauss(rng);
-    im.phi_deg = RadToDeg(ph) + 0.3 * gauss(rng);
-    im.kappa_deg = RadToDeg(ka) + 0.3 * gauss(rng);
-    im.x0_m = centre(0) + 0.03 * gauss(rng);
-    im.y0_m = centre(1) + 0.03 * gauss(rng);
-    im.z0_m = centre(2) + 0.03 * gauss(rng);
-    b.images.push_back(im);
+    b.images.push_back(testing::PerturbedImage("F" + std::to_string(i), pose, 0.3, 0.03, rng, gauss));
   }
   p.blocks.push_back(b);
   for (size_t i = 0; i < poses.size(); ++i)
