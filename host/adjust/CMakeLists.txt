@@ -12,6 +12,7 @@ add_library(cib_adjust STATIC
   housing_engine.cc
   problem_builder.cc
   datum_check.cc
+  inner_constraints.cc
   solver.cc
   statistics.cc
   result_io.cc
