@@ -38,6 +38,7 @@ void StatisticsEngine::BuildStructure() {
     tj.param_off = static_cast<std::uint32_t>(block_param_.size());
     tj.dest_off = static_cast<std::uint32_t>(dest_.size());
     if (!term.active) continue;
+    if (term.rows > 3) throw std::logic_error("statistics: term " + term.label + " has more than 3 residuals");
     size_t jac = 0;
     tmp_cols.clear();
     for (double* b : term.blocks) {
