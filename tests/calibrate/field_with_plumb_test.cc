@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <unistd.h>
 
 #include "calibrate/calibration_report.h"
 #include "calibrate/field_with_plumb.h"
@@ -23,7 +24,7 @@ TEST(FieldWithPlumb, AlternationConvergesToTheTruth) {
   plan.images = 12;
   plan.seed = 11;
   const CalibrationFolder folder = ReadCalibrationFolder(testing::RenderSession(plan, "field_plumb"));
-  const std::string plumb_dir = (std::filesystem::path(::testing::TempDir()) / "cib_calib_field_plumb_lines").string();
+  const std::string plumb_dir = (std::filesystem::path(::testing::TempDir()) / ("cib_calib_field_plumb_lines_" + std::to_string(getpid()))).string();
   std::filesystem::remove_all(plumb_dir);
   plumb::PlumbRenderOptions lines;
   lines.rolls_deg = {0.0, 90.0, 180.0, 270.0};
@@ -71,7 +72,7 @@ TEST(FieldWithPlumb, LinesOfAnotherCameraAreRefused) {
   plan.camera = render::DefaultCalibrationCamera();
   plan.images = 4;
   const CalibrationFolder folder = ReadCalibrationFolder(testing::RenderSession(plan, "field_plumb_other"));
-  const std::string plumb_dir = (std::filesystem::path(::testing::TempDir()) / "cib_plumb_lines_other_camera").string();
+  const std::string plumb_dir = (std::filesystem::path(::testing::TempDir()) / ("cib_plumb_lines_other_camera_" + std::to_string(getpid()))).string();
   std::filesystem::remove_all(plumb_dir);
   adjust::CameraIntrinsics other = plan.camera;
   other.width = 640, other.height = 480, other.cx = 320, other.cy = 240;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <unistd.h>
 #include <fstream>
 #include <string>
 
@@ -16,7 +17,9 @@ namespace cib::calibrate::testing {
 
 // Renders the plan into a fresh folder under the test temp dir and returns it.
 inline std::string RenderSession(const render::CalibrationPlan& plan, const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / ("cib_calib_" + name);
+  // One folder per process: ctest runs the tests of a file in parallel, several with the same plan.
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / ("cib_calib_" + name + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   render::WriteCalibrationSession(plan, dir.string());
   return dir.string();
