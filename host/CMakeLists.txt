@@ -7,6 +7,7 @@ function(cib_add_part dir)
 endfunction()
 
 if(CIB_WITH_ADJUST OR CIB_WITH_MEASURE OR CIB_WITH_STATION)
+  cib_add_part(common)      # document readers: refusals that name the field and the value
   cib_add_part(adjust/refraction)  # ray models through a water surface (flat, wave, flat port)
   cib_add_part(adjust)      # circular/free blocks, Ceres solver, statistics, project I/O
 endif()
