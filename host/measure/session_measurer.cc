@@ -7,6 +7,7 @@
 #include <cmath>
 #include <set>
 
+#include "common/json_fields.h"
 #include "measure/triangulate.h"
 
 namespace cib::measure {
@@ -30,7 +31,23 @@ bool FrameQuality::usable() const {
   return true;
 }
 
+void MeasureOptions::Check() const {
+  using json_fields::Bounds;
+  auto check = [](const char* name, double v, const Bounds& b) {
+    if (!b.Contains(v)) throw MeasureError(name, b.Text() + " (got " + json_fields::Describe(v) + ")");
+  };
+  check("black_grey", black_grey, json_fields::Within(0, 255));
+  check("saturated_fraction", saturated_fraction, json_fields::Within(0, 1));
+  check("clipped_grey", clipped_grey, json_fields::Within(0, 255));
+  check("max_blur_sigma_px", max_blur_sigma_px, json_fields::Positive());
+  check("stop_check_fraction", stop_check_fraction, json_fields::Positive());
+  check("min_sigma_px", min_sigma_px, json_fields::Positive());
+  check("min_intersection_deg", min_intersection_deg, json_fields::Within(0, 90));
+  check("max_first_residual_px", max_first_residual_px, json_fields::Positive());
+}
+
 SessionMeasurer::SessionMeasurer(SessionMeta meta, MeasureOptions options) : meta_(std::move(meta)), opt_(options) {
+  opt_.Check();
   for (const auto& t : meta_.targets)
     if (t.kind != "coded") has_uncoded_ = true;
 }
@@ -115,9 +132,23 @@ FrameQuality SessionMeasurer::AddFrame(const std::string& image_id, const cv::Ma
     if (!blur.empty() && q.blur_sigma_px > opt_.max_blur_sigma_px) q.flags.push_back("blurred");
     if (st.obs.empty() && q.flags.empty()) q.flags.push_back("no_targets");
   }
+  return Store(std::move(st));
+}
+
+FrameQuality SessionMeasurer::AddUnreadable(const std::string& image_id, const std::string& reason) {
+  FrameState st;
+  if (!meta_.Find(image_id, &st.block, &st.image)) throw MeasureError(image_id, "image id not in the session metadata");
+  st.quality.image = image_id;
+  st.quality.flags.push_back("unreadable");
+  st.quality.notes.push_back(reason);
+  return Store(std::move(st));
+}
+
+FrameQuality SessionMeasurer::Store(FrameState st) {
+  const std::string image_id = st.quality.image;
   if (frames_.count(image_id) == 0) order_.push_back(image_id);
-  frames_[image_id] = st;
   const int block = st.block;
+  frames_[image_id] = std::move(st);
   if (BlockComplete(meta_.blocks[block].id)) {
     CheckStops(block);
     bool all = true;

@@ -40,6 +40,8 @@ struct MeasureOptions {
   double min_sigma_px = 0.005;       // floor for an observation's sigma (px)
   double min_intersection_deg = 1.0; // first triangulation: rays of a point must meet at this angle
   double max_first_residual_px = 40; // ... and the point must project this near its observations
+  // Throws MeasureError naming the option and its value when one is outside what it can mean.
+  void Check() const;
 };
 
 // One image observation.
@@ -62,7 +64,8 @@ struct FrameQuality {
   double blur_sigma_px = 0;      // median edge spread (Gaussian sigma, px)
   double stop_check_px = -1;     // median back-projection error of the stop check (px), -1 unchecked
   double alpha_offset_deg = 0;   // alpha the frame fits best, minus its nominal alpha (if wrong stop)
-  std::vector<std::string> flags;  // "black", "saturated", "blurred", "wrong_stop", "no_targets", "wrong_size"
+  std::vector<std::string> flags;  // "unreadable", "black", "saturated", "blurred", "wrong_stop", "no_targets",
+                                   // "wrong_size"
   std::vector<std::string> notes;  // per-target rejections ("P07: ragged edge")
   bool usable() const;
 };
@@ -73,6 +76,8 @@ class SessionMeasurer {
 
   // Measures one frame (CV_8UC1). Throws MeasureError for an image id not in the metadata.
   FrameQuality AddFrame(const std::string& image_id, const cv::Mat& grey);
+  // Records a frame that could not be read (flag "unreadable", the reason as its note).
+  FrameQuality AddUnreadable(const std::string& image_id, const std::string& reason);
   bool BlockComplete(const std::string& block_id) const;
 
   // Quality records of the frames measured so far (stop-check results included once the block is complete).
@@ -91,6 +96,7 @@ class SessionMeasurer {
     FrameQuality quality;
     std::vector<Observation> obs;
   };
+  FrameQuality Store(FrameState st);  // keep a measured frame; block checks when its block is complete
   void CheckStops(int block);
   void RunGuided();
   double StopResidual(const FrameState& f, int block, double alpha_deg, const std::vector<const FrameState*>& others) const;

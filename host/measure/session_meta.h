@@ -53,11 +53,15 @@ struct SessionMeta {
   std::vector<TargetMeta> targets;
   std::vector<DistanceMeta> distances;
   std::map<int, int> target_of_code;  // ArUco id -> index into targets
+  std::vector<std::string> warnings;  // legal but suspicious values, unknown fields ("camera.a: ...")
 
   // Block index and image index of an image id; false if unknown.
   bool Find(const std::string& image_id, int* block, int* image) const;
 };
 
+// Reads and validates "cib-session/1" (docs/measure.md): every value is checked before any frame is
+// looked at; a refusal is a MeasureError naming the field and the value. Image ids must be unique
+// (across blocks), frame files inside the folder, coded targets one of the usable codes.
 SessionMeta SessionMetaFromJson(const nlohmann::json& doc);
 SessionMeta ReadSessionMeta(const std::string& dir);
 
