@@ -13,6 +13,7 @@
 
 #include "calibrate/plumb/plumb_command.h"
 #include "commands.h"
+#include "common/json_fields.h"
 #include "render/calibration_scenes.h"
 #include "render/default_scene.h"
 #include "render/scene_io.h"
@@ -22,10 +23,10 @@ namespace {
 
 struct RenderArgs {
   std::string scene_path, out_dir, emit_default;
-  double noise = -1, blur = -1;
+  std::optional<double> noise, blur;
   uint64_t seed = 1;
   std::string calibration, camera_path;
-  int poses = -1;
+  std::optional<int> poses;
   double tilt = 40.0;
   bool no_rolls = false, pincushion = false;
   cib::calibrate::plumb::PlumbRenderOptions plumb;  // --calibration plumb
@@ -36,11 +37,12 @@ struct RenderArgs {
 int RenderCalibration(const RenderArgs& args) {
   using cib::render::CalibrationPlan;
   CalibrationPlan plan;
+  if (args.out_dir.empty()) throw cib::render::SceneError("--out", "an output folder is required");
   if (args.calibration == "plumb") {
     cib::calibrate::plumb::PlumbRenderOptions o = args.plumb;
     o.dark_lines = !args.bright;
-    if (args.noise >= 0) o.noise_grey = args.noise;
-    if (args.blur >= 0) o.blur_px = args.blur;
+    if (args.noise) o.noise_grey = *args.noise;
+    if (args.blur) o.blur_px = *args.blur;
     o.seed = args.seed;
     return cib::calibrate::plumb::RunRenderPlumb(args.out_dir, args.camera_path, o, std::cout, std::cerr);
   }
@@ -62,21 +64,68 @@ int RenderCalibration(const RenderArgs& args) {
     try {
       nlohmann::json j = nlohmann::json::parse(in);
       if (j.contains("camera")) j = j["camera"];  // a project or a camera.json
-      plan.camera = cib::render::CameraFromJson(j, "camera");
+      std::vector<std::string> warnings;
+      plan.camera = cib::render::CameraFromJson(j, "camera", &warnings);
+      for (const std::string& w : warnings) std::cerr << "cib render: warning: --camera: " << w << "\n";
     } catch (const std::exception& e) {
       std::cerr << "cib render: --camera: " << e.what() << "\n";
       return cib::cli::kExitInvalidInput;
     }
   }
-  plan.images = args.poses > 0 ? args.poses : (plan.kind == CalibrationPlan::Kind::kBoard ? 12 : 20);
+  plan.images = args.poses.value_or(plan.kind == CalibrationPlan::Kind::kBoard ? 12 : 20);
   plan.max_tilt_deg = args.tilt;
   plan.rolls = !args.no_rolls;
-  if (args.noise >= 0) plan.noise_grey = args.noise;
-  if (args.blur >= 0) plan.blur_px = args.blur;
+  if (args.noise) plan.noise_grey = *args.noise;
+  if (args.blur) plan.blur_px = *args.blur;
   plan.seed = args.seed;
+  cib::render::RenderWork work;
+  work.pixels = static_cast<double>(plan.camera.width) * plan.camera.height;
+  work.frames = plan.images;
+  work.blur_px = plan.blur_px;
+  cib::render::CheckRenderBudget(work, "--blur", "--blur", "--poses");
   const int n = cib::render::WriteCalibrationSession(plan, args.out_dir);
   std::cout << "rendered " << n << " " << args.calibration << " calibration frames into " << args.out_dir << "\n";
   return cib::cli::kExitOk;
+}
+
+// A station session of a scene file (or --emit-default-scene).
+int RenderScene(const RenderArgs& args) {
+  if (!args.emit_default.empty()) {
+    std::ofstream out(args.emit_default);
+    out << cib::render::SceneToJson(cib::render::DefaultScene()).dump(1) << "\n";
+    out.close();
+    if (!out) throw cib::render::SceneError("--emit-default-scene", "cannot write " + args.emit_default);
+    if (args.scene_path.empty()) return cib::cli::kExitOk;
+  }
+  if (args.scene_path.empty()) throw cib::render::SceneError("scene", "a scene file is required");
+  if (args.out_dir.empty()) throw cib::render::SceneError("--out", "an output folder is required");
+  std::vector<std::string> warnings;
+  const cib::render::Scene scene = cib::render::ReadSceneFile(args.scene_path, &warnings);
+  for (const std::string& w : warnings) std::cerr << "cib render: warning: " << w << "\n";
+  cib::render::SessionOptions opt;
+  opt.noise_grey = args.noise;
+  opt.blur_px = args.blur;
+  opt.seed = args.seed;
+  cib::render::CheckSessionOptions(scene, opt);
+  cib::render::WriteSession(scene, opt, args.out_dir);
+  int frames = 0;
+  for (const auto& b : scene.blocks) frames += b.stops;
+  std::cout << "rendered " << frames << " frames of scene " << scene.name << " into " << args.out_dir << "\n";
+  return cib::cli::kExitOk;
+}
+
+// The flags every kind of render shares, checked before any work (docs/errors.md).
+void CheckFlags(const RenderArgs& a) {
+  using cib::json_fields::Describe;
+  using cib::render::SceneError;
+  cib::render::SessionOptions overrides;
+  overrides.noise_grey = a.noise;
+  overrides.blur_px = a.blur;
+  cib::render::CheckOverrides(overrides);
+  if (a.poses && (*a.poses < 1 || *a.poses > 200))
+    throw SceneError("--poses", "must be a whole number in 1 .. 200 (got " + std::to_string(*a.poses) + ")");
+  if (!cib::json_fields::Within(0, 80).Contains(a.tilt))
+    throw SceneError("--tilt", "must be in 0 .. 80 deg (got " + Describe(a.tilt) + ")");
 }
 
 cib::cli::CommandRegistrar reg("render", [](CLI::App& app) -> cib::cli::RunFn {
@@ -104,40 +153,13 @@ cib::cli::CommandRegistrar reg("render", [](CLI::App& app) -> cib::cli::RunFn {
   cmd->add_option("--sag", args->plumb.bent_sag_px, "plumb: bow of the bent line (px)");
   cmd->add_flag("--one-direction", args->plumb.single_direction, "plumb: every image with the first roll's lines");
   return [args]() -> int {
-    if (!args->calibration.empty()) {
-      if (args->out_dir.empty()) {
-        std::cerr << "cib render: --out: an output folder is required\n";
-        return cib::cli::kExitInvalidInput;
-      }
-      try {
-        return RenderCalibration(*args);
-      } catch (const cib::render::SceneError& e) {
-        std::cerr << "cib render: " << e.what() << "\n";
-        return cib::cli::kExitInvalidInput;
-      }
-    }
-    if (!args->emit_default.empty()) {
-      std::ofstream(args->emit_default) << cib::render::SceneToJson(cib::render::DefaultScene()).dump(1) << "\n";
-      if (args->scene_path.empty()) return cib::cli::kExitOk;
-    }
-    if (args->scene_path.empty()) {
-      std::cerr << "cib render: scene: a scene file is required\n";
+    try {
+      CheckFlags(*args);
+      return args->calibration.empty() ? RenderScene(*args) : RenderCalibration(*args);
+    } catch (const cib::render::SceneError& e) {
+      std::cerr << "cib render: " << e.what() << "\n";
       return cib::cli::kExitInvalidInput;
     }
-    if (args->out_dir.empty()) {
-      std::cerr << "cib render: --out: an output folder is required\n";
-      return cib::cli::kExitInvalidInput;
-    }
-    const cib::render::Scene scene = cib::render::ReadSceneFile(args->scene_path);
-    cib::render::SessionOptions opt;
-    if (args->noise >= 0) opt.noise_grey = args->noise;
-    if (args->blur >= 0) opt.blur_px = args->blur;
-    opt.seed = args->seed;
-    cib::render::WriteSession(scene, opt, args->out_dir);
-    int frames = 0;
-    for (const auto& b : scene.blocks) frames += b.stops;
-    std::cout << "rendered " << frames << " frames of scene " << scene.name << " into " << args->out_dir << "\n";
-    return cib::cli::kExitOk;
   };
 });
 

@@ -89,8 +89,14 @@ struct Scene {
   std::vector<Distance> distances;
 };
 
-// Throws SceneError naming the first invalid field.
+constexpr int kMaxStops = 1000;  // stops per block
+
+// Every value of a scene against what it can physically be; throws SceneError naming the first
+// invalid field and its value ("blocks[0].radius: must be > 0 and <= 100 (got 0)").
 void CheckScene(const Scene& scene);
+// Legal but suspicious values (camera_json.h's camera warnings; a distance far from the distance
+// of its targets), one line each naming the field.
+std::vector<std::string> SceneWarnings(const Scene& scene);
 
 // Nominal alpha of stop k of a block (deg).
 double NominalAlphaDeg(const BlockPlan& block, int stop);

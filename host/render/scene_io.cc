@@ -2,6 +2,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
+
+#include "common/camera_json.h"
+#include "common/json_fields.h"
 
 #include "render/default_scene.h"
 
@@ -9,29 +13,100 @@ namespace cib::render {
 namespace {
 
 using nlohmann::json;
+using Fields = json_fields::Reader<SceneError>;
+using json_fields::Indexed;
 
-double Num(const json& j, const std::string& key, const std::string& field, double fallback, bool required = false) {
-  if (!j.contains(key)) {
-    if (required) throw SceneError(field + "." + key, "missing");
-    return fallback;
-  }
-  if (!j.at(key).is_number()) throw SceneError(field + "." + key, "must be a number");
-  return j.at(key).get<double>();
+void Vec3(Fields& r, const std::string& key, double out[3]) {
+  const std::vector<double> v = r.Numbers(key, 3);
+  for (int i = 0; i < 3; ++i) out[i] = v[i];
 }
 
-void Vec3(const json& j, const std::string& key, const std::string& field, double out[3]) {
-  if (!j.contains(key)) throw SceneError(field + "." + key, "missing");
-  const json& a = j.at(key);
-  if (!a.is_array() || a.size() != 3) throw SceneError(field + "." + key, "must be an array of 3 numbers");
-  for (int i = 0; i < 3; ++i) {
-    if (!a[i].is_number()) throw SceneError(field + "." + key, "must be an array of 3 numbers");
-    out[i] = a[i].get<double>();
-  }
+void ReadImaging(const json& j, Imaging* im, std::vector<std::string>* warnings) {
+  Fields r(j, "imaging", warnings);
+  im->noise_grey = r.Number("noise_grey", im->noise_grey);
+  im->blur_px = r.Number("blur_px", im->blur_px);
+  im->motion_blur_px = r.Number("motion_blur_px", im->motion_blur_px);
+  im->exposure_sigma = r.Number("exposure_sigma", im->exposure_sigma);
+  im->background = r.Number("background", im->background);
+  im->white_grey = r.Number("white_grey", im->white_grey);
+  r.WarnUnknown();
 }
 
-std::string Str(const json& j, const std::string& key, const std::string& field) {
-  if (!j.contains(key) || !j.at(key).is_string()) throw SceneError(field + "." + key, "missing or not a string");
-  return j.at(key).get<std::string>();
+BlockPlan ReadBlock(const json& j, const std::string& f, std::vector<std::string>* warnings) {
+  Fields r(j, f, warnings);
+  BlockPlan p;
+  p.id = r.String("id");
+  p.omega_deg = r.Number("omega", 0.0);
+  p.phi_deg = r.Number("phi", 0.0);
+  p.kappa_deg = r.Number("kappa", 0.0);
+  p.radius_m = r.Number("radius", 0.5);
+  p.height_m = r.Number("height", 0.0);
+  p.stops = r.Integer("stops", 30, 1, kMaxStops);
+  p.start_deg = r.Number("start", 0.0);
+  p.step_deg = r.Number("step", 360.0 / p.stops);
+  p.alpha_jitter_deg = r.Number("alpha_jitter", 0.0);
+  p.nominal.omega_deg = std::round(p.omega_deg);
+  p.nominal.phi_deg = std::round(p.phi_deg);
+  p.nominal.kappa_deg = std::round(p.kappa_deg);
+  p.nominal.radius_m = std::round(p.radius_m * 100) / 100;
+  if (r.Has("nominal")) {
+    Fields n(r.Object("nominal"), f + ".nominal", warnings);
+    p.nominal.omega_deg = n.Number("omega", p.nominal.omega_deg);
+    p.nominal.phi_deg = n.Number("phi", p.nominal.phi_deg);
+    p.nominal.kappa_deg = n.Number("kappa", p.nominal.kappa_deg);
+    p.nominal.radius_m = n.Number("radius", p.nominal.radius_m);
+    n.WarnUnknown();
+  }
+  r.WarnUnknown();
+  return p;
+}
+
+Target ReadTarget(const json& j, const std::string& f, std::vector<std::string>* warnings) {
+  Fields r(j, f, warnings);
+  Target tg;
+  tg.id = r.String("id");
+  const std::string kind = r.String("kind");
+  if (kind == "coded") {
+    tg.kind = TargetKind::kCoded;
+    tg.code = r.Integer("code", -1000000, 1000000);
+  } else if (kind == "uncoded") {
+    tg.kind = TargetKind::kUncoded;
+  } else if (kind == "retro") {
+    tg.kind = TargetKind::kRetro;
+  } else {
+    r.Fail("kind", "must be coded, uncoded or retro (got " + json_fields::Describe(json(kind)) + ")");
+  }
+  Vec3(r, "center", tg.center);
+  Vec3(r, "normal", tg.normal);
+  const double n = std::sqrt(tg.normal[0] * tg.normal[0] + tg.normal[1] * tg.normal[1] + tg.normal[2] * tg.normal[2]);
+  if (!(n > 1e-9)) r.Fail("normal", "must not be the zero vector");
+  for (double& x : tg.normal) x /= n;
+  tg.diameter_m = r.Number("diameter");
+  r.WarnUnknown();
+  return tg;
+}
+
+Pole ReadPole(const json& j, const std::string& f, std::vector<std::string>* warnings) {
+  Fields r(j, f, warnings);
+  Pole pole;
+  pole.x = r.Number("x");
+  pole.z = r.Number("z");
+  pole.radius_m = r.Number("radius", pole.radius_m);
+  pole.y_bottom = r.Number("bottom", pole.y_bottom);
+  pole.y_top = r.Number("top", pole.y_top);
+  r.WarnUnknown();
+  return pole;
+}
+
+Distance ReadDistance(const json& j, const std::string& f, std::vector<std::string>* warnings) {
+  Fields r(j, f, warnings);
+  Distance d;
+  d.from = r.String("from");
+  d.to = r.String("to");
+  d.d_m = r.Number("d");
+  d.sigma_m = r.Number("sigma", d.sigma_m);
+  r.WarnUnknown();
+  return d;
 }
 
 }  // namespace
@@ -42,139 +117,46 @@ json CameraToJson(const adjust::CameraIntrinsics& c) {
               {"p1", c.p1},       {"p2", c.p2}};
 }
 
-adjust::CameraIntrinsics CameraFromJson(const json& j, const std::string& f) {
-  if (!j.is_object()) throw SceneError(f, "must be an object");
-  adjust::CameraIntrinsics c;
-  c.width = static_cast<int>(Num(j, "width", f, 0, true));
-  c.height = static_cast<int>(Num(j, "height", f, 0, true));
-  c.c = Num(j, "c", f, 0, true);
-  c.cx = Num(j, "cx", f, 0.5 * (c.width - 1));
-  c.cy = Num(j, "cy", f, 0.5 * (c.height - 1));
-  c.a = Num(j, "a", f, 1.0);
-  c.b = Num(j, "b", f, 0.0);
-  c.k1 = Num(j, "k1", f, 0.0);
-  c.k2 = Num(j, "k2", f, 0.0);
-  c.k3 = Num(j, "k3", f, 0.0);
-  c.p1 = Num(j, "p1", f, 0.0);
-  c.p2 = Num(j, "p2", f, 0.0);
-  return c;
+adjust::CameraIntrinsics CameraFromJson(const json& j, const std::string& f, std::vector<std::string>* warnings) {
+  return json_fields::ReadCamera<SceneError>(j, f, warnings);
 }
 
-Scene SceneFromJson(const json& doc) {
-  if (!doc.is_object()) throw SceneError("(document)", "must be a JSON object");
-  if (doc.value("format", std::string()) != "cib-scene/1") throw SceneError("format", "must be \"cib-scene/1\"");
+Scene SceneFromJson(const json& doc, std::vector<std::string>* warnings) {
+  Fields r(doc, "", warnings);
+  const std::string format = r.String("format", "");
+  if (format != "cib-scene/1")
+    r.Fail("format", "must be \"cib-scene/1\" (got " + (format.empty() ? std::string("none") : json_fields::Describe(json(format))) + ")");
   Scene s;
-  s.name = doc.value("name", std::string("unnamed"));
-  if (!doc.contains("camera")) throw SceneError("camera", "missing");
-  s.camera = CameraFromJson(doc.at("camera"), "camera");
-  if (doc.contains("imaging")) {
-    const json& im = doc.at("imaging");
-    const std::string f = "imaging";
-    s.imaging.noise_grey = Num(im, "noise_grey", f, s.imaging.noise_grey);
-    s.imaging.blur_px = Num(im, "blur_px", f, s.imaging.blur_px);
-    s.imaging.motion_blur_px = Num(im, "motion_blur_px", f, s.imaging.motion_blur_px);
-    s.imaging.exposure_sigma = Num(im, "exposure_sigma", f, s.imaging.exposure_sigma);
-    s.imaging.background = Num(im, "background", f, s.imaging.background);
-    s.imaging.white_grey = Num(im, "white_grey", f, s.imaging.white_grey);
-  }
-  if (!doc.contains("blocks")) {
+  s.name = r.String("name", "unnamed");
+  s.camera = CameraFromJson(r.Raw("camera"), "camera", warnings);
+  if (r.Has("imaging")) ReadImaging(r.Object("imaging"), &s.imaging, warnings);
+  if (!r.Has("blocks")) {
     // No block plan: the thesis's two blocks of 30 stops of 12 deg, block II turned 180 deg.
     s.blocks = DefaultScene().blocks;
-  } else if (!doc.at("blocks").is_array()) {
-    throw SceneError("blocks", "must be an array");
+  } else {
+    const json& blocks = r.Array("blocks", true);
+    for (size_t i = 0; i < blocks.size(); ++i) s.blocks.push_back(ReadBlock(blocks[i], Indexed("blocks", i), warnings));
   }
-  for (size_t i = 0; doc.contains("blocks") && i < doc.at("blocks").size(); ++i) {
-    const json& b = doc.at("blocks")[i];
-    const std::string f = "blocks[" + std::to_string(i) + "]";
-    BlockPlan p;
-    p.id = Str(b, "id", f);
-    p.omega_deg = Num(b, "omega", f, 0);
-    p.phi_deg = Num(b, "phi", f, 0);
-    p.kappa_deg = Num(b, "kappa", f, 0);
-    p.radius_m = Num(b, "radius", f, 0.5);
-    p.height_m = Num(b, "height", f, 0);
-    p.stops = static_cast<int>(Num(b, "stops", f, 30));
-    p.start_deg = Num(b, "start", f, 0);
-    p.step_deg = Num(b, "step", f, 360.0 / p.stops);
-    p.alpha_jitter_deg = Num(b, "alpha_jitter", f, 0);
-    p.nominal.omega_deg = std::round(p.omega_deg);
-    p.nominal.phi_deg = std::round(p.phi_deg);
-    p.nominal.kappa_deg = std::round(p.kappa_deg);
-    p.nominal.radius_m = std::round(p.radius_m * 100) / 100;
-    if (b.contains("nominal")) {
-      const json& n = b.at("nominal");
-      p.nominal.omega_deg = Num(n, "omega", f + ".nominal", p.nominal.omega_deg);
-      p.nominal.phi_deg = Num(n, "phi", f + ".nominal", p.nominal.phi_deg);
-      p.nominal.kappa_deg = Num(n, "kappa", f + ".nominal", p.nominal.kappa_deg);
-      p.nominal.radius_m = Num(n, "radius", f + ".nominal", p.nominal.radius_m);
-    }
-    s.blocks.push_back(p);
-  }
-  if (!doc.contains("targets") || !doc.at("targets").is_array()) throw SceneError("targets", "missing or not an array");
-  for (size_t i = 0; i < doc.at("targets").size(); ++i) {
-    const json& t = doc.at("targets")[i];
-    const std::string f = "targets[" + std::to_string(i) + "]";
-    Target tg;
-    tg.id = Str(t, "id", f);
-    const std::string kind = Str(t, "kind", f);
-    if (kind == "coded") {
-      tg.kind = TargetKind::kCoded;
-      tg.code = static_cast<int>(Num(t, "code", f, -1, true));
-    } else if (kind == "uncoded") {
-      tg.kind = TargetKind::kUncoded;
-    } else if (kind == "retro") {
-      tg.kind = TargetKind::kRetro;
-    } else {
-      throw SceneError(f + ".kind", "must be coded, uncoded or retro, not \"" + kind + "\"");
-    }
-    Vec3(t, "center", f, tg.center);
-    Vec3(t, "normal", f, tg.normal);
-    const double n = std::sqrt(tg.normal[0] * tg.normal[0] + tg.normal[1] * tg.normal[1] + tg.normal[2] * tg.normal[2]);
-    if (!(n > 1e-9)) throw SceneError(f + ".normal", "must not be zero");
-    for (double& x : tg.normal) x /= n;
-    tg.diameter_m = Num(t, "diameter", f, 0, true);
-    s.targets.push_back(tg);
-  }
-  if (doc.contains("poles")) {
-    for (size_t i = 0; i < doc.at("poles").size(); ++i) {
-      const json& p = doc.at("poles")[i];
-      const std::string f = "poles[" + std::to_string(i) + "]";
-      Pole pole;
-      pole.x = Num(p, "x", f, 0, true);
-      pole.z = Num(p, "z", f, 0, true);
-      pole.radius_m = Num(p, "radius", f, pole.radius_m);
-      pole.y_bottom = Num(p, "bottom", f, pole.y_bottom);
-      pole.y_top = Num(p, "top", f, pole.y_top);
-      if (!(pole.y_top > pole.y_bottom)) throw SceneError(f + ".top", "must be above bottom");
-      s.poles.push_back(pole);
-    }
-  }
-  if (doc.contains("distances")) {
-    for (size_t i = 0; i < doc.at("distances").size(); ++i) {
-      const json& d = doc.at("distances")[i];
-      const std::string f = "distances[" + std::to_string(i) + "]";
-      Distance dd;
-      dd.from = Str(d, "from", f);
-      dd.to = Str(d, "to", f);
-      dd.d_m = Num(d, "d", f, 0, true);
-      dd.sigma_m = Num(d, "sigma", f, dd.sigma_m);
-      s.distances.push_back(dd);
-    }
-  }
+  const json& targets = r.Array("targets", true);
+  for (size_t i = 0; i < targets.size(); ++i) s.targets.push_back(ReadTarget(targets[i], Indexed("targets", i), warnings));
+  const json& poles = r.Array("poles", false);
+  for (size_t i = 0; i < poles.size(); ++i) s.poles.push_back(ReadPole(poles[i], Indexed("poles", i), warnings));
+  const json& distances = r.Array("distances", false);
+  for (size_t i = 0; i < distances.size(); ++i)
+    s.distances.push_back(ReadDistance(distances[i], Indexed("distances", i), warnings));
+  r.WarnUnknown();
   CheckScene(s);
+  if (warnings)
+    for (const std::string& w : SceneWarnings(s)) warnings->push_back(w);
   return s;
 }
 
-Scene ReadSceneFile(const std::string& path) {
+Scene ReadSceneFile(const std::string& path, std::vector<std::string>* warnings) {
   std::ifstream in(path);
-  if (!in) throw SceneError(path, "cannot open scene file");
-  json doc;
-  try {
-    in >> doc;
-  } catch (const json::exception& e) {
-    throw SceneError(path, std::string("not valid JSON: ") + e.what());
-  }
-  return SceneFromJson(doc);
+  if (!in) throw SceneError(path, "cannot open the scene file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return SceneFromJson(json_fields::Parse<SceneError>(text.str(), path), warnings);
 }
 
 json SceneToJson(const Scene& s) {

@@ -8,15 +8,40 @@
 #include <random>
 #include <stdexcept>
 
+#include "common/json_fields.h"
 #include "render/scene_io.h"
 
 namespace cib::render {
 
 using nlohmann::json;
 
+RenderWork SessionWork(const Scene& scene, const SessionOptions& options) {
+  RenderWork w;
+  w.pixels = static_cast<double>(scene.camera.width) * scene.camera.height;
+  for (const BlockPlan& b : scene.blocks) w.frames += b.stops;
+  w.blur_px = options.blur_px.value_or(scene.imaging.blur_px);
+  w.motion_blur_px = scene.imaging.motion_blur_px;
+  return w;
+}
+
+void CheckOverrides(const SessionOptions& options) {
+  using json_fields::Describe;
+  if (options.noise_grey && !json_fields::Within(0, 255).Contains(*options.noise_grey))
+    throw SceneError("--noise", "must be in 0 .. 255 grey levels (got " + Describe(*options.noise_grey) + ")");
+  if (options.blur_px && !json_fields::NonNegative().Contains(*options.blur_px))
+    throw SceneError("--blur", "must be >= 0 px (got " + Describe(*options.blur_px) + ")");
+}
+
+void CheckSessionOptions(const Scene& scene, const SessionOptions& options) {
+  CheckOverrides(options);
+  CheckRenderBudget(SessionWork(scene, options), options.blur_px ? "--blur" : "imaging.blur_px", "imaging.motion_blur_px",
+                    "camera.width x camera.height");
+}
+
 nlohmann::json RenderSession(const Scene& scene, const SessionOptions& options,
                              const std::function<void(const SessionFrame&)>& sink, nlohmann::json* session_meta) {
   CheckScene(scene);
+  CheckSessionOptions(scene, options);
   const FrameRenderer renderer(scene);
   std::mt19937_64 rng(options.seed);
   std::normal_distribution<double> normal(0.0, 1.0);

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "render/frame_renderer.h"
+#include "render/render_budget.h"
 #include "render/scene.h"
 
 namespace cib::render {
@@ -40,6 +41,13 @@ struct SessionFrame {
   double gain = 1;
   RenderedFrame frame;
 };
+
+// The work of rendering the session (render_budget.h).
+RenderWork SessionWork(const Scene& scene, const SessionOptions& options);
+// The overrides alone (noise 0 .. 255, blur >= 0: `cib render --noise, --blur`); throws SceneError.
+void CheckOverrides(const SessionOptions& options);
+// The overrides and the render budget of the session; RenderSession calls it first.
+void CheckSessionOptions(const Scene& scene, const SessionOptions& options);
 
 // Renders every frame of every block; calls sink(frame) in shooting order (frames are not kept).
 // Returns the truth document (cib-project/1) and fills session_meta with the cib-session/1 document.
