@@ -10,12 +10,15 @@
 // listed with their channel and size. Exit 0; 2 for a log that cannot be read.
 #include <lcm/lcm-cpp.hpp>
 
+#include <cerrno>
 #include <chrono>
 #include <cinttypes>
+#include <cmath>
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -139,6 +142,51 @@ std::string Line(int64_t t_us, int64_t t0_us, const std::string& channel, const 
 
 volatile std::sig_atomic_t g_stop = 0;
 
+constexpr uint8_t kLcmLogMarker[4] = {0xED, 0xA1, 0xDA, 0x01};  // every event of an lcm-logger file starts with it
+
+// Prints the events of a log file; see the exit codes at the top.
+int ReplayLog(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    std::cerr << "cib replay: log: " << path << " is a directory, not an LCM log\n";
+    return cib::cli::kExitInvalidInput;
+  }
+  std::FILE* probe = std::fopen(path.c_str(), "rb");
+  if (!probe) {
+    std::cerr << "cib replay: log: cannot read " << path << " (" << std::strerror(errno) << ")\n";
+    return cib::cli::kExitInvalidInput;
+  }
+  uint8_t head[4] = {0, 0, 0, 0};
+  const size_t got = std::fread(head, 1, sizeof head, probe);
+  std::fseek(probe, 0, SEEK_END);
+  const long size = std::ftell(probe);
+  std::fclose(probe);
+  if (size > 0 && (got < sizeof head || std::memcmp(head, kLcmLogMarker, sizeof head) != 0)) {
+    std::cerr << "cib replay: log: " << path << " is not an LCM log (it does not start with the event marker "
+              << "0xEDA1DA01 that lcm-logger writes)\n";
+    return cib::cli::kExitInvalidInput;
+  }
+  lcm::LogFile in(path, "r");
+  if (!in.good()) {
+    std::cerr << "cib replay: log: cannot read " << path << "\n";
+    return cib::cli::kExitInvalidInput;
+  }
+  int64_t t0 = -1, count = 0;
+  while (const lcm::LogEvent* e = in.readNextEvent()) {
+    if (t0 < 0) t0 = e->timestamp;
+    std::cout << Line(e->timestamp, t0, e->channel, e->data, e->datalen) << "\n";
+    ++count;
+  }
+  const long end = std::ftell(in.getFilePtr());
+  std::cout << count << " messages\n";
+  if (end >= 0 && end < size) {
+    std::cerr << "cib replay: log: " << path << " is damaged after byte " << end << " of " << size << " ("
+              << count << " messages read before it)\n";
+    return cib::cli::kExitNotConverged;
+  }
+  return cib::cli::kExitOk;
+}
+
 cib::cli::CommandRegistrar reg("replay", [](CLI::App& app) {
   auto* cmd = app.add_subcommand("replay", "print a session's bus messages decoded: from an LCM log, or --listen");
   auto log = std::make_shared<std::string>();
@@ -158,20 +206,10 @@ cib::cli::CommandRegistrar reg("replay", [](CLI::App& app) {
       std::cerr << "cib replay: give a log file or --listen (one of them)\n";
       return cib::cli::kExitInvalidInput;
     }
-    if (!log->empty()) {
-      lcm::LogFile in(*log, "r");
-      if (!in.good()) {
-        std::cerr << "cib replay: log: cannot read " << *log << "\n";
-        return cib::cli::kExitInvalidInput;
-      }
-      int64_t t0 = -1, count = 0;
-      while (const lcm::LogEvent* e = in.readNextEvent()) {
-        if (t0 < 0) t0 = e->timestamp;
-        std::cout << Line(e->timestamp, t0, e->channel, e->data, e->datalen) << "\n";
-        ++count;
-      }
-      std::cout << count << " messages\n";
-      return cib::cli::kExitOk;
+    if (!log->empty()) return ReplayLog(*log);
+    if (!(*seconds >= 0.0) || !std::isfinite(*seconds)) {
+      std::cerr << "cib replay: --seconds: must be >= 0 s, 0 for until SIGINT (got " << *seconds << ")\n";
+      return cib::cli::kExitInvalidInput;
     }
     lcm::LCM lcm(*url);
     if (!lcm.good()) {
