@@ -50,8 +50,13 @@ cib::station::RunResult RunWithSignals(cib::station::RunOptions o) {
   return r;
 }
 
-int Finish(const cib::station::RunResult& r) {
-  std::cout << r.message << "\n";
+// The outcome on stdout when the session completed, on stderr (as every error) when it did not; the
+// report and the session folder on stdout in both cases.
+int Finish(const std::string& command, const cib::station::RunResult& r) {
+  if (r.exit_code == 0)
+    std::cout << r.message << "\n";
+  else
+    std::cerr << "cib " << command << ": " << r.message << "\n";
   if (!r.report_path.empty()) std::cout << "report: " << r.report_path << "\n";
   if (!r.session_dir.empty()) std::cout << "session: " << r.session_dir << "\n";
   return r.exit_code;
@@ -77,10 +82,11 @@ cib::cli::CommandRegistrar run_reg("run", [](CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "run a station session: home, block I, turn, block II, adjustment, report");
   auto o = std::make_shared<cib::station::RunOptions>();
   cmd->add_option("--config,-c", o->config_path, "station configuration (TOML; see docs/station.md)")->check(CLI::ExistingFile);
-  cmd->add_option("--session", o->session_id, "session id (default: the date and time)");
+  cmd->add_option("--session", o->session_id, "session id, a plain name inside the sessions folder (default: the date and time)");
+  cmd->add_option("--port", o->port, "serial port of the station (overrides [station] port; `cib ports` lists them)");
   cmd->add_option("--output,-o", o->output, "folder of the sessions (overrides [output] folder)");
   AddSessionOptions(cmd, o.get());
-  return [o]() { return Finish(RunWithSignals(*o)); };
+  return [o]() { return Finish("run", RunWithSignals(*o)); };
 });
 
 cib::cli::CommandRegistrar resume_reg("resume", [](CLI::App& app) {
@@ -88,7 +94,7 @@ cib::cli::CommandRegistrar resume_reg("resume", [](CLI::App& app) {
   auto o = std::make_shared<cib::station::RunOptions>();
   cmd->add_option("session", o->resume_dir, "the session folder")->required()->check(CLI::ExistingDirectory);
   AddSessionOptions(cmd, o.get());
-  return [o]() { return Finish(RunWithSignals(*o)); };
+  return [o]() { return Finish("resume", RunWithSignals(*o)); };
 });
 
 }  // namespace

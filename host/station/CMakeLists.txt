@@ -13,12 +13,13 @@ if(CIB_ARM_IMAGE_DIR)
 else()
   set(cib_qemu_image ${CMAKE_BINARY_DIR}/fw-arm/firmware/ports/mps2-an385/cibfw-mps2.elf)
 endif()
-target_compile_definitions(cib_station PRIVATE CIB_QEMU_IMAGE_PATH="${cib_qemu_image}")
+target_compile_definitions(cib_station PRIVATE CIB_QEMU_IMAGE_PATH="${cib_qemu_image}"
+  CIB_ARM_PRESET_IMAGE_PATH="${PROJECT_SOURCE_DIR}/build/arm/firmware/ports/mps2-an385/cibfw-mps2.elf")
 target_include_directories(cib_station PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
 target_link_libraries(cib_station PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PRIVATE PkgConfig::GPIOD)
 
 # The acquisition flow and the online adjustment need every part of the station.
 if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_measure AND TARGET cib_adjust AND TARGET cib_render)
-  target_sources(cib_station PRIVATE session_plan.cc block_adjuster.cc acquisition.cc session_control.cc session_runner.cc bus_recorder.cc daemon.cc)
+  target_sources(cib_station PRIVATE session_plan.cc block_adjuster.cc acquisition.cc session_control.cc session_runner.cc session_report.cc bus_recorder.cc daemon.cc)
   target_link_libraries(cib_station PUBLIC cib_link cib_bus cib_capture cib_measure cib_adjust cib_render cib_codes)
 endif()

@@ -450,6 +450,14 @@ int Acquisition::DoneStops(int block) const {
   return n;
 }
 
+AcquisitionSummary Acquisition::SoFar() const {
+  AcquisitionSummary s = summary_;
+  s.good_stops = 0;
+  for (const auto& block : stops_)
+    for (const Stop& stop : block) s.good_stops += stop.state == StopState::kGood;
+  return s;
+}
+
 void Acquisition::RunBlock(int block) {
   const auto t0 = std::chrono::steady_clock::now();
   block_mcu_first_us_ = block_mcu_last_us_ = 0;

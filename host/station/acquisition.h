@@ -125,6 +125,9 @@ class Acquisition {
   AcquisitionSummary Run(const SessionState* resume = nullptr);
   // Pause, resume, abort and emergency stop from other threads (see session_control.h); optional.
   void SetControl(SessionControl* control) { control_ = control; }
+  // What Run has done so far, also after it threw (the report of a stopped session): the summary
+  // with good_stops counted from every block's stops at this moment.
+  AcquisitionSummary SoFar() const;
 
  private:
   enum class StopState { kPending, kGood, kFlagged };

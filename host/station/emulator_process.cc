@@ -36,8 +36,13 @@ EmulatorProcess::~EmulatorProcess() {
 
 std::unique_ptr<EmulatorProcess> EmulatorProcess::Qemu(std::string program, std::string image,
                                                        std::vector<std::string> settings, std::string link_path) {
-  if (::access(image.c_str(), R_OK) != 0)
-    throw EmulatorError("the mps2-an385 image " + image + " is missing (build it: cmake --preset arm && cmake --build --preset arm)");
+  if (::access(image.c_str(), R_OK) != 0) {
+    std::string looked;
+    for (const std::string& c : QemuImageCandidates()) looked += (looked.empty() ? "" : ", ") + c;
+    throw EmulatorError("the mps2-an385 image " + image + " is missing (looked for " + looked + "); build it from the "
+                        "source folder with `cmake --preset arm && cmake --build --preset arm` (it goes to "
+                        "build/arm/firmware/ports/mps2-an385/), or give its path with --qemu-image");
+  }
   // The settings reach the firmware as its semihosting command line (argv[0] "cibfw"); a comma would
   // end QEMU's option value, so it is refused rather than passed on cut. `-icount shift=0,sleep=off`:
   // deterministic virtual time (one instruction = 1 ns) that skips the image's idle periods, as the
@@ -65,13 +70,24 @@ std::string EmulatorProcess::DefaultQemu() {
   return "qemu-system-arm";
 }
 
-std::string EmulatorProcess::DefaultQemuImage() {
-  if (const char* env = std::getenv("CIB_QEMU_IMAGE")) return env;
+std::vector<std::string> EmulatorProcess::QemuImageCandidates() {
+  std::vector<std::string> c;
+  if (const char* env = std::getenv("CIB_QEMU_IMAGE")) c.push_back(env);
 #ifdef CIB_QEMU_IMAGE_PATH
-  return CIB_QEMU_IMAGE_PATH;
-#else
-  return "cibfw-mps2.elf";
+  c.push_back(CIB_QEMU_IMAGE_PATH);  // the image this build was configured with (CIB_ARM_IMAGE_DIR or its sub-build)
 #endif
+#ifdef CIB_ARM_PRESET_IMAGE_PATH
+  c.push_back(CIB_ARM_PRESET_IMAGE_PATH);  // where `cmake --preset arm && cmake --build --preset arm` puts it
+#endif
+  if (c.empty()) c.push_back("cibfw-mps2.elf");
+  return c;
+}
+
+std::string EmulatorProcess::DefaultQemuImage() {
+  const std::vector<std::string> c = QemuImageCandidates();
+  for (const std::string& path : c)
+    if (::access(path.c_str(), R_OK) == 0) return path;
+  return c.front();
 }
 
 std::string EmulatorProcess::DefaultProgram() {

@@ -49,7 +49,11 @@ class EmulatorProcess {
   // Default QEMU and image: $CIB_QEMU or qemu-system-arm; $CIB_QEMU_IMAGE or CIB_QEMU_IMAGE_PATH (the
   // image of the arm build CMake was told of, or the firmware tests' sub-build).
   static std::string DefaultQemu();
+  // The first of QemuImageCandidates() that exists (the first one if none does).
   static std::string DefaultQemuImage();
+  // Where the mps2-an385 image may be, in order: $CIB_QEMU_IMAGE, the image this build was configured
+  // with, the arm preset's build/arm/ of the source folder.
+  static std::vector<std::string> QemuImageCandidates();
 
  private:
   bool qemu_ = false;

@@ -25,6 +25,7 @@
 #include "station/bus_recorder.h"
 #include "station/emulator_process.h"
 #include "station/progress.h"
+#include "station/session_report.h"
 #include "station/session_plan.h"
 
 extern "C" {
@@ -51,39 +52,16 @@ std::string ReadText(const std::string& path) {
   return ss.str();
 }
 
-void WriteReport(const std::string& path, const std::string& session_dir, const AcquisitionSummary& s,
-                 const std::string& outcome, double speed, const link::ClockFit& clock,
-                 const link::LinkStats& link_stats) {
-  std::ostringstream r;
-  r << "CIB Station session report\n"
-    << "session: " << session_dir << "\n"
-    << "outcome: " << outcome << "\n\n"
-    << "acquisition\n"
-    << "  stops with a usable frame: " << s.good_stops << "\n"
-    << "  frames stored:             " << s.frames_stored << "\n"
-    << "  re-shot stops:             " << s.reshoots << "\n"
-    << "  flagged stops:             " << s.flagged << "\n"
-    << "  frames without a trigger:  " << s.orphans << " (kept in frames/orphan-*.png)\n"
-    << "  missed exposures:          " << s.missed_exposures << "\n"
-    << "  firmware resets survived:  " << s.resets << "\n"
-    << "  shutter-to-frame lag:      " << s.pairing_lag_ms << " ms\n"
-    << "  block shooting time:       I " << s.block_seconds[0] << " s, II " << s.block_seconds[1] << " s wall (x"
-    << speed << " emulator speed); on the MCU clock I " << s.block_mcu_seconds[0] << " s, II " << s.block_mcu_seconds[1]
-    << " s (program start to last trigger" << (s.resets ? ", since the last reset" : "") << "); physical limit "
-    << s.block_limit_seconds[0] << " s (moves + settle + shutter)\n\n"
-    << "link\n"
-    << "  clock sync: residual " << clock.residual_us << " us, drift " << clock.drift_ppm()
-    << " ppm, shortest round trip " << clock.min_rtt_us << " us\n"
-    << "  frames: " << link_stats.frames_ok << " good, " << link_stats.crc_errors << " CRC errors, "
-    << link_stats.cobs_errors << " COBS errors; commands " << link_stats.commands_sent << ", retransmits "
-    << link_stats.retransmits << "; event gaps " << link_stats.gaps << ", resend requests " << link_stats.resend_requests
-    << "\n\n"
-    << "adjustments\n";
-  for (const BlockSolution& b : s.solutions)
-    r << "  " << b.message << " (solve " << b.seconds << " s, " << b.latency_s
-      << " s after the block's last frame) -> results/" << b.blocks << ".json\n";
-  if (s.solutions.empty()) r << "  none\n";
-  WriteFileAtomic(path, r.str());
+// A port that is not there, named before a session folder is made (instead of 20 s of waiting
+// for a firmware that cannot answer). An explicit port that is refused is the user's input (exit 2,
+// ConfigError); no station found by its USB ids is a station that is not connected (exit 1).
+void CheckStationPort(const link::PortSelector& sel, bool explicit_port) {
+  try {
+    link::ChooseStationPort(sel);
+  } catch (const link::PortError& e) {
+    if (explicit_port) throw ConfigError("station.port", std::string("station.port: ") + e.what() + " (`cib ports` lists the serial ports)");
+    throw AcquisitionError(std::string("no station: ") + e.what() + " (`cib ports` lists the serial ports; give [station] port or --port)");
+  }
 }
 
 }  // namespace
@@ -95,6 +73,10 @@ RunResult RunSession(const RunOptions& o) {
   SessionControl own_control;
   SessionControl* const control = o.control ? o.control : &own_control;
   try {
+    if (o.resume_dir.empty() && !o.session_id.empty()) {
+      const std::string problem = SessionIdProblem(o.session_id);
+      if (!problem.empty()) throw ConfigError("--session", "--session: " + problem);
+    }
     StationConfig config;
     std::string toml_text;
     const std::string config_path = !o.resume_dir.empty() ? o.resume_dir + "/station.toml" : o.config_path;
@@ -144,6 +126,13 @@ RunResult RunSession(const RunOptions& o) {
                     emulator->link_path() + ")");
     }
 
+    link::PortSelector sel;
+    sel.path = config.port;
+    sel.usb_vid = config.usb_vid;
+    sel.usb_pid = config.usb_pid;
+    sel.serial = config.usb_serial;
+    CheckStationPort(sel, sel.path != "auto" && !sel.path.empty());
+
     std::optional<SessionStore> store;
     std::optional<SessionState> resume;
     if (!o.resume_dir.empty()) {
@@ -187,11 +176,6 @@ RunResult RunSession(const RunOptions& o) {
     Inbox inbox;
     if (bridge)
       inbox.SetObserver([&](const link::Incoming& m) { bridge->RepublishFirmware(m.type, m.payload.data(), m.payload.size()); });
-    link::PortSelector sel;
-    sel.path = config.port;
-    sel.usb_vid = config.usb_vid;
-    sel.usb_pid = config.usb_pid;
-    sel.serial = config.usb_serial;
     link::LinkOptions lo;
     if (heartbeat_wall_ms > 0) lo.heartbeat_period_ms = std::max(10, static_cast<int>(heartbeat_wall_ms / 10));
     link::Link lnk([sel] { return link::OpenStationPort(sel); }, lo, inbox.Callbacks());
@@ -288,7 +272,7 @@ RunResult RunSession(const RunOptions& o) {
     acq.SetControl(control);
     std::string outcome = "complete";
     try {
-      result.summary = acq.Run(resume ? &*resume : nullptr);
+      acq.Run(resume ? &*resume : nullptr);
     } catch (const SessionAborted& e) {
       outcome = std::string("stopped: ") + e.what();
       store->SetState("aborted");
@@ -300,13 +284,20 @@ RunResult RunSession(const RunOptions& o) {
       store->RecordEvent("stopped", {{"message", e.what()}, {"code", e.code()}});
       result.exit_code = 1;
     }
-    const link::ClockFit clock = lnk.clock();
-    const link::LinkStats link_stats = lnk.stats();
+    result.summary = acq.SoFar();
+    ReportInput report;
+    report.session_dir = store->dir();
+    report.outcome = outcome;
+    report.run = result.summary;
+    report.emulator_speed = speed;
+    report.clock = lnk.clock();
+    report.link = lnk.stats();
     lnk.Stop();
     recorder.reset();
     if (bridge) bridge->Stop();
+    report.disk = CountSession(store->dir());
     result.report_path = store->dir() + "/report.txt";
-    WriteReport(result.report_path, store->dir(), result.summary, outcome, speed, clock, link_stats);
+    WriteReport(result.report_path, report);
     const bool converged = !result.summary.solutions.empty() && result.summary.solutions.back().converged;
     if (result.exit_code == 0 && !converged) result.exit_code = 1;
     result.message = outcome;

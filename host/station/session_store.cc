@@ -4,11 +4,13 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace cib::station {
@@ -109,8 +111,42 @@ void AppendLineDurable(const std::string& path, const std::string& line) {
   ::close(fd);
 }
 
+std::string SessionIdProblem(const std::string& id) {
+  if (id.empty()) return "must not be empty";
+  if (id.size() > 100) return "must be at most 100 characters (got " + std::to_string(id.size()) + ")";
+  if (id[0] == '.') return "must not start with '.' (got \"" + id + "\")";
+  for (const char c : id)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.')
+      return "must be a plain name (letters, digits, '-', '_', '.'), inside the sessions folder (got \"" + id + "\")";
+  return "";
+}
+
+int SessionCounts::Events(const std::string& kind) const {
+  const auto it = events.find(kind);
+  return it == events.end() ? 0 : it->second;
+}
+
+SessionCounts CountSession(const std::string& dir) {
+  SessionCounts c;
+  const SessionState st = SessionStore::Load(dir);
+  c.frames = static_cast<int>(st.frames.size());
+  std::set<std::pair<int, int>> stops;
+  for (const FrameRecord& f : st.frames) stops.insert({f.block, f.stop});
+  c.stops_with_frame = static_cast<int>(stops.size());
+  for (const auto& b : st.plan.stops) c.stops_planned += static_cast<int>(b.size());
+  std::ifstream events(fs::path(dir) / "events.jsonl");
+  std::string line;
+  while (std::getline(events, line)) {
+    const json e = json::parse(line, nullptr, false);
+    if (e.is_object() && e.contains("kind") && e["kind"].is_string()) ++c.events[e["kind"].get<std::string>()];
+  }
+  return c;
+}
+
 SessionStore SessionStore::Create(const std::string& root, const std::string& id, const SessionPlan& plan,
                                   const std::string& station_toml) {
+  const std::string problem = SessionIdProblem(id);
+  if (!problem.empty()) throw SessionError("session id: " + problem);
   const fs::path dir = fs::path(root) / id;
   std::error_code ec;
   fs::create_directories(root, ec);

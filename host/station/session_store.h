@@ -63,9 +63,25 @@ struct SessionState {
   bool NextStop(int* block, int* stop) const;
 };
 
+// What a session folder holds, counted from its files: a report says what is on disk, also after
+// an abort, a fault or a resume (the counts cover every run of the session).
+struct SessionCounts {
+  int frames = 0;                     // frame records of frames.jsonl whose file exists
+  int stops_with_frame = 0;           // distinct (block, stop) among them
+  int stops_planned = 0;              // stops of the plan
+  std::map<std::string, int> events;  // events.jsonl lines by kind ("reshoot", "flagged", "orphan_frame", ...)
+  int Events(const std::string& kind) const;
+};
+SessionCounts CountSession(const std::string& dir);
+
+// A session id is one plain name inside the sessions folder: letters, digits, '-', '_', '.', not
+// starting with '.', at most 100 characters. Returns "" if it is one, otherwise what is wrong.
+std::string SessionIdProblem(const std::string& id);
+
 class SessionStore {
  public:
-  // Create SESSION = root/id (fails if it exists) with its manifest and configuration copy.
+  // Create SESSION = root/id (fails if it exists or if the id is not a plain name, SessionIdProblem)
+  // with its manifest and configuration copy.
   static SessionStore Create(const std::string& root, const std::string& id, const SessionPlan& plan,
                              const std::string& station_toml);
   // Open an existing session for appending (resume): a partial last line left by a crash in a

@@ -1,0 +1,44 @@
+#include "station/session_report.h"
+
+#include <sstream>
+
+namespace cib::station {
+
+std::string ReportText(const ReportInput& in) {
+  const AcquisitionSummary& s = in.run;
+  const SessionCounts& d = in.disk;
+  std::ostringstream r;
+  r << "CIB Station session report\n"
+    << "session: " << in.session_dir << "\n"
+    << "outcome: " << in.outcome << "\n\n"
+    << "acquisition (counted in the session folder)\n"
+    << "  stops with a stored frame: " << d.stops_with_frame << " of " << d.stops_planned << "\n"
+    << "  stops with a usable frame: " << s.good_stops << "\n"
+    << "  frames stored:             " << d.frames << "\n"
+    << "  re-shot stops:             " << d.Events("reshoot") << "\n"
+    << "  flagged stops:             " << d.Events("flagged") << "\n"
+    << "  frames without a trigger:  " << d.Events("orphan_frame") << " (kept in frames/orphan-*.png)\n"
+    << "  missed exposures:          " << d.Events("missed_exposure") << "\n"
+    << "  firmware resets survived:  " << d.Events("firmware_reset") << "\n"
+    << "  shutter-to-frame lag:      " << s.pairing_lag_ms << " ms\n"
+    << "  block shooting time:       I " << s.block_seconds[0] << " s, II " << s.block_seconds[1] << " s wall (x"
+    << in.emulator_speed << " emulator speed); on the MCU clock I " << s.block_mcu_seconds[0] << " s, II "
+    << s.block_mcu_seconds[1] << " s (program start to last trigger" << (s.resets ? ", since the last reset" : "")
+    << "); physical limit " << s.block_limit_seconds[0] << " s (moves + settle + shutter)\n\n"
+    << "link\n"
+    << "  clock sync: residual " << in.clock.residual_us << " us, drift " << in.clock.drift_ppm()
+    << " ppm, shortest round trip " << in.clock.min_rtt_us << " us\n"
+    << "  frames: " << in.link.frames_ok << " good, " << in.link.crc_errors << " CRC errors, " << in.link.cobs_errors
+    << " COBS errors; commands " << in.link.commands_sent << ", retransmits " << in.link.retransmits
+    << "; event gaps " << in.link.gaps << ", resend requests " << in.link.resend_requests << "\n\n"
+    << "adjustments\n";
+  for (const BlockSolution& b : s.solutions)
+    r << "  " << b.message << " (solve " << b.seconds << " s, " << b.latency_s
+      << " s after the block's last frame) -> results/" << b.blocks << ".json\n";
+  if (s.solutions.empty()) r << "  none\n";
+  return r.str();
+}
+
+void WriteReport(const std::string& path, const ReportInput& in) { WriteFileAtomic(path, ReportText(in)); }
+
+}  // namespace cib::station
