@@ -42,15 +42,16 @@ fi
 
 # The Python tools' PyPI packages (tools/requirements.txt) in a virtualenv at .venv/ of the tree
 # (Debian 12's pip refuses system-wide installs, PEP 668); tests/daemon runs tools/scripts/acquire.py
-# with .venv/bin/python. Idempotent: nothing is installed when the packages import already. A pip
-# that cannot reach PyPI is a warning, not a failure: the test that needs `lcm` then skips, saying so.
+# with .venv/bin/python, tests/daemon/export_test the colmap_*.py scripts. Idempotent: nothing is
+# installed when the packages import already. A pip that cannot reach PyPI is a warning, not a
+# failure: the tests that need `lcm` or `pycolmap` then skip, saying so.
 root=$(cd "$(dirname "$0")/.." && pwd)
 venv="$root/.venv"
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
-if "$venv/bin/python" -c 'import lcm' 2>/dev/null; then
+if "$venv/bin/python" -c 'import lcm, pycolmap' 2>/dev/null; then
   echo "setup: Python packages present in $venv"
 elif "$venv/bin/python" -m pip install -q --disable-pip-version-check -r "$root/tools/requirements.txt"; then
   echo "setup: Python packages installed in $venv ($(grep -v '^#' "$root/tools/requirements.txt" | cut -d'#' -f1 | xargs))"
 else
-  echo "setup: warning: pip could not install tools/requirements.txt into $venv (no PyPI?); the acquire.py test will skip"
+  echo "setup: warning: pip could not install tools/requirements.txt into $venv (no PyPI?); the acquire.py and pycolmap tests will skip"
 fi

@@ -11,9 +11,15 @@
 //     u' = c (-X_c / Z_c) + cx' = x + cx + 0.5 = u + 0.5, and v' = f Y'/Z' + cy' = c Y_c / Z_c + cy'
 //     = -y + cy + 0.5 = v + 0.5.
 //   * t = -(F R) C, quaternion (QW, QX, QY, QZ) of F R (Hamilton, as COLMAP and Eigen).
-//   * PINHOLE fx = c, fy = c / a (affinity of eq. 17: y_l = a y), cx' = cx + 0.5, cy' = cy + 0.5.
-//     The skew b and the distortion k1..p2 (eq. 20) have no place in PINHOLE: they are left out
-//     with a warning (the 2D points written are the observed ones, so COLMAP sees the residual).
+//   * The camera is COLMAP's FULL_OPENCV (fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6): our model
+//     corrects the observation (eq. 17, 20), OpenCV's distorts the projection, so the parameters are
+//     a least-squares fit over the frame (calibrate/opencv_model.h, FitOpenCvToOurModel), exact to
+//     well below 0.001 px for a real lens; cx' = cx + 0.5, cy' = cy + 0.5. A skew b has no
+//     counterpart in COLMAP: its effect (the fit's worst error) is given in a warning when it
+//     exceeds 0.01 px. The 2D points written are the observed ones, so COLMAP sees our residuals.
+//   * Pose priors (COLMAP >= 3.11 keeps them in its database): tools/scripts/colmap_database.py
+//     writes a database of this model's camera and images with every image's adjusted projection
+//     centre as its position prior, for pose-prior mapping, dense reconstruction and meshing.
 //
 // The result (cib-result/1) holds the adjusted orientation and points but not the interior
 // orientation unless it was self-calibrated, nor the observed pixels; the project supplies them
@@ -29,9 +35,12 @@
 #include <map>
 #include <sstream>
 
+#include "calibrate/opencv_model.h"
 #include "camera_model.h"
-#include "project.h"
 #include "commands.h"
+#include "common/camera_json.h"
+#include "common/json_fields.h"
+#include "project.h"
 
 namespace {
 
@@ -66,23 +75,68 @@ std::string ReadText(const std::string& path, const std::string& field) {
   return ss.str();
 }
 
-double Num(const json& j, const std::string& key, const std::string& where, double fallback, bool required) {
-  if (j.contains(key) && j.at(key).is_number()) return j.at(key).get<double>();
-  if (required) throw InputError(where + "." + key, "missing or not a number");
-  return fallback;
+using Fields = cib::json_fields::Reader<InputError>;
+using cib::json_fields::Indexed;
+
+// The self-calibrated camera of a result overrides the project's where it has a value.
+void ReadResultCamera(const json& j, ExportModel* m) {
+  Fields r(j, "result.camera");
+  cib::adjust::CameraIntrinsics& c = m->camera;
+  c.c = r.Number("c", c.c);
+  c.cx = r.Number("cx", c.cx);
+  c.cy = r.Number("cy", c.cy);
+  c.a = r.Number("a", c.a);
+  c.b = r.Number("b", c.b);
+  c.k1 = r.Number("k1", c.k1);
+  c.k2 = r.Number("k2", c.k2);
+  c.k3 = r.Number("k3", c.k3);
+  c.p1 = r.Number("p1", c.p1);
+  c.p2 = r.Number("p2", c.p2);
+  if (r.Has("width") || r.Has("height")) {
+    c.width = r.Integer("width", 1, cib::json_fields::kMaxImageSidePx);
+    c.height = r.Integer("height", 1, cib::json_fields::kMaxImageSidePx);
+    m->has_camera = true;
+  }
+}
+
+ExportImage ReadImage(const json& j, const std::string& iw, const json& jb, const std::string& where, bool free_block,
+                      double height, cib::adjust::RotationOrder order) {
+  using namespace cib::adjust;
+  Fields ri(j, iw);
+  Fields rb(jb, where);
+  ExportImage im;
+  im.id = ri.Name("id");
+  if (free_block) {
+    im.pose = FreePose(DegToRad(ri.Number("omega")), DegToRad(ri.Number("phi")), DegToRad(ri.Number("kappa")),
+                       ri.Number("X0"), ri.Number("Y0"), ri.Number("Z0"));
+  } else {
+    im.pose = CircularPose(DegToRad(rb.Number("omega")), DegToRad(rb.Number("phi")), DegToRad(rb.Number("kappa")),
+                           rb.Number("radius", cib::json_fields::Positive()), rb.Number("height", height),
+                           DegToRad(ri.Number("alpha")), DegToRad(ri.Number("theta", 0.0)), DegToRad(ri.Number("nu", 0.0)),
+                           order);
+  }
+  return im;
+}
+
+ExportPoint ReadPoint(const json& j, const std::string& pw) {
+  Fields r(j, pw);
+  ExportPoint p;
+  p.id = r.Name("id");
+  p.xyz_m[0] = r.Number("X");
+  p.xyz_m[1] = r.Number("Y");
+  p.xyz_m[2] = r.Number("Z");
+  const std::vector<double> sigma = r.Has("sigma") ? r.Numbers("sigma", 3) : std::vector<double>{0, 0, 0};
+  for (int k = 0; k < 3; ++k) p.sigma_m[k] = sigma[k];
+  return p;
 }
 
 // Builds the model from a result and an optional project (the project gives camera, heights,
 // rotation order and observations; the result's values win where both have them).
 ExportModel BuildModel(const std::string& result_json, const cib::adjust::Project* project) {
   using namespace cib::adjust;
-  json doc;
-  try {
-    doc = json::parse(result_json);
-  } catch (const json::parse_error& e) {
-    throw InputError("result", std::string("not valid JSON: ") + e.what());
-  }
-  if (doc.value("format", "") != "cib-result/1") throw InputError("result.format", "must be \"cib-result/1\"");
+  const json doc = cib::json_fields::Parse<InputError>(result_json, "result");
+  Fields r(doc, "result");
+  if (r.String("format", "") != "cib-result/1") r.Fail("format", "must be \"cib-result/1\"");
   ExportModel m;
   RotationOrder order = RotationOrder::kBlockThenImage;
   std::map<std::string, const BlockSpec*> spec_blocks;
@@ -93,70 +147,24 @@ ExportModel BuildModel(const std::string& result_json, const cib::adjust::Projec
     for (const BlockSpec& b : project->blocks) spec_blocks[b.id] = &b;
     m.observations = project->observations;
   }
-  if (doc.contains("camera") && doc["camera"].is_object()) {  // self-calibrated intrinsics
-    const json& c = doc["camera"];
-    m.camera.c = Num(c, "c", "result.camera", m.camera.c, false);
-    m.camera.cx = Num(c, "cx", "result.camera", m.camera.cx, false);
-    m.camera.cy = Num(c, "cy", "result.camera", m.camera.cy, false);
-    m.camera.k1 = Num(c, "k1", "result.camera", m.camera.k1, false);
-    m.camera.k2 = Num(c, "k2", "result.camera", m.camera.k2, false);
-    if (c.contains("width") && c.contains("height")) {
-      m.camera.width = c["width"].get<int>();
-      m.camera.height = c["height"].get<int>();
-      m.has_camera = true;
-    }
-  }
+  if (r.Has("camera")) ReadResultCamera(r.Object("camera"), &m);
   if (!m.has_camera) throw InputError("--project", "the result has no camera: give the project it was adjusted from");
-  if (!(m.camera.c > 0.0)) throw InputError("camera.c", "must be > 0");
-  if (!(m.camera.a > 0.0)) throw InputError("camera.a", "must be > 0");
-  if (m.camera.b != 0.0 || m.camera.k1 != 0.0 || m.camera.k2 != 0.0 || m.camera.k3 != 0.0 || m.camera.p1 != 0.0 ||
-      m.camera.p2 != 0.0)
-    m.warnings.push_back("camera: skew b and distortion k1..p2 are not representable in PINHOLE and are left out");
-
-  if (!doc.contains("blocks") || !doc["blocks"].is_array()) throw InputError("result.blocks", "missing");
-  for (size_t bi = 0; bi < doc["blocks"].size(); ++bi) {
-    const json& jb = doc["blocks"][bi];
-    const std::string where = "result.blocks[" + std::to_string(bi) + "]";
-    const std::string bid = jb.value("id", "");
+  if (!(m.camera.c > 0.0)) throw InputError("camera.c", "must be > 0 (got " + cib::json_fields::Describe(m.camera.c) + ")");
+  if (!(m.camera.a > 0.0)) throw InputError("camera.a", "must be > 0 (got " + cib::json_fields::Describe(m.camera.a) + ")");
+  const json& blocks = r.Array("blocks", true);
+  for (size_t bi = 0; bi < blocks.size(); ++bi) {
+    const std::string where = Indexed("result.blocks", bi);
+    Fields rb(blocks[bi], where);
+    const std::string bid = rb.String("id", "");
     const BlockSpec* spec = spec_blocks.count(bid) ? spec_blocks.at(bid) : nullptr;
-    const bool free_block = jb.contains("radius") ? false : (spec ? !spec->circular : true);
-    if (!jb.contains("images") || !jb["images"].is_array()) throw InputError(where + ".images", "missing");
-    for (size_t ii = 0; ii < jb["images"].size(); ++ii) {
-      const json& ji = jb["images"][ii];
-      const std::string iw = where + ".images[" + std::to_string(ii) + "]";
-      ExportImage im;
-      im.id = ji.value("id", "");
-      if (im.id.empty()) throw InputError(iw + ".id", "missing");
-      if (free_block) {
-        im.pose = FreePose(DegToRad(Num(ji, "omega", iw, 0, true)), DegToRad(Num(ji, "phi", iw, 0, true)),
-                           DegToRad(Num(ji, "kappa", iw, 0, true)), Num(ji, "X0", iw, 0, true),
-                           Num(ji, "Y0", iw, 0, true), Num(ji, "Z0", iw, 0, true));
-      } else {
-        const double height = Num(jb, "height", where, spec ? spec->height_m : 0.0, false);
-        im.pose = CircularPose(DegToRad(Num(jb, "omega", where, 0, true)), DegToRad(Num(jb, "phi", where, 0, true)),
-                               DegToRad(Num(jb, "kappa", where, 0, true)), Num(jb, "radius", where, 0, true), height,
-                               DegToRad(Num(ji, "alpha", iw, 0, true)), DegToRad(Num(ji, "theta", iw, 0, false)),
-                               DegToRad(Num(ji, "nu", iw, 0, false)), order);
-      }
-      m.images.push_back(im);
-    }
+    const bool free_block = rb.Has("radius") ? false : (spec ? !spec->circular : true);
+    const json& images = rb.Array("images", true);
+    for (size_t ii = 0; ii < images.size(); ++ii)
+      m.images.push_back(ReadImage(images[ii], Indexed(where + ".images", ii), blocks[bi], where, free_block,
+                                   spec ? spec->height_m : 0.0, order));
   }
-  if (doc.contains("points") && doc["points"].is_array()) {
-    for (size_t pi = 0; pi < doc["points"].size(); ++pi) {
-      const json& jp = doc["points"][pi];
-      const std::string pw = "result.points[" + std::to_string(pi) + "]";
-      ExportPoint p;
-      p.id = jp.value("id", "");
-      p.xyz_m[0] = Num(jp, "X", pw, 0, true);
-      p.xyz_m[1] = Num(jp, "Y", pw, 0, true);
-      p.xyz_m[2] = Num(jp, "Z", pw, 0, true);
-      for (int k = 0; k < 3; ++k)
-        p.sigma_m[k] = jp.contains("sigma") && jp["sigma"].is_array() && jp["sigma"].size() == 3
-                           ? jp["sigma"][k].get<double>()
-                           : 0.0;
-      m.points.push_back(p);
-    }
-  }
+  const json& points = r.Array("points", false);
+  for (size_t pi = 0; pi < points.size(); ++pi) m.points.push_back(ReadPoint(points[pi], Indexed("result.points", pi)));
   return m;
 }
 
@@ -168,7 +176,19 @@ Eigen::Matrix3d ColmapRotation(const cib::adjust::Pose<double>& pose) {
   return Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal() * r;
 }
 
-void WriteColmap(const ExportModel& m, const std::string& dir) {
+// The COLMAP camera of the model, and a warning when it does not reproduce ours to 0.01 px.
+cib::calibrate::OpenCvCamera ColmapCamera(ExportModel* m) {
+  const cib::calibrate::OpenCvCamera fit = cib::calibrate::FitOpenCvToOurModel(m->camera);
+  if (!(fit.fit_max_px <= 0.01))
+    m->warnings.push_back("camera: COLMAP's FULL_OPENCV reproduces the camera only to " +
+                          cib::json_fields::Describe(fit.fit_max_px) + " px at worst over the frame" +
+                          (m->camera.b != 0.0 ? " (the skew b = " + cib::json_fields::Describe(m->camera.b) +
+                                                    " has no counterpart in COLMAP)"
+                                              : ""));
+  return fit;
+}
+
+void WriteColmap(const ExportModel& m, const cib::calibrate::OpenCvCamera& o, const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -197,9 +217,12 @@ void WriteColmap(const ExportModel& m, const std::string& dir) {
   {
     auto out = open("cameras.txt");
     out << "# Camera list with one line of data per camera:\n"
-        << "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n# Number of cameras: 1\n";
-    out << "1 PINHOLE " << m.camera.width << " " << m.camera.height << " " << m.camera.c << " "
-        << m.camera.c / m.camera.a << " " << m.camera.cx + 0.5 << " " << m.camera.cy + 0.5 << "\n";
+        << "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n# Number of cameras: 1\n"
+        << "# FULL_OPENCV fitted to the cib camera: " << o.fit_rms_px << " px RMS, " << o.fit_max_px
+        << " px at worst over the frame\n";
+    out << "1 FULL_OPENCV " << m.camera.width << " " << m.camera.height << " " << o.fx << " " << o.fy << " "
+        << o.cx + 0.5 << " " << o.cy + 0.5 << " " << o.k1 << " " << o.k2 << " " << o.p1 << " " << o.p2 << " " << o.k3
+        << " " << o.k4 << " " << o.k5 << " " << o.k6 << "\n";
   }
   {
     auto out = open("images.txt");
@@ -277,14 +300,14 @@ cib::cli::CommandRegistrar reg("export", [](CLI::App& app) {
       ExportModel m;
       if (!colmap->empty()) {
         m = BuildModel(ReadText(*result, "result"), p.get());
+        const cib::calibrate::OpenCvCamera camera = ColmapCamera(&m);
         for (const std::string& w : m.warnings) std::cerr << "cib export: warning: " << w << "\n";
-        WriteColmap(m, *colmap);
+        WriteColmap(m, camera, *colmap);
         std::cout << "wrote " << m.images.size() << " images and " << m.points.size() << " points to " << *colmap
                   << "\n";
       } else {
         // The PLY needs only the points: a result without camera is fine.
-        json doc = json::parse(ReadText(*result, "result"), nullptr, false);
-        if (doc.is_discarded()) throw InputError("result", "not valid JSON");
+        const json doc = cib::json_fields::Parse<InputError>(ReadText(*result, "result"), "result");
         if (!p && !doc.contains("camera")) {
           cib::adjust::Project dummy;
           dummy.camera.c = 1.0;

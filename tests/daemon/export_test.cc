@@ -50,10 +50,13 @@ Fixture MakeFixture(const std::string& name) {
   cam.c = 1400.0;
   cam.cx = 639.5;
   cam.cy = 511.5;
-  cam.a = 1.002;  // affinity: fy = c / a in PINHOLE
+  cam.a = 1.002;  // affinity: fy = c / a
+  // The default scene's lens (render/default_scene.cc): COLMAP's FULL_OPENCV must carry it.
+  cam.k1 = -2.5e-8, cam.k2 = 1.0e-14, cam.p1 = 1.0e-7, cam.p2 = -0.8e-7;
   f.project = {{"format", "cib-project/1"},
                {"camera", {{"width", cam.width}, {"height", cam.height}, {"c", cam.c}, {"cx", cam.cx},
-                           {"cy", cam.cy}, {"a", cam.a}}},
+                           {"cy", cam.cy}, {"a", cam.a}, {"k1", cam.k1}, {"k2", cam.k2}, {"p1", cam.p1},
+                           {"p2", cam.p2}}},
                {"model", "tilt-roll"}};
   std::vector<std::array<double, 3>> pts;
   for (int k = 0; k < 60; ++k) {
@@ -71,12 +74,15 @@ Fixture MakeFixture(const std::string& name) {
   f.project["blocks"] = json::array();
   f.result["blocks"] = json::array();
   f.project["observations"] = json::array();
+  f.result["observations"] = json::array();
   auto observe = [&](const std::string& image, const Pose<double>& pose) {
     for (size_t k = 0; k < pts.size(); ++k) {
       double u, v;
       if (!ProjectToPixel(cam, pose, pts[k].data(), &u, &v)) continue;
       if (u < 0 || v < 0 || u > cam.width - 1 || v > cam.height - 1) continue;
       f.project["observations"].push_back({{"image", image}, {"point", "P" + std::to_string(k)}, {"u", u}, {"v", v}});
+      // The exact projection: our residual is 0.
+      f.result["observations"].push_back({{"image", image}, {"point", "P" + std::to_string(k)}, {"vx", 0.0}, {"vy", 0.0}});
       ++f.n_obs;
     }
   };
@@ -133,17 +139,25 @@ TEST(Export, ColmapModelReprojectsObservations) {
   ASSERT_EQ(RunCib("export " + (f.dir / "result.json").string() + " --project " + (f.dir / "project.json").string() +
                    " --colmap " + out.string()),
             0);
-  // cameras.txt: one PINHOLE camera.
+  // cameras.txt: one FULL_OPENCV camera (fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6).
   const auto cams = DataLines(out / "cameras.txt");
   ASSERT_EQ(cams.size(), 1u);
   std::istringstream cs(cams[0]);
   int cam_id, w, h;
   std::string model;
-  double fx, fy, cx, cy;
-  cs >> cam_id >> model >> w >> h >> fx >> fy >> cx >> cy;
-  EXPECT_EQ(model, "PINHOLE");
+  double fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6;
+  cs >> cam_id >> model >> w >> h >> fx >> fy >> cx >> cy >> k1 >> k2 >> p1 >> p2 >> k3 >> k4 >> k5 >> k6;
+  ASSERT_TRUE(cs) << cams[0];
+  EXPECT_EQ(model, "FULL_OPENCV");
   EXPECT_EQ(w, 1280);
   EXPECT_EQ(h, 1024);
+  // COLMAP's FULL_OPENCV projection (colmap/sensor/models.h), written out here independently.
+  auto project = [&](const Eigen::Vector3d& pc, double* u, double* v) {
+    const double x = pc.x() / pc.z(), y = pc.y() / pc.z(), r2 = x * x + y * y;
+    const double radial = (1 + r2 * (k1 + r2 * (k2 + r2 * k3))) / (1 + r2 * (k4 + r2 * (k5 + r2 * k6)));
+    *u = fx * (x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x)) + cx;
+    *v = fy * (y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y) + cy;
+  };
   // points3D.txt
   std::map<int, Eigen::Vector3d> points;
   std::map<int, std::vector<std::pair<int, int>>> tracks;
@@ -181,13 +195,16 @@ TEST(Export, ColmapModelReprojectsObservations) {
       ASSERT_TRUE(points.count(pid)) << "2D point refers to unknown 3D point " << pid;
       const Eigen::Vector3d pc = r * points.at(pid) + t;
       ASSERT_GT(pc.z(), 0.0) << "COLMAP camera looks along +z";
-      const double up = fx * pc.x() / pc.z() + cx, vp = fy * pc.y() / pc.z() + cy;
+      double up, vp;
+      project(pc, &up, &vp);
       max_err = std::max({max_err, std::abs(up - u), std::abs(vp - v)});
       ++n_checked;
     }
   }
   EXPECT_EQ(n_checked, f.n_obs);
-  EXPECT_LT(max_err, 1e-6) << "max reprojection error (px)";
+  // The fit of FULL_OPENCV to our lens model is exact to a few thousandths of a pixel (the frame's
+  // corners); a PINHOLE camera that drops the distortion is off by pixels there.
+  EXPECT_LT(max_err, 0.01) << "max reprojection error (px)";
   std::printf("COLMAP reprojection: max error %.3g px over %d observations\n", max_err, n_checked);
   // Tracks point at the 2D points that name the same 3D point.
   for (const auto& [pid, tr] : tracks)
@@ -195,6 +212,43 @@ TEST(Export, ColmapModelReprojectsObservations) {
       ASSERT_LT(idx, static_cast<int>(points2d[iid].size()));
       EXPECT_EQ(static_cast<int>(points2d[iid][idx].z()), pid);
     }
+  fs::remove_all(f.dir);
+}
+
+// The real COLMAP library (PyPI pycolmap, in the tree's .venv: tools/setup-debian.sh) reads the
+// model and reprojects every observation within 0.05 px of our residual (0 here: the observations
+// are exact projections); the pose priors it is given are the adjusted projection centres.
+TEST(Export, PycolmapReadsTheModelAndItsPosePriors) {
+  const std::string python = std::string(CIB_SOURCE_DIR) + "/.venv/bin/python";
+  if (std::system((python + " -c 'import pycolmap' > /dev/null 2>&1").c_str()) != 0)
+    GTEST_SKIP() << "pycolmap is not in " << python << " (tools/setup-debian.sh installs tools/requirements.txt)";
+  Fixture f = MakeFixture("pycolmap");
+  const fs::path out = f.dir / "colmap";
+  ASSERT_EQ(RunCib("export " + (f.dir / "result.json").string() + " --project " + (f.dir / "project.json").string() +
+                   " --colmap " + out.string()),
+            0);
+  const std::string scripts = std::string(CIB_SOURCE_DIR) + "/tools/scripts/";
+  const std::string check = python + " " + scripts + "colmap_check.py " + out.string() + " " +
+                            (f.dir / "result.json").string() + " --max-diff 0.05 --json > " + (f.dir / "check.json").string();
+  EXPECT_EQ(std::system(check.c_str()), 0);
+  const json c = json::parse(std::ifstream(f.dir / "check.json"));
+  EXPECT_EQ(c["model"], "FULL_OPENCV");
+  EXPECT_EQ(c["observations"].get<int>(), f.n_obs);
+  EXPECT_LT(c["colmap_max_px"].get<double>(), 0.05);
+  const fs::path db = f.dir / "database.db";
+  ASSERT_EQ(std::system((python + " " + scripts + "colmap_database.py " + out.string() + " " + db.string() + " > /dev/null").c_str()), 0);
+  // Read back: one CARTESIAN prior per image, at the image's projection centre.
+  const std::string read = python + " -c \"import pycolmap, numpy; d = pycolmap.Database.open('" + db.string() +
+                           "'); r = pycolmap.Reconstruction('" + out.string() + "'); p = d.read_all_pose_priors(); "
+                           "c = {im.data_id.id: im.projection_center() for im in r.images.values()}; "
+                           "print(len(p), max(float(numpy.linalg.norm(q.position - c[q.corr_data_id.id])) for q in p))\" > " +
+                           (f.dir / "priors.txt").string();
+  ASSERT_EQ(std::system(read.c_str()), 0);
+  int n = 0;
+  double worst = 1;
+  std::ifstream(f.dir / "priors.txt") >> n >> worst;
+  EXPECT_EQ(n, 25);
+  EXPECT_LT(worst, 1e-9) << "pose prior far from the projection centre (m)";
   fs::remove_all(f.dir);
 }
 
