@@ -1,8 +1,8 @@
 // `cib measure DIR --out PROJECT.json`: measures a session folder (frames + session.json) and
 // writes a cib-project/1 document for `cib adjust`, with the per-frame quality record under
-// "measurement". Prints one line per frame that was set aside ("unreadable: FILE (reason)" for one
-// that could not be read). Exit 2: the metadata or an option is refused (the field and the value
-// named); exit 1: no frame was usable, so there is nothing to adjust (no project is written).
+// "measurement". Prints one line per frame that was set aside; a frame that could not be read is a
+// warning on stderr, "unreadable: FILE (reason)". Exit 2: the metadata or an option is refused (the
+// field and the value named); exit 1: no frame was usable, nothing to adjust (no project written).
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -32,7 +32,7 @@ void CheckOutput(const std::string& out) {
 
 void PrintSetAside(const cib::measure::FrameQuality& q) {
   if (!q.flags.empty() && q.flags.front() == "unreadable") {
-    std::cout << "unreadable: " << (q.notes.empty() ? q.image : q.notes.front()) << "\n";
+    std::cerr << "cib measure: warning: unreadable: " << (q.notes.empty() ? q.image : q.notes.front()) << "\n";
     return;
   }
   std::cout << "frame " << q.image << " set aside:";

@@ -24,7 +24,7 @@ namespace {
 struct RenderArgs {
   std::string scene_path, out_dir, emit_default;
   std::optional<double> noise, blur;
-  uint64_t seed = 1;
+  int64_t seed = 1;
   std::string calibration, camera_path;
   std::optional<int> poses;
   double tilt = 40.0;
@@ -80,6 +80,7 @@ int RenderCalibration(const RenderArgs& args) {
   plan.seed = args.seed;
   cib::render::RenderWork work;
   work.pixels = static_cast<double>(plan.camera.width) * plan.camera.height;
+  work.side_px = std::max(plan.camera.width, plan.camera.height);
   work.frames = plan.images;
   work.blur_px = plan.blur_px;
   cib::render::CheckRenderBudget(work, "--blur", "--blur", "--poses");
@@ -122,6 +123,7 @@ void CheckFlags(const RenderArgs& a) {
   overrides.noise_grey = a.noise;
   overrides.blur_px = a.blur;
   cib::render::CheckOverrides(overrides);
+  if (a.seed < 0) throw SceneError("--seed", "must be a whole number >= 0 (got " + std::to_string(a.seed) + ")");
   if (a.poses && (*a.poses < 1 || *a.poses > 200))
     throw SceneError("--poses", "must be a whole number in 1 .. 200 (got " + std::to_string(*a.poses) + ")");
   if (!cib::json_fields::Within(0, 80).Contains(a.tilt))

@@ -172,12 +172,13 @@ int ReplayLog(const std::string& path) {
     return cib::cli::kExitInvalidInput;
   }
   int64_t t0 = -1, count = 0;
+  long end = 0;  // where the last whole event ends
   while (const lcm::LogEvent* e = in.readNextEvent()) {
     if (t0 < 0) t0 = e->timestamp;
     std::cout << Line(e->timestamp, t0, e->channel, e->data, e->datalen) << "\n";
     ++count;
+    end = std::ftell(in.getFilePtr());
   }
-  const long end = std::ftell(in.getFilePtr());
   std::cout << count << " messages\n";
   if (end >= 0 && end < size) {
     std::cerr << "cib replay: log: " << path << " is damaged after byte " << end << " of " << size << " ("

@@ -28,6 +28,7 @@ std::string Describe(const json& v) {
 }
 
 bool Bounds::Contains(double v) const {
+  if (!std::isfinite(v)) return false;
   if (lo_open ? !(v > lo) : !(v >= lo)) return false;
   if (hi_open ? !(v < hi) : !(v <= hi)) return false;
   return true;

@@ -34,7 +34,8 @@ std::string Describe(const json& value);
 // A number as a message shows it (%.10g).
 std::string Describe(double value);
 
-// Closed or open bounds of a number, and their text ("> 0", "in 0 .. 1").
+// Closed or open bounds of a number, and their text ("> 0", "in 0 .. 1"). Only finite numbers are
+// ever contained.
 struct Bounds {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
@@ -63,13 +64,13 @@ class TextError : public std::runtime_error {
 };
 json ParseText(const std::string& text);
 
-// ParseText with the caller's error type; `what` names the document when no field is known.
+// ParseText with the caller's error type; `what` names the document ("session.json: camera.k1").
 template <typename Error>
 json Parse(const std::string& text, const std::string& what) {
   try {
     return ParseText(text);
   } catch (const TextError& e) {
-    throw Error(e.field().empty() ? what : e.field(), e.problem());
+    throw Error(e.field().empty() ? what : what + ": " + e.field(), e.problem());
   }
 }
 

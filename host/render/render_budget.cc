@@ -40,11 +40,18 @@ double EstimateRenderSeconds(const RenderWork& w) {
 
 void CheckRenderBudget(const RenderWork& w, const std::string& blur_field, const std::string& motion_field,
                        const std::string& size_field, double budget_s) {
+  using json_fields::Describe;
+  const double side = w.side_px > 0 ? w.side_px : std::sqrt(w.pixels);
+  if (w.blur_px > side)
+    throw SceneError(blur_field, Describe(w.blur_px) + " px is wider than the frame (" + Describe(side) +
+                                     " px): the image would be a uniform grey");
+  if (w.motion_blur_px > side)
+    throw SceneError(motion_field, Describe(w.motion_blur_px) + " px is longer than the frame (" + Describe(side) +
+                                       " px): the image would be a uniform grey");
   const double total = EstimateRenderSeconds(w);
   if (total <= budget_s) return;
   const double gauss = kGaussNsPerTap * GaussTaps(w.blur_px), box = kBoxNsPerTap * BoxTaps(w.motion_blur_px);
   const std::string estimate = "rendering would take about " + Duration(total) + " (budget " + Duration(budget_s) + ")";
-  using json_fields::Describe;
   RenderWork plain = w;
   plain.blur_px = plain.motion_blur_px = 0;
   if (EstimateRenderSeconds(plain) > budget_s)

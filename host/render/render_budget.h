@@ -14,13 +14,14 @@
 
 namespace cib::render {
 
-constexpr double kRenderBudgetSeconds = 600.0;  // a session render must fit in 10 minutes
-constexpr double kBaseNsPerPx = 40.0;
-constexpr double kGaussNsPerTap = 0.35;
+constexpr double kRenderBudgetSeconds = 300.0;  // a render must fit in 5 minutes
+constexpr double kBaseNsPerPx = 100.0;
+constexpr double kGaussNsPerTap = 0.36;
 constexpr double kBoxNsPerTap = 0.6;
 
 struct RenderWork {
   double pixels = 0;          // per frame
+  double side_px = 0;         // the frame's longer side (0: sqrt(pixels))
   int frames = 0;
   double blur_px = 0;         // Gaussian defocus sigma
   double motion_blur_px = 0;  // motion blur length
@@ -29,7 +30,8 @@ struct RenderWork {
 // Estimated wall time of the render on one core (s).
 double EstimateRenderSeconds(const RenderWork& work);
 
-// Throws SceneError when the estimate exceeds the budget, naming the largest contributor: the
+// Throws SceneError when a blur is wider than the frame (it leaves a uniform grey: nothing to
+// measure) or when the estimate exceeds the budget, naming the largest contributor: the
 // blur (blur_field), the motion blur (motion_field) or the frame size and count (size_field), its
 // value, the estimate and the largest value that fits.
 void CheckRenderBudget(const RenderWork& work, const std::string& blur_field, const std::string& motion_field,

@@ -18,6 +18,7 @@ using nlohmann::json;
 RenderWork SessionWork(const Scene& scene, const SessionOptions& options) {
   RenderWork w;
   w.pixels = static_cast<double>(scene.camera.width) * scene.camera.height;
+  w.side_px = std::max(scene.camera.width, scene.camera.height);
   for (const BlockPlan& b : scene.blocks) w.frames += b.stops;
   w.blur_px = options.blur_px.value_or(scene.imaging.blur_px);
   w.motion_blur_px = scene.imaging.motion_blur_px;

@@ -77,6 +77,8 @@ RunResult RunSession(const RunOptions& o) {
       const std::string problem = SessionIdProblem(o.session_id);
       if (!problem.empty()) throw ConfigError("--session", "--session: " + problem);
     }
+    if (!o.resume_dir.empty() && !fs::exists(fs::path(o.resume_dir) / "manifest.json"))
+      throw ConfigError("session", "session: " + o.resume_dir + " is not a session folder (it has no manifest.json)");
     StationConfig config;
     std::string toml_text;
     const std::string config_path = !o.resume_dir.empty() ? o.resume_dir + "/station.toml" : o.config_path;

@@ -114,10 +114,10 @@ void AppendLineDurable(const std::string& path, const std::string& line) {
 std::string SessionIdProblem(const std::string& id) {
   if (id.empty()) return "must not be empty";
   if (id.size() > 100) return "must be at most 100 characters (got " + std::to_string(id.size()) + ")";
-  if (id[0] == '.') return "must not start with '.' (got \"" + id + "\")";
   for (const char c : id)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.')
       return "must be a plain name (letters, digits, '-', '_', '.'), inside the sessions folder (got \"" + id + "\")";
+  if (id[0] == '.') return "must not start with '.' (got \"" + id + "\")";
   return "";
 }
 
