@@ -15,7 +15,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(CIB_WERROR "Treat warnings as errors (CI)" OFF)
-option(CIB_SANITIZE "Build the firmware core and framing tests with ASan and UBSan" OFF)
+option(CIB_SANITIZE "Build everything with ASan and UBSan (preset asan)" OFF)
+option(CIB_TSAN "Build everything with ThreadSanitizer (preset tsan)" OFF)
 option(CIB_FUZZ "Build the libFuzzer harnesses (needs CC=clang)" OFF)
 # Parts of the tree, so a part can be configured alone while another is being worked on.
 option(CIB_WITH_FIRMWARE "Firmware core, the emulator and their tests" ON)
@@ -30,21 +31,26 @@ if(CIB_WERROR)
   add_compile_options(-Werror)
 endif()
 
-# Sanitizer flags for the targets that opt in (firmware core, framing library and their tests).
+# Sanitizers: every target of the build (the host's parsers, the adjustment, the measurement, the
+# threaded link, bus and daemon, the firmware core and the framing library) and every program that
+# links them.
 set(CIB_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-# Every program that links a sanitized (or fuzz-instrumented) library needs the runtimes at link
-# time, also those that do not opt in themselves (benchmarks built beside the tests).
+if(CIB_SANITIZE AND CIB_TSAN)
+  message(FATAL_ERROR "CIB_SANITIZE (ASan) and CIB_TSAN cannot be combined: use the presets asan and tsan")
+endif()
 if(CIB_SANITIZE)
+  add_compile_options(${CIB_SANITIZER_FLAGS})
   add_link_options(${CIB_SANITIZER_FLAGS})
+endif()
+if(CIB_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 if(CIB_FUZZ)
   add_link_options(-fsanitize=fuzzer-no-link)
 endif()
+# Coverage instrumentation for the libraries the fuzz harnesses reach.
 function(cib_sanitize target)
-  if(CIB_SANITIZE)
-    target_compile_options(${target} PRIVATE ${CIB_SANITIZER_FLAGS})
-    target_link_options(${target} PRIVATE ${CIB_SANITIZER_FLAGS})
-  endif()
   if(CIB_FUZZ)
     # Coverage instrumentation, so that the fuzzer sees the code of these libraries.
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)

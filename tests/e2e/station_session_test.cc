@@ -294,6 +294,13 @@ TEST_F(StationSession, CtrlCAbortsTheSessionResumably) {
   std::stringstream events;
   events << ev.rdbuf();
   EXPECT_NE(events.str().find("\"aborted\""), std::string::npos) << events.str();
+  // The report counts what is on disk (it said "frames stored: 0" with the frames there).
+  std::ifstream rep(root_ / "sessions" / "s" / "report.txt");
+  std::stringstream report;
+  report << rep.rdbuf();
+  EXPECT_NE(report.str().find("frames stored:             " + std::to_string(before) + "\n"), std::string::npos)
+      << report.str();
+  EXPECT_NE(report.str().find("stops with a stored frame: "), std::string::npos) << report.str();
 
   RunOptions o = Options();
   o.resume_dir = (root_ / "sessions" / "s").string();
@@ -301,6 +308,30 @@ TEST_F(StationSession, CtrlCAbortsTheSessionResumably) {
   ASSERT_EQ(r.exit_code, 0) << r.message;
   CheckFrames(r.session_dir);
   EXPECT_LE(CountLines(frames), 60 + 1);  // at most the frame in flight at the abort twice
+}
+
+// A port that is not there is named at once (no 20 s wait for a firmware) and leaves no session
+// folder; a session id that would leave the sessions folder is refused before anything is made.
+TEST_F(StationSession, AMissingPortOrAnEscapingSessionIdIsRefusedBeforeAFolderIsMade) {
+  RunOptions o;
+  o.output = (root_ / "sessions").string();
+  o.port = "/dev/ttyNOPE";
+  o.session_id = "p";
+  o.bus = false;
+  o.progress = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  RunResult r = RunSession(o);
+  EXPECT_EQ(r.exit_code, 2) << r.message;
+  EXPECT_NE(r.message.find("/dev/ttyNOPE"), std::string::npos) << r.message;
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  EXPECT_FALSE(fs::exists(root_ / "sessions" / "p"));
+  o = Options();
+  o.session_id = "../../escape";
+  r = RunSession(o);
+  EXPECT_EQ(r.exit_code, 2) << r.message;
+  EXPECT_NE(r.message.find("--session"), std::string::npos) << r.message;
+  EXPECT_FALSE(fs::exists(root_.parent_path() / "escape"));
+  EXPECT_FALSE(fs::exists(root_ / "escape"));
 }
 
 // The same session against the firmware's Cortex-M image (mps2-an385) under QEMU, in real time, on

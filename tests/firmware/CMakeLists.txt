@@ -17,7 +17,7 @@ set(mps2_elf "")
 if(CIB_ARM_IMAGE_DIR)
   # CI builds the images first (preset arm) and passes their folder.
   set(mps2_elf ${CIB_ARM_IMAGE_DIR}/firmware/ports/mps2-an385/cibfw-mps2.elf)
-elseif(CIB_SANITIZE)
+elseif(CIB_SANITIZE OR CIB_TSAN)
   # The sanitizer build checks the host code; the QEMU scenarios run in the normal build.
 elseif(CIB_QEMU_ARM AND CIB_ARM_GCC)
   include(ExternalProject)

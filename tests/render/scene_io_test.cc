@@ -6,6 +6,7 @@
 #include "render/coded_marker.h"
 #include "render/default_scene.h"
 #include "render/scene_io.h"
+#include "render/session_writer.h"
 
 namespace cib::render {
 namespace {
@@ -46,6 +47,71 @@ TEST(SceneIo, ErrorsNameTheField) {
   } catch (const SceneError& e) {
     EXPECT_NE(std::string(e.what()).find("blocks[0].id"), std::string::npos) << e.what();
   }
+}
+
+std::string Refusal(const nlohmann::json& doc) {
+  try {
+    SceneFromJson(doc);
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+// What cannot be rendered (or would be a wrong truth) is refused with its field and value.
+TEST(SceneIo, ImpossibleValuesAreRefusedWithFieldAndValue) {
+  const nlohmann::json base = SceneToJson(DefaultScene());
+  nlohmann::json d = base;
+  d["imaging"] = 3;
+  EXPECT_EQ(Refusal(d), "imaging: must be an object (got 3)");
+  d = base;
+  d["imaging"]["exposure_sigma"] = -0.1;
+  EXPECT_EQ(Refusal(d), "imaging.exposure_sigma: must be in 0 .. 0.5 (got -0.1)");
+  d = base;
+  d["distances"][0]["d"] = -1;
+  EXPECT_EQ(Refusal(d), "distances[0].d: must be > 0 (got -1)");
+  d = base;
+  d["targets"][2]["center"] = 3;  // a number where a list belongs
+  EXPECT_EQ(Refusal(d), "targets[2].center: must be an array of 3 numbers (got 3)");
+  d = base;
+  d["poles"] = 3;
+  EXPECT_EQ(Refusal(d), "poles: must be an array (got 3)");
+  d = base;
+  d["blocks"][1]["radius"] = 0;
+  EXPECT_EQ(Refusal(d), "blocks[1].radius: must be > 0 and <= 100 (got 0)");
+  d = base;
+  d["blocks"][0]["stops"] = 1.5;
+  EXPECT_EQ(Refusal(d), "blocks[0].stops: must be a whole number in 1 .. 1000 (got 1.5)");
+}
+
+// A render that would run for hours is refused before any work, with the number that is too large.
+TEST(SceneIo, ARenderOverTheBudgetIsRefusedWithItsNumber) {
+  Scene s = DefaultScene();
+  SessionOptions o;
+  EXPECT_NO_THROW(CheckSessionOptions(s, o));
+  EXPECT_LT(EstimateRenderSeconds(SessionWork(s, o)), 60.0);
+  s.imaging.blur_px = 1e4;
+  try {
+    CheckSessionOptions(s, o);
+    FAIL() << "accepted a 10000 px blur";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("imaging.blur_px: 10000 px is wider than the frame", 0), 0u) << e.what();
+  }
+  s.imaging.blur_px = 900;  // narrower than the frame, but hours of work
+  try {
+    CheckSessionOptions(s, o);
+    FAIL() << "accepted a 900 px blur";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("imaging.blur_px: 900 px is too large: rendering would take about", 0), 0u)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("at most "), std::string::npos) << e.what();
+  }
+  s = DefaultScene();
+  o.blur_px = std::nan("");
+  EXPECT_THROW(CheckSessionOptions(s, o), SceneError);
+  o.blur_px.reset();
+  o.noise_grey = -1;
+  EXPECT_THROW(CheckSessionOptions(s, o), SceneError);
 }
 
 TEST(SceneIo, WithoutBlockPlanTheThesisTwoByThirty) {

@@ -135,5 +135,37 @@ TEST_F(SessionStoreTest, ProjectAndResultsAreReplacedWhole) {
   EXPECT_EQ(nlohmann::json::parse(line)["kind"], "flagged");
 }
 
+// A session id is one name inside the sessions folder: `--session ../../escape` made a folder outside.
+TEST_F(SessionStoreTest, SessionIdsCannotLeaveTheSessionsFolder) {
+  for (const std::string& id : std::vector<std::string>{"../../escape", "a/b", "..", ".", ".hidden", "", "x y", std::string(101, 'x')}) {
+    EXPECT_NE(SessionIdProblem(id), "") << id;
+    EXPECT_THROW(SessionStore::Create(root_.string(), id, Plan(), ""), SessionError) << id;
+  }
+  EXPECT_FALSE(fs::exists(root_.parent_path() / "escape"));
+  for (const std::string id : {"20261218-101500", "site_A.2", "x"}) EXPECT_EQ(SessionIdProblem(id), "") << id;
+}
+
+// The report's counts come from the folder: frames whose file exists, stops among them, events by kind.
+TEST_F(SessionStoreTest, CountSessionCountsWhatIsOnDisk) {
+  SessionStore s = SessionStore::Create(root_.string(), "s7", Plan(), "");
+  s.StoreFrame(Frame(0, 0), {1, 2, 3}, "png");
+  s.StoreFrame(Frame(0, 1), {1, 2, 3}, "png");
+  FrameRecord again = Frame(0, 1);
+  again.attempt = 1;
+  s.StoreFrame(again, {1, 2, 3}, "png");
+  s.StoreFrame(Frame(1, 2), {1, 2, 3}, "png");
+  fs::remove(fs::path(s.dir()) / "frames" / "II-2.png");  // a record whose frame is gone does not count
+  s.RecordEvent("reshoot", {{"block", 0}, {"stop", 1}});
+  s.RecordEvent("reshoot", {{"block", 0}, {"stop", 2}});
+  s.RecordEvent("orphan_frame", {{"file", "frames/orphan-3.png"}});
+  const SessionCounts c = CountSession(s.dir());
+  EXPECT_EQ(c.frames, 3);
+  EXPECT_EQ(c.stops_with_frame, 2);
+  EXPECT_EQ(c.stops_planned, 6);
+  EXPECT_EQ(c.Events("reshoot"), 2);
+  EXPECT_EQ(c.Events("orphan_frame"), 1);
+  EXPECT_EQ(c.Events("flagged"), 0);
+}
+
 }  // namespace
 }  // namespace cib::station

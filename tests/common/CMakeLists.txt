@@ -1,0 +1,3 @@
+add_executable(json_fields_test json_fields_test.cc)
+target_link_libraries(json_fields_test PRIVATE cib_common GTest::gtest_main)
+gtest_discover_tests(json_fields_test)
