@@ -31,3 +31,6 @@ if(CIB_WITH_STATION)
   cib_add_test_part(daemon)
   cib_add_test_part(e2e)
 endif()
+if(CIB_FUZZ AND CIB_WITH_STATION AND CIB_WITH_MEASURE)
+  cib_add_test_part(fuzz)  # the documents' libFuzzer harness
+endif()
