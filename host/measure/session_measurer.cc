@@ -319,7 +319,7 @@ json SessionMeasurer::Project() const {
     if (obs.size() < 2) {
       why = "seen once";
     } else if (!Triangulate(rays, x.data(), opt_.min_intersection_deg)) {
-      why = "rays meet at less than " + std::to_string(opt_.min_intersection_deg) + " deg";
+      why = "rays meet at less than " + json_fields::Describe(opt_.min_intersection_deg) + " deg";
     } else {
       for (size_t k = 0; k < obs.size() && why.empty(); ++k) {
         double u, v;

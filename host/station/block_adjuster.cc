@@ -56,6 +56,23 @@ json Restrict(const json& project, const std::vector<std::string>& block_ids, do
   return out;
 }
 
+// Why a block adjusted alone has few points, in words: its camera moves along its own lines of sight
+// (the bar turns it tangentially and it looks tangentially), so the rays of a target farther than a
+// few metres meet at a fraction of a degree, and the measurement left those targets out (its
+// points_left_out); the other block sees them from across the station.
+std::string WeakIntersections(const json& project, const std::vector<std::string>& block_ids) {
+  if (block_ids.size() != 1 || !project.contains("measurement")) return "";
+  int weak = 0;
+  for (const json& p : project["measurement"].value("points_left_out", json::array()))
+    weak += p.value("why", "").rfind("rays meet at less than", 0) == 0;
+  if (weak == 0) return "";
+  std::ostringstream m;
+  m << "; block " << block_ids[0] << " alone cannot fix the scene: its camera moves along its own lines of sight, so "
+    << "the rays of " << weak << " farther targets meet at less than 1 deg and wait for the other block, which sees "
+    << "them from across the station";
+  return m.str();
+}
+
 }  // namespace
 
 BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& block_ids, const json* warm_start,
@@ -110,7 +127,7 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
   m << s.blocks << ": " << (s.converged ? "converged" : "NOT converged") << " in " << s.iterations << " iterations, sigma0 "
     << s.sigma0 << ", " << s.n_points << " points, " << s.n_observations << " observations, " << s.n_rejected
     << " rejected, mean point sigma " << s.mean_point_sigma_m * 1000.0 << " mm"
-    << (scale_from_radius ? " (scale from the radius prior: no distance seen)" : "");
+    << (scale_from_radius ? " (scale from the radius prior: no distance seen)" : "") << WeakIntersections(project, block_ids);
   s.message = m.str();
   if (progress) progress(kSteps, kSteps, "done");
   return s;
