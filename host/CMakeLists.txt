@@ -6,6 +6,7 @@ function(cib_add_part dir)
   endif()
 endfunction()
 
+cib_add_part(plot)          # report figures (PLplot): PNG, SVG, PDF
 if(CIB_WITH_ADJUST OR CIB_WITH_MEASURE OR CIB_WITH_STATION)
   cib_add_part(adjust/refraction)  # ray models through a water surface (flat, wave, flat port)
   cib_add_part(adjust)      # circular/free blocks, Ceres solver, statistics, project I/O

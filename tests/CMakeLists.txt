@@ -7,6 +7,7 @@ function(cib_add_test_part dir)
 endfunction()
 
 cib_add_test_part(proto)
+cib_add_test_part(plot)
 if(CIB_WITH_FIRMWARE)
   cib_add_test_part(firmware)
 endif()

@@ -15,6 +15,8 @@ DEBIAN_PACKAGES=(
   libserialport-dev libgpiod-dev
   # the protocol and the bus (lcm.pc needs glib's pkg-config file)
   liblcm-dev liblcm-bin libglib2.0-dev
+  # report plots: PLplot with its cairo devices (PNG, PDF; SVG is PLplot's own)
+  libplplot-dev plplot-driver-cairo
   # command line, configuration, JSON, logging
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libspdlog-dev
   # tests: unit tests, the libFuzzer harness with sanitizers

@@ -1,9 +1,8 @@
 # cib_adjust: the adjustment engine (project I/O, circular and free blocks, Ceres solve, statistics,
-# simulation of thesis Chapter 4, report plots).
+# simulation of thesis Chapter 4, report and its plots through cib_plot).
 find_package(Ceres REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
 
 add_library(cib_adjust STATIC
   project_io.cc
@@ -20,17 +19,13 @@ add_library(cib_adjust STATIC
   simulate_heikkinen.cc
   simulate_housing.cc
   report.cc
+  report_plots.cc
 )
 target_include_directories(cib_adjust PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cib_adjust PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(cib_adjust PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json cib_plot)
 # Ray models through a water surface (points with "medium": "water" and an `interface`);
 # host/CMakeLists.txt adds adjust/refraction before adjust.
 target_link_libraries(cib_adjust PUBLIC cib_refraction)
-if(OpenCV_FOUND)  # report plots (PNG); without OpenCV the report is text only
-  target_compile_definitions(cib_adjust PRIVATE CIB_HAVE_OPENCV)
-  target_include_directories(cib_adjust PRIVATE ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(cib_adjust PRIVATE ${OpenCV_LIBS})
-endif()
 
 # Speed benchmark (tools/bench/adjust, docs/benchmarks.md).
 if(EXISTS ${PROJECT_SOURCE_DIR}/tools/bench/adjust/CMakeLists.txt)

@@ -1,7 +1,6 @@
 #include "calibrate/calibration_report.h"
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
+#include "calibrate/plumb/plumb_report.h"  // DistortionFigure
 
 #include <algorithm>
 #include <cmath>
@@ -14,77 +13,38 @@ namespace cib::calibrate {
 
 namespace {
 
-void Text(cv::Mat& img, const std::string& s, cv::Point at, double scale = 0.45) {
-  cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-}
-
-void PlotResiduals(const CalibrationRun& run, const std::string& path) {
+// Every image point's reprojection residual over the frame (all views in one panel, magnified).
+plot::Figure ResidualFigure(const CalibrationRun& run) {
   const auto& cam = run.solution.camera;
-  const double scale = 900.0 / std::max(cam.width, cam.height);
-  const int w = static_cast<int>(cam.width * scale), h = static_cast<int>(cam.height * scale);
-  cv::Mat img(h + 60, w + 20, CV_8UC3, cv::Scalar(255, 255, 255));
-  const cv::Point o(10, 40);
-  cv::rectangle(img, o, o + cv::Point(w, h), cv::Scalar(120, 120, 120), 1);
   double rmax = 1e-9;
   for (const auto& res : run.residuals)
     for (const auto& r : res) rmax = std::max(rmax, std::hypot(r.x, r.y));
-  const double gain = 30.0 / rmax;  // the largest residual is drawn 30 px long
-  for (size_t v = 0; v < run.views.size(); ++v)
-    for (size_t i = 0; i < run.views[v].uv.size(); ++i) {
-      const cv::Point2d& uv = run.views[v].uv[i];
-      const cv::Point a = o + cv::Point(static_cast<int>(uv.x * scale), static_cast<int>(uv.y * scale));
-      const cv::Point2d& r = run.residuals[v][i];
-      cv::circle(img, a, 1, cv::Scalar(0, 0, 0), -1);
-      cv::line(img, a, a + cv::Point(static_cast<int>(r.x * gain), static_cast<int>(r.y * gain)), cv::Scalar(200, 60, 0), 1,
-               cv::LINE_AA);
-    }
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "reprojection residuals (%s, %d points, RMS %.4f px; longest %.3f px drawn 30 px)",
+  const double gain = 0.04 * cam.width / rmax;  // the largest residual is drawn 4 % of the width long
+  char title[200];
+  std::snprintf(title, sizeof title,
+                "reprojection residuals (%s, %d points, RMS %.4f px; the longest, %.3f px, drawn 4 %% of the width)",
                 run.kind.c_str(), run.observations, run.rms_px, rmax);
-  Text(img, buf, {10, 25});
-  cv::imwrite(path, img);
+  const double aspect = static_cast<double>(cam.height) / std::max(1, cam.width);
+  plot::Figure f(title, 1000, static_cast<int>(std::clamp(1000 * aspect + 90, 300.0, 4000.0)));
+  plot::Axes& a = f.Add("", "u (px)", "v (px)");
+  a.y_down = a.equal_aspect = true;
+  a.x_range = plot::Range{0, static_cast<double>(std::max(1, cam.width))};
+  a.y_range = plot::Range{0, static_cast<double>(std::max(1, cam.height))};
+  plot::Series& v = a.Vectors("", {}, {}, {}, {});
+  for (size_t k = 0; k < run.views.size() && k < run.residuals.size(); ++k)
+    for (size_t i = 0; i < run.views[k].uv.size() && i < run.residuals[k].size(); ++i) {
+      v.x.push_back(run.views[k].uv[i].x), v.y.push_back(run.views[k].uv[i].y);
+      v.dx.push_back(run.residuals[k][i].x * gain), v.dy.push_back(run.residuals[k][i].y * gain);
+    }
+  return f;
 }
 
-void PlotDistortion(const CalibrationRun& run, const std::string& path) {
+plot::Figure CameraDistortionFigure(const CalibrationRun& run) {
   const auto& c = run.solution.camera;
   const double rmax = std::hypot(std::max(c.cx, c.width - 1 - c.cx), std::max(c.cy, c.height - 1 - c.cy));
-  const int n = 200;
-  std::vector<double> r(n + 1), dr(n + 1), dp(n + 1);
-  double ymin = 0, ymax = 0;
-  for (int k = 0; k <= n; ++k) {
-    r[k] = rmax * k / n;
-    const double r2 = r[k] * r[k];
-    dr[k] = r[k] * (c.k1 * r2 + c.k2 * r2 * r2 + c.k3 * r2 * r2 * r2);
-    dp[k] = std::hypot(c.p1, c.p2) * r2;
-    ymin = std::min({ymin, dr[k], dp[k]});
-    ymax = std::max({ymax, dr[k], dp[k]});
-  }
-  if (ymax - ymin < 1e-6) ymax = ymin + 1;
-  const int w = 800, h = 500, left = 70, right = 20, top = 40, bottom = 50;
-  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
-  auto px = [&](double x, double y) {
-    return cv::Point(left + static_cast<int>((w - left - right) * x / rmax),
-                     h - bottom - static_cast<int>((h - top - bottom) * (y - ymin) / (ymax - ymin)));
-  };
-  cv::rectangle(img, {left, top}, {w - right, h - bottom}, cv::Scalar(0, 0, 0), 1);
-  cv::line(img, px(0, 0), px(rmax, 0), cv::Scalar(160, 160, 160), 1);
-  for (int k = 1; k <= n; ++k) {
-    cv::line(img, px(r[k - 1], dr[k - 1]), px(r[k], dr[k]), cv::Scalar(0, 0, 220), 2, cv::LINE_AA);
-    cv::line(img, px(r[k - 1], dp[k - 1]), px(r[k], dp[k]), cv::Scalar(200, 100, 0), 2, cv::LINE_AA);
-  }
-  char buf[128];
-  for (int k = 0; k <= 4; ++k) {
-    std::snprintf(buf, sizeof buf, "%.0f", rmax * k / 4);
-    Text(img, buf, px(rmax * k / 4, ymin) + cv::Point(-10, 18), 0.4);
-    const double y = ymin + (ymax - ymin) * k / 4;
-    std::snprintf(buf, sizeof buf, "%.2f", y);
-    Text(img, buf, px(0, y) + cv::Point(-60, 4), 0.4);
-  }
-  Text(img, "correction of the observation (px) against the radius r (px); red: radial r(k1 r^2+k2 r^4+k3 r^6), "
-            "blue: decentring |p| r^2",
-       {10, 25}, 0.4);
-  Text(img, "r (px)", {w / 2, h - 12});
-  cv::imwrite(path, img);
+  const CameraSolution& s = run.solution;
+  return plumb::DistortionFigure("distortion against the radius, to the frame corner (" + run.kind + ")",
+                                 plumb::MakeDistortionCurve(c, rmax, s.estimated, s.sigma, s.correlation));
 }
 
 }  // namespace
@@ -145,7 +105,7 @@ std::string CalibrationReportText(const CalibrationRun& run) {
   return o.str();
 }
 
-std::vector<std::string> WriteCalibrationReport(const CalibrationRun& run, const std::string& dir) {
+std::vector<std::string> WriteCalibrationReport(const CalibrationRun& run, const std::string& dir, unsigned plot_formats) {
   namespace fs = std::filesystem;
   fs::create_directories(dir);
   std::vector<std::string> files;
@@ -155,12 +115,11 @@ std::vector<std::string> WriteCalibrationReport(const CalibrationRun& run, const
   const std::string txt = (fs::path(dir) / "report.txt").string();
   std::ofstream(txt) << CalibrationReportText(run);
   files.push_back(txt);
-  const std::string res = (fs::path(dir) / "residuals.png").string();
-  PlotResiduals(run, res);
-  files.push_back(res);
-  const std::string dis = (fs::path(dir) / "distortion.png").string();
-  PlotDistortion(run, dis);
-  files.push_back(dis);
+  for (const std::string& w : plot::Write(ResidualFigure(run), (fs::path(dir) / "residuals").string(), plot_formats))
+    files.push_back(w);
+  for (const std::string& w :
+       plot::Write(CameraDistortionFigure(run), (fs::path(dir) / "distortion").string(), plot_formats))
+    files.push_back(w);
   return files;
 }
 

@@ -666,7 +666,8 @@ void Acquisition::AdjustCompleted(int block) {
     AdjustProgress progress;
     if (cb_.on_adjust_progress)
       progress = [&](int step, int steps, const std::string& what) { cb_.on_adjust_progress(label, step, steps, what); };
-    BlockSolution s = AdjustBlocks(project, ids, warm, config_.drive.ResolutionDeg(), progress);
+    BlockSolution s =
+        AdjustBlocks(project, ids, warm, config_.drive.ResolutionDeg(), progress, store_.dir() + "/plots/" + label);
     store_.WriteResult(s.blocks, s.result);
     s.latency_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - block_end_).count();
     if (cb_.on_solution) cb_.on_solution(s);

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "adjust/adjustment.h"
+#include "adjust/report.h"
 
 namespace cib::station {
 using nlohmann::json;
@@ -59,10 +60,10 @@ json Restrict(const json& project, const std::vector<std::string>& block_ids, do
 }  // namespace
 
 BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& block_ids, const json* warm_start,
-                           double alpha_prior_deg, const AdjustProgress& progress) {
+                           double alpha_prior_deg, const AdjustProgress& progress, const std::string& report_dir) {
   using namespace cib::adjust;
   const auto t0 = std::chrono::steady_clock::now();
-  constexpr int kSteps = 4;
+  const int kSteps = report_dir.empty() ? 4 : 5;
   auto step = [&](int k, const char* what) {
     if (progress) progress(k, kSteps, what);
   };
@@ -111,6 +112,17 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
     << s.sigma0 << ", " << s.n_points << " points, " << s.n_observations << " observations, " << s.n_rejected
     << " rejected, mean point sigma " << s.mean_point_sigma_m * 1000.0 << " mm"
     << (scale_from_radius ? " (scale from the radius prior: no distance seen)" : "");
+  if (!report_dir.empty()) {
+    step(4, "report and plots");
+    const auto t_report = std::chrono::steady_clock::now();
+    try {
+      s.report_files = WriteReport(adj, rep, report_dir);
+    } catch (const std::exception& e) {
+      s.report_error = e.what();
+      m << "; plots not written: " << e.what();
+    }
+    s.report_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_report).count();
+  }
   s.message = m.str();
   if (progress) progress(kSteps, kSteps, "done");
   return s;

@@ -22,6 +22,9 @@ struct BlockSolution {
   double mean_point_sigma_m = 0.0;  // mean of sqrt(sx^2 + sy^2 + sz^2)
   double seconds = 0.0;             // solve and statistics (wall time)
   double latency_s = 0.0;           // from the block's last frame to this solution, written and published (s)
+  std::vector<std::string> report_files;  // summary and plots written (AdjustBlocks' report_dir)
+  std::string report_error;         // why the plots could not be drawn ("" = they were)
+  double report_seconds = 0.0;      // writing them (wall time)
   std::string message;              // one line: "I+II: converged, sigma0 0.231, 1644 obs, 3 rejected"
 };
 
@@ -32,11 +35,13 @@ struct BlockSolution {
 // resolution. Data snooping rejects gross errors. Throws adjust::InputError for a project the engine
 // refuses (e.g. no scale), with the engine's one-line message.
 // progress, if given, is told of each step as it starts: (step 0 .. steps-1, steps, what), and
-// (steps, steps, "done") at the end.
+// (steps, steps, "done") at the end. report_dir, if not empty, gets the adjustment's report
+// (adjust/report.h: summary.txt and the plots, PNG and SVG); a plot that cannot be drawn is
+// reported in report_error, not thrown: the solution stands.
 using AdjustProgress = std::function<void(int step, int steps, const std::string& what)>;
 BlockSolution AdjustBlocks(const nlohmann::json& project, const std::vector<std::string>& block_ids,
                            const nlohmann::json* warm_start, double alpha_prior_deg,
-                           const AdjustProgress& progress = nullptr);
+                           const AdjustProgress& progress = nullptr, const std::string& report_dir = "");
 
 }  // namespace cib::station
 

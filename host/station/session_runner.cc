@@ -79,9 +79,12 @@ void WriteReport(const std::string& path, const std::string& session_dir, const 
     << link_stats.retransmits << "; event gaps " << link_stats.gaps << ", resend requests " << link_stats.resend_requests
     << "\n\n"
     << "adjustments\n";
-  for (const BlockSolution& b : s.solutions)
+  for (const BlockSolution& b : s.solutions) {
     r << "  " << b.message << " (solve " << b.seconds << " s, " << b.latency_s
-      << " s after the block's last frame) -> results/" << b.blocks << ".json\n";
+      << " s after the block's last frame) -> results/" << b.blocks << ".json";
+    if (!b.report_files.empty()) r << ", plots/" << b.blocks << "/ (summary and plots, PNG and SVG)";
+    r << "\n";
+  }
   if (s.solutions.empty()) r << "  none\n";
   WriteFileAtomic(path, r.str());
 }

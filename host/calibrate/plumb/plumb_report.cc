@@ -1,9 +1,6 @@
 // Report of a plumb-line calibration: see plumb_report.h.
 #include "calibrate/plumb/plumb_report.h"
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -20,7 +17,7 @@ std::string Fmt(const char* f, double v) {
   return buf;
 }
 
-// d(radial distortion)/d(k_i) at r: r^3, r^5, r^7; 0 for the decentring terms.
+// d(radial distortion)/d(k_i) at r: r^3, r^5, r^7; 0 for the other parameters.
 double RadialPartial(const std::string& name, double r) {
   if (name == "k1") return std::pow(r, 3);
   if (name == "k2") return std::pow(r, 5);
@@ -28,15 +25,74 @@ double RadialPartial(const std::string& name, double r) {
   return 0.0;
 }
 
+// d(|p| r^2)/d(p_i) at r: p_i / |p| r^2; 0 for the other parameters (and at p = 0).
+double DecentringPartial(const std::string& name, double p1, double p2, double r) {
+  const double p = std::hypot(p1, p2);
+  if (p == 0) return 0.0;
+  if (name == "p1") return p1 / p * r * r;
+  if (name == "p2") return p2 / p * r * r;
+  return 0.0;
+}
+
+// Sigma of a function of the estimated parameters from its partials (first-order propagation).
+template <typename Partial>
+double Propagated(const std::vector<std::string>& names, const Eigen::VectorXd& sigma, const Eigen::MatrixXd& rho,
+                  Partial partial) {
+  double var = 0.0;
+  for (size_t a = 0; a < names.size(); ++a)
+    for (size_t b = 0; b < names.size(); ++b)
+      var += partial(names[a]) * partial(names[b]) * sigma(a) * sigma(b) * rho(a, b);
+  return std::sqrt(std::max(0.0, var));
+}
+
+Eigen::VectorXd SigmaVector(const PlumbSolution& s) {
+  Eigen::VectorXd v(s.estimated.size());
+  for (size_t a = 0; a < s.estimated.size(); ++a) v(a) = s.sigma.at(s.estimated[a]);
+  return v;
+}
+
 }  // namespace
 
 double RadialDistortionSigmaPx(const PlumbSolution& s, double r) {
-  double var = 0.0;
-  for (size_t a = 0; a < s.estimated.size(); ++a)
-    for (size_t b = 0; b < s.estimated.size(); ++b)
-      var += RadialPartial(s.estimated[a], r) * RadialPartial(s.estimated[b], r) * s.sigma.at(s.estimated[a]) *
-             s.sigma.at(s.estimated[b]) * s.correlation(a, b);
-  return std::sqrt(std::max(0.0, var));
+  return Propagated(s.estimated, SigmaVector(s), s.correlation, [r](const std::string& n) { return RadialPartial(n, r); });
+}
+
+DistortionCurve MakeDistortionCurve(const adjust::CameraIntrinsics& c, double r_max_px,
+                                    const std::vector<std::string>& estimated, const Eigen::VectorXd& sigma,
+                                    const Eigen::MatrixXd& correlation) {
+  DistortionCurve d;
+  constexpr int kSteps = 100;
+  for (int i = 0; i <= kSteps; ++i) {
+    const double r = r_max_px * i / kSteps;
+    d.r_px.push_back(r);
+    d.radial_px.push_back(RadialDistortionPx(c, r));
+    d.radial_sigma_px.push_back(
+        Propagated(estimated, sigma, correlation, [r](const std::string& n) { return RadialPartial(n, r); }));
+    d.decentring_px.push_back(std::hypot(c.p1, c.p2) * r * r);
+    d.decentring_sigma_px.push_back(Propagated(estimated, sigma, correlation, [&](const std::string& n) {
+      return DecentringPartial(n, c.p1, c.p2, r);
+    }));
+  }
+  return d;
+}
+
+plot::Figure DistortionFigure(const std::string& title, const DistortionCurve& d) {
+  plot::Figure f(title);
+  plot::Axes& a = f.Add("", "radius r from the principal point (px)", "correction of the image point (px)");
+  auto band = [&](const std::vector<double>& y, const std::vector<double>& s) {
+    std::vector<double> lo, hi;
+    for (size_t i = 0; i < y.size(); ++i) lo.push_back(y[i] - 3 * s[i]), hi.push_back(y[i] + 3 * s[i]);
+    return std::make_pair(lo, hi);
+  };
+  const auto [rlo, rhi] = band(d.radial_px, d.radial_sigma_px);
+  const auto [dlo, dhi] = band(d.decentring_px, d.decentring_sigma_px);
+  a.Band("radial ± 3σ", d.r_px, rlo, rhi).colour = plot::PaletteColour(0);
+  a.Band("decentring ± 3σ", d.r_px, dlo, dhi).colour = plot::PaletteColour(1);
+  a.Line("radial r (k1 r² + k2 r⁴ + k3 r⁶)", d.r_px, d.radial_px).colour = plot::PaletteColour(0);
+  a.series.back().width = 2.5;
+  a.Line("decentring |p| r²", d.r_px, d.decentring_px).colour = plot::PaletteColour(1);
+  a.series.back().width = 2.5;
+  return f;
 }
 
 std::string PlumbReportText(const PlumbSolution& s) {
@@ -86,100 +142,64 @@ std::string PlumbReportText(const PlumbSolution& s) {
 
 namespace {
 
-void PlotDistortion(const PlumbSolution& s, const std::string& path) {
-  const int w = 720, h = 480, left = 80, right = 20, top = 40, bottom = 50;
-  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
-  const int n = 100;
-  std::vector<double> r(n + 1), dr(n + 1), sd(n + 1), dec(n + 1);
-  double lo = 0, hi = 0;
-  for (int i = 0; i <= n; ++i) {
-    r[i] = s.r0_px * i / n;
-    dr[i] = RadialDistortionPx(s.camera, r[i]);
-    sd[i] = RadialDistortionSigmaPx(s, r[i]);
-    dec[i] = std::hypot(s.camera.p1, s.camera.p2) * r[i] * r[i];
-    lo = std::min({lo, dr[i] - 3 * sd[i], -dec[i]});
-    hi = std::max({hi, dr[i] + 3 * sd[i], dec[i]});
-  }
-  if (hi - lo < 1e-6) hi = lo + 1;
-  auto px = [&](double x, double y) {
-    return cv::Point(left + static_cast<int>((w - left - right) * x / s.r0_px),
-                     top + static_cast<int>((h - top - bottom) * (hi - y) / (hi - lo)));
-  };
-  cv::rectangle(img, {left, top}, {w - right, h - bottom}, cv::Scalar(0, 0, 0), 1);
-  cv::line(img, px(0, 0), px(s.r0_px, 0), cv::Scalar(160, 160, 160), 1);
-  for (int i = 0; i < n; ++i) {
-    // +-3 sigma band, the curve, the decentring size
-    cv::line(img, px(r[i], dr[i] + 3 * sd[i]), px(r[i + 1], dr[i + 1] + 3 * sd[i + 1]), cv::Scalar(220, 170, 120), 1);
-    cv::line(img, px(r[i], dr[i] - 3 * sd[i]), px(r[i + 1], dr[i + 1] - 3 * sd[i + 1]), cv::Scalar(220, 170, 120), 1);
-    cv::line(img, px(r[i], dr[i]), px(r[i + 1], dr[i + 1]), cv::Scalar(200, 60, 0), 2, cv::LINE_AA);
-    cv::line(img, px(r[i], dec[i]), px(r[i + 1], dec[i + 1]), cv::Scalar(0, 0, 220), 1, cv::LINE_AA);
-  }
-  for (int k = 0; k <= 4; ++k) {
-    const double y = lo + (hi - lo) * k / 4;
-    cv::putText(img, Fmt("%.2f", y), px(0, y) + cv::Point(-70, 5), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0));
-    const double x = s.r0_px * k / 4;
-    cv::putText(img, Fmt("%.0f", x), px(x, lo) + cv::Point(-12, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(0, 0, 0));
-  }
-  cv::putText(img, "radial distortion (px, blue, +-3 sigma) and decentring size (red) against radius (px)",
-              {10, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::imwrite(path, img);
-}
-
-void PlotResiduals(const PlumbSolution& s, const std::vector<MeasuredLine>& lines, const std::string& path) {
+// The residuals of every line across its normal, one panel per image (largest drawn 4 % of the width).
+plot::Figure ResidualFigure(const PlumbSolution& s, const std::vector<MeasuredLine>& lines) {
   int images = 0;
   for (const auto& l : lines) images = std::max(images, l.image_index + 1);
-  const int cols = std::min(3, std::max(1, images)), rows = (images + cols - 1) / cols;
-  const double sc = 360.0 / std::max(s.camera.width, s.camera.height);
-  const int pw = static_cast<int>(s.camera.width * sc) + 20, ph = static_cast<int>(s.camera.height * sc) + 30;
-  cv::Mat img(rows * ph + 40, cols * pw, CV_8UC3, cv::Scalar(255, 255, 255));
   double max_res = 1e-9;
   for (const auto& l : s.lines)
     for (double v : l.residual_px) max_res = std::max(max_res, std::abs(v));
-  const double gain = 20.0 / (max_res * sc);  // the largest residual drawn 20 plot pixels long
-  std::vector<bool> titled(images, false);
+  const double gain = 0.04 * s.camera.width / max_res;
+  const int cols = std::min(3, std::max(1, images)), rows = (images + cols - 1) / cols;
+  const double aspect = static_cast<double>(s.camera.height) / std::max(1, s.camera.width);
+  plot::Figure f("plumb-line residuals across the lines (largest " + Fmt("%.2f", max_res) +
+                     " px, drawn as 4 % of the width; red: left out)",
+                 1200, std::clamp(static_cast<int>(80 + rows * (1200 / cols) * aspect * 1.2), 300, 9000));
+  f.columns = cols;
+  for (int i = 0; i < images; ++i) {
+    plot::Axes& a = f.Add("", "", "");
+    a.tick_labels = a.grid = false;
+    a.y_down = a.equal_aspect = true;
+    a.x_range = plot::Range{0, static_cast<double>(std::max(1, s.camera.width))};
+    a.y_range = plot::Range{0, static_cast<double>(std::max(1, s.camera.height))};
+    a.Vectors("", {}, {}, {}, {}).colour = plot::PaletteColour(0);
+    a.Vectors("", {}, {}, {}, {}).colour = plot::PaletteColour(1);
+  }
   for (size_t k = 0; k < lines.size(); ++k) {
     const MeasuredLine& ml = lines[k];
     const LineResult& lr = s.lines[k];
-    const int ox = (ml.image_index % cols) * pw + 10, oy = (ml.image_index / cols) * ph + 50;
-    if (!titled[ml.image_index]) {
-      cv::rectangle(img, {ox, oy}, {ox + pw - 20, oy + ph - 30}, cv::Scalar(160, 160, 160), 1);
-      cv::putText(img, ml.image, {ox + 3, oy - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0));
-      titled[ml.image_index] = true;
-    }
+    plot::Axes& a = f.panels[ml.image_index];
+    a.title = ml.image;
+    plot::Series& v = a.series[lr.left_out ? 1 : 0];
     const double ca = std::cos(lr.alpha_rad), sa = std::sin(lr.alpha_rad);
     for (size_t i = 0; i < ml.points.size(); ++i) {
-      const cv::Point a(ox + static_cast<int>(ml.points[i].u_px * sc), oy + static_cast<int>(ml.points[i].v_px * sc));
       // The residual is along the line normal (x right, y up: v down).
-      const double e = lr.residual_px[i] * gain * sc;
-      const cv::Point b = a + cv::Point(static_cast<int>(e * ca), static_cast<int>(-e * sa));
-      cv::line(img, a, b, lr.left_out ? cv::Scalar(0, 0, 220) : cv::Scalar(200, 60, 0), 1);
-      cv::circle(img, a, 0, cv::Scalar(0, 0, 0), -1);
+      const double e = lr.residual_px[i] * gain;
+      v.x.push_back(ml.points[i].u_px), v.y.push_back(ml.points[i].v_px);
+      v.dx.push_back(e * ca), v.dy.push_back(-e * sa);
     }
   }
-  cv::putText(img, "plumb-line residuals across the lines (largest " + Fmt("%.2f", max_res) + " px; red: left out)",
-              {5, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::imwrite(path, img);
+  return f;
 }
 
 }  // namespace
 
 std::vector<std::string> WritePlumbReport(const PlumbSolution& s, const std::vector<MeasuredLine>& lines,
-                                          const std::string& dir) {
+                                          const std::string& dir, unsigned plot_formats) {
   namespace fs = std::filesystem;
   fs::create_directories(dir);
   std::vector<std::string> files;
   const std::string text = (fs::path(dir) / "report.txt").string();
   std::ofstream(text) << PlumbReportText(s);
   files.push_back(text);
-  const std::string curve = (fs::path(dir) / "distortion.png").string();
-  PlotDistortion(s, curve);
-  files.push_back(curve);
-  if (lines.size() == s.lines.size()) {
-    const std::string res = (fs::path(dir) / "residuals.png").string();
-    PlotResiduals(s, lines, res);
-    files.push_back(res);
-  }
+  const DistortionCurve curve = MakeDistortionCurve(s.camera, s.r0_px, s.estimated, SigmaVector(s), s.correlation);
+  for (const std::string& w : plot::Write(DistortionFigure("plumb-line calibration: the distortion against the radius "
+                                                           "(to the half-diagonal)", curve),
+                                          (fs::path(dir) / "distortion").string(), plot_formats))
+    files.push_back(w);
+  if (lines.size() == s.lines.size() && !lines.empty())
+    for (const std::string& w : plot::Write(ResidualFigure(s, lines), (fs::path(dir) / "residuals").string(), plot_formats))
+      files.push_back(w);
   return files;
 }
 

@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "adjustment.h"
-#include "report.h"
+#include "report_plots.h"  // PlotLogLog
 
 using namespace cib::adjust;
 using nlohmann::json;
@@ -135,10 +135,15 @@ int Plot(const std::string& in_path, const std::string& out_path) {
     colmap.x.push_back(n);
     colmap.y.push_back(c["ba_s"].get<double>());
   }
-  return PlotLogLog({ours, ours_stats, colmap}, "adjustment time against image observations (one thread)",
-                    "image observations", "seconds", out_path)
-             ? 0
-             : 1;
+  try {
+    for (const std::string& f : PlotLogLog({ours, ours_stats, colmap}, "adjustment time against image observations (one thread)",
+                                           "image observations", "seconds", out_path))
+      std::cout << "wrote " << f << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "bench_adjust --plot: " << e.what() << "\n";
+    return 1;
+  }
 }
 
 int main(int argc, char** argv) {
