@@ -63,6 +63,23 @@ TEST(CibAdjust, ConvergedWritesResult) {
   EXPECT_EQ(j["blocks"][0]["correlation"]["names"].size(), 4u);
 }
 
+// `cib report` writes its summary and the plots in the formats asked for; an unknown format is
+// invalid input named in the message, before anything is adjusted or written.
+TEST(CibReport, WritesPlotsInTheFormatsAskedAndRefusesAnUnknownOne) {
+  const std::string d = Dir();
+  SaveProject(Small(), d + "/rep.json");
+  std::filesystem::remove_all(d + "/rep");
+  const CmdResult bad = Cib("report " + d + "/rep.json --out " + d + "/rep --format png,jpeg");
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("'jpeg'"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(d + "/rep"));
+  const CmdResult ok = Cib("report " + d + "/rep.json --out " + d + "/rep --format pdf,svg");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  for (const char* f : {"summary.txt", "point_sigma.pdf", "point_sigma.svg", "residuals.pdf", "plan.svg"})
+    EXPECT_TRUE(std::filesystem::exists(d + "/rep/" + f)) << f;
+  EXPECT_FALSE(std::filesystem::exists(d + "/rep/point_sigma.png")) << "png was not asked for";
+}
+
 TEST(CibAdjust, InvalidInputExit2NamesFieldNoResult) {
   const std::string d = Dir();
   nlohmann::json j = nlohmann::json::parse(ProjectToJson(Small()));

@@ -5,6 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -77,3 +81,24 @@ TEST(BlockAdjuster, ABlockWithNothingMeasuredSaysWhatIsMissing) {
 }
 
 }  // namespace
+
+// A session's solution comes with its report: summary.txt and the plots (PNG and SVG) of
+// adjust/report_plots.h in the folder given, and the files are listed; the progress has the step.
+TEST(BlockAdjuster, WritesTheSolutionsReportAndPlotsIntoTheFolderGiven) {
+  const json project = SimulatedProject(40);
+  const std::string dir = ::testing::TempDir() + "/cib-block-report-" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  std::vector<std::string> steps;
+  const cib::station::BlockSolution s = cib::station::AdjustBlocks(
+      project, {"I", "II"}, nullptr, 0.005, [&](int, int, const std::string& what) { steps.push_back(what); }, dir);
+  ASSERT_TRUE(s.converged) << s.message;
+  EXPECT_EQ(s.report_error, "");
+  for (const char* f : {"summary.txt", "residuals.png", "residuals.svg", "point_sigma.png", "point_sigma.svg",
+                        "plan.png", "plan.svg"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+    EXPECT_NE(std::find(s.report_files.begin(), s.report_files.end(), dir + "/" + f), s.report_files.end()) << f;
+  }
+  EXPECT_NE(std::find(steps.begin(), steps.end(), "report and plots"), steps.end());
+  EXPECT_GT(std::filesystem::file_size(dir + "/point_sigma.png"), 10000u);
+  std::filesystem::remove_all(dir);
+}
