@@ -32,9 +32,13 @@ std::string ReportText(const ReportInput& in) {
     << " COBS errors; commands " << in.link.commands_sent << ", retransmits " << in.link.retransmits
     << "; event gaps " << in.link.gaps << ", resend requests " << in.link.resend_requests << "\n\n"
     << "adjustments\n";
-  for (const BlockSolution& b : s.solutions)
+  for (const BlockSolution& b : s.solutions) {
     r << "  " << b.message << " (solve " << b.seconds << " s, " << b.latency_s
-      << " s after the block's last frame) -> results/" << b.blocks << ".json\n";
+      << " s after the block's last frame) -> results/" << b.blocks << ".json";
+    if (!b.report_files.empty()) r << ", plots/" << b.blocks << "/ (summary and plots, PNG and SVG)";
+    r << "
+";
+  }
   if (s.solutions.empty()) r << "  none\n";
   return r.str();
 }
