@@ -36,8 +36,7 @@ std::string ReportText(const ReportInput& in) {
     r << "  " << b.message << " (solve " << b.seconds << " s, " << b.latency_s
       << " s after the block's last frame) -> results/" << b.blocks << ".json";
     if (!b.report_files.empty()) r << ", plots/" << b.blocks << "/ (summary and plots, PNG and SVG)";
-    r << "
-";
+    r << "\n";
   }
   if (s.solutions.empty()) r << "  none\n";
   return r.str();

@@ -12,5 +12,7 @@ add_executable(bus_link_status_test link_status_test.cc)
 target_link_libraries(bus_link_status_test PRIVATE cib_bus cib_fake_firmware GTest::gtest_main)
 # lcm-gen's decode() reads its hash through an out-parameter that GCC 12 cannot follow once inlined
 # into the test (-Wmaybe-uninitialized, reported here despite -isystem): not our code to fix.
-target_compile_options(bus_link_status_test PRIVATE -Wno-maybe-uninitialized)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")  # clang (presets asan, tsan) has no such warning
+  target_compile_options(bus_link_status_test PRIVATE -Wno-maybe-uninitialized)
+endif()
 gtest_discover_tests(bus_link_status_test)

@@ -100,8 +100,8 @@ def run_case(cib, case, cwd):
         rc, out, err, timed_out = p.returncode, p.stdout, p.stderr, False
     except subprocess.TimeoutExpired as e:
         rc, out, err, timed_out = None, e.stdout or "", e.stderr or "", True
-        if isinstance(out, bytes):
-            out, err = out.decode(errors="replace"), err.decode(errors="replace")
+        out = out.decode(errors="replace") if isinstance(out, bytes) else out
+        err = err.decode(errors="replace") if isinstance(err, bytes) else err
     elapsed = time.time() - t0
     return classify(case, rc, out, err, elapsed, timed_out), rc, err.strip().splitlines()[:3], elapsed
 
@@ -310,8 +310,9 @@ def render_cases(w, work, fx):
     scene("distances", "d = -1", mutate(s, "distances[0].d", -1), "distances[0].d", "-1")
     scene("distances", "sigma = -1", mutate(s, "distances[0].sigma", -1), "distances[0].sigma", "-1")
     scene("distances", "from unknown", mutate(s, "distances[0].from", "NOPE"), "distances[0].from", "NOPE")
-    scene("distances", "d far from the targets' distance", mutate(s, "distances[0].d", 5.0), "distances[0].d",
-          expect="warn", extra=["--blur", "0"])
+    small = mutate(s, "blocks", [dict(s["blocks"][0], stops=2)])  # two frames: the warning, then a quick render
+    scene("distances", "d far from the targets' distance", mutate(small, "distances[0].d", 5.0), "distances[0].d",
+          expect="warn")
     path = w.file("scene.json", s)
     out = os.path.join(os.path.dirname(path), "out")
     for flag, value, field in [("--noise", "-1", "--noise"), ("--noise", "nan", "--noise"), ("--noise", "300", "--noise"),
