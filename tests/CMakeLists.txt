@@ -32,6 +32,6 @@ if(CIB_WITH_STATION)
   cib_add_test_part(daemon)
   cib_add_test_part(e2e)
 endif()
-if(CIB_FUZZ AND CIB_WITH_STATION AND CIB_WITH_MEASURE)
+if(CIB_FUZZ AND TARGET cib_station_config AND TARGET cib_measure)
   cib_add_test_part(fuzz)  # the documents' libFuzzer harness
 endif()

@@ -3,7 +3,11 @@ find_package(tomlplusplus CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
-add_library(cib_station STATIC station_config.cc session_store.cc host_lines.cc emulator_process.cc progress.cc)
+# The configuration alone (toml++ and nothing of the station), for the documents' fuzz harness.
+add_library(cib_station_config STATIC station_config.cc)
+target_include_directories(cib_station_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
+target_link_libraries(cib_station_config PUBLIC tomlplusplus::tomlplusplus)
+add_library(cib_station STATIC session_store.cc host_lines.cc emulator_process.cc progress.cc)
 if(TARGET cibfw-sim)
   target_compile_definitions(cib_station PRIVATE CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>")
 endif()
@@ -16,7 +20,7 @@ endif()
 target_compile_definitions(cib_station PRIVATE CIB_QEMU_IMAGE_PATH="${cib_qemu_image}"
   CIB_ARM_PRESET_IMAGE_PATH="${PROJECT_SOURCE_DIR}/build/arm/firmware/ports/mps2-an385/cibfw-mps2.elf")
 target_include_directories(cib_station PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
-target_link_libraries(cib_station PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PRIVATE PkgConfig::GPIOD)
+target_link_libraries(cib_station PUBLIC cib_station_config nlohmann_json::nlohmann_json PRIVATE PkgConfig::GPIOD)
 
 # The acquisition flow and the online adjustment need every part of the station.
 if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_measure AND TARGET cib_adjust AND TARGET cib_render)

@@ -3,10 +3,10 @@
 # from the repo's own files: the scenes of tools/scenes, the station.toml of docs/station.md and
 # tests/fuzz/seeds; libFuzzer writes the inputs it finds into the build folder's corpus only.
 add_executable(fuzz_documents fuzz_documents.cc)
-target_link_libraries(fuzz_documents PRIVATE cib_render cib_measure cib_station cib_common)
+target_link_libraries(fuzz_documents PRIVATE cib_render cib_measure cib_station_config cib_common)
 target_compile_options(fuzz_documents PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_documents PRIVATE -fsanitize=fuzzer)
-foreach(lib cib_common cib_render cib_measure cib_station)
+foreach(lib cib_common cib_render cib_measure cib_station_config)
   cib_sanitize(${lib})  # coverage instrumentation for the fuzzer
 endforeach()
 
