@@ -253,7 +253,8 @@ TEST(LinkSim, EveryTriggerOfABlockArrivesOnceOverADamagedLine) {
   ASSERT_EQ(s.link->WaitIdentified(20s).status, CIB_OK);
   ASSERT_EQ(s.link->Send(TestConfigure()).get().status, CIB_OK);
   ASSERT_EQ(s.link->Send(cib::home{}).get().status, CIB_OK);
-  ASSERT_TRUE(WaitFor([&] { return s.Count<cib::homing_result>() == 1; }, 30s));
+  // A bound on liveness only: under ThreadSanitizer on a loaded machine homing took over 30 s.
+  ASSERT_TRUE(WaitFor([&] { return s.Count<cib::homing_result>() == 1; }, 120s));
   cib::run_block b{};
   b.block = 0;
   b.n_stops = 12;
