@@ -61,11 +61,12 @@ void CheckBlock(const BlockPlan& b, const std::string& f) {
     throw SceneError(f + ".stops", "must be a whole number in 1 .. " + std::to_string(kMaxStops) + " (got " + std::to_string(b.stops) + ")");
   for (double v : {b.omega_deg, b.phi_deg, b.kappa_deg, b.height_m, b.start_deg})
     if (!std::isfinite(v)) throw SceneError(f, "angles and height must be finite (got " + Describe(v) + ")");
-  // A circular imaging block turns the camera on a bar: radius 0 puts every image at one centre.
-  Require(b.radius_m, {0.0, 100.0, true, false}, f + ".radius");
+  // Radius 0 (the camera on the axis) renders, but a session of it cannot be measured: the
+  // session.json it gives is refused by `cib measure` (a circular block needs a bar).
+  Require(b.radius_m, json_fields::Within(0, 100), f + ".radius");
   Require(std::abs(b.step_deg), {0.0, 360.0, true, false}, f + ".step");
   Require(b.alpha_jitter_deg, json_fields::Within(0, 90), f + ".alpha_jitter");
-  Require(b.nominal.radius_m, {0.0, 100.0, true, false}, f + ".nominal.radius");
+  Require(b.nominal.radius_m, json_fields::Within(0, 100), f + ".nominal.radius");
   for (double v : {b.nominal.omega_deg, b.nominal.phi_deg, b.nominal.kappa_deg})
     if (!std::isfinite(v)) throw SceneError(f + ".nominal", "angles must be finite (got " + Describe(v) + ")");
 }

@@ -77,8 +77,8 @@ TEST(SceneIo, ImpossibleValuesAreRefusedWithFieldAndValue) {
   d["poles"] = 3;
   EXPECT_EQ(Refusal(d), "poles: must be an array (got 3)");
   d = base;
-  d["blocks"][1]["radius"] = 0;
-  EXPECT_EQ(Refusal(d), "blocks[1].radius: must be > 0 and <= 100 (got 0)");
+  d["blocks"][1]["radius"] = -0.5;
+  EXPECT_EQ(Refusal(d), "blocks[1].radius: must be in 0 .. 100 (got -0.5)");
   d = base;
   d["blocks"][0]["stops"] = 1.5;
   EXPECT_EQ(Refusal(d), "blocks[0].stops: must be a whole number in 1 .. 1000 (got 1.5)");

@@ -287,7 +287,7 @@ def render_cases(w, work, fx):
     scene("imaging", "white_grey = 0", mutate(s, "imaging.white_grey", 0), "imaging.white_grey", "0")
     scene("blocks", "blocks = 3", mutate(s, "blocks", 3), "blocks", "3")
     scene("blocks", "blocks = []", mutate(s, "blocks", []), "blocks")
-    scene("blocks", "radius = 0", mutate(s, "blocks[0].radius", 0), "blocks[0].radius", "0")
+    scene("blocks", "radius = -0.5", mutate(s, "blocks[0].radius", -0.5), "blocks[0].radius", "-0.5")
     scene("blocks", "stops = 0", mutate(s, "blocks[0].stops", 0), "blocks[0].stops", "0")
     scene("blocks", "stops = 1.5", mutate(s, "blocks[0].stops", 1.5), "blocks[0].stops", "1.5")
     scene("blocks", "stops = 5000", mutate(s, "blocks[0].stops", 5000), "blocks[0].stops", "5000")
