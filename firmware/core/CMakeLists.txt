@@ -14,6 +14,7 @@ set(CIB_FW_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/planner.c
   ${CMAKE_CURRENT_SOURCE_DIR}/planner_scurve.c
   ${CMAKE_CURRENT_SOURCE_DIR}/safety.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/scheduler.c
   ${CMAKE_CURRENT_SOURCE_DIR}/stepper.c
   ${CMAKE_CURRENT_SOURCE_DIR}/trigger.c
   CACHE INTERNAL "firmware core sources")

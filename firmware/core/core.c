@@ -4,7 +4,7 @@
 #include "block.h"       /* block_poll */
 #include "board/gpio.h"  /* gpio_edge_event */
 #include "board/irq.h"   /* irq_wait, board_entropy */
-#include "board/timer.h" /* timer_dispatch */
+#include "board/timer.h" /* timer_read_time */
 #include "cib/codes.h"   /* CIB_OK */
 #include "clock.h"       /* clock_init */
 #include "events.h"      /* events_init */
@@ -12,6 +12,7 @@
 #include "link.h"        /* link_init, link_poll */
 #include "motion.h"      /* motion_poll */
 #include "safety.h"      /* safety_poll */
+#include "scheduler.h"   /* sched_init, sched_arm, core_channel_event */
 #include "stepper.h"     /* stepper_event */
 #include "trigger.h"     /* trigger_poll */
 
@@ -28,6 +29,7 @@ static struct {
 } core;
 
 void core_init(void) {
+  sched_init();
   clock_init();
   events_init();
   motion_init();
@@ -41,7 +43,7 @@ void core_init(void) {
   link_init();
   /* The main loop sleeps in irq_wait(): this tick bounds how long, so timeouts, settling and
    * status reports never wait for an unrelated interrupt. */
-  timer_arm(CIB_TIMER_TICK, timer_read_time() + timer_from_us(CORE_TICK_US));
+  sched_arm(CIB_TIMER_TICK, timer_read_time() + timer_from_us(CORE_TICK_US));
 }
 
 int core_configure(const struct fw_config *c, int32_t *detail) {
@@ -89,9 +91,9 @@ void core_run(void) {
   }
 }
 
-/* ---- interrupt glue: the port calls these ---- */
+/* ---- interrupt glue: the scheduler and the port call these ---- */
 
-int timer_dispatch(uint8_t ch, uint32_t *next) {
+int core_channel_event(uint8_t ch, uint32_t *next) {
   switch (ch) {
   case CIB_TIMER_STEP: return stepper_event(next);
   case CIB_TIMER_TRIGGER: return trigger_event(next);

@@ -4,7 +4,8 @@
 
 #include "board/gpio.h"  /* gpio_out_write */
 #include "board/irq.h"   /* irq_save */
-#include "board/timer.h" /* timer_arm, timer_read_time */
+#include "board/timer.h" /* timer_read_time */
+#include "scheduler.h"   /* sched_arm */
 
 #ifndef CIB_STEP_INLINE_TICKS
 #define CIB_STEP_INLINE_TICKS 0 /* ports on real timers set it: longest pulse done inside one interrupt (ticks) */
@@ -28,7 +29,7 @@ static struct {
 } st;
 
 void stepper_init(void) {
-  timer_disarm(CIB_TIMER_STEP);
+  sched_disarm(CIB_TIMER_STEP);
   uint32_t i;
   for (i = 0; i < STEPPER_RING; i++) st.ring[i] = 0;
   st.head = st.tail = 0;
@@ -73,7 +74,7 @@ void stepper_kick(void) {
     st.last = timer_read_time() + timer_from_us(STEPPER_START_LEAD_US);
     load_next();
     st.running = 1;
-    timer_arm(CIB_TIMER_STEP, st.next);
+    sched_arm(CIB_TIMER_STEP, st.next);
   }
   irq_restore(f);
 }
@@ -116,7 +117,7 @@ int stepper_busy(void) { return st.running || st.tail != st.head; }
 
 void stepper_halt(void) {
   irqstatus_t f = irq_save();
-  timer_disarm(CIB_TIMER_STEP);
+  sched_disarm(CIB_TIMER_STEP);
   gpio_out_write(st.step, 0);
   st.pulse_high = 0;
   st.running = 0;

@@ -51,7 +51,7 @@ uint32_t stepper_step_count(void);
 /* 1 if the interrupt found its next step already in the past (timing violated); cleared by reading. */
 int stepper_take_underrun(void);
 
-/* The interrupt handler behind timer_dispatch(CIB_TIMER_STEP). */
+/* The interrupt handler of channel CIB_TIMER_STEP (core_channel_event). */
 int stepper_event(uint32_t *next);
 
 #ifdef __cplusplus

@@ -4,10 +4,11 @@
 
 #include "board/gpio.h"  /* gpio_out_write */
 #include "board/irq.h"   /* irq_save */
-#include "board/timer.h" /* timer_arm */
+#include "board/timer.h" /* timer_read_time */
 #include "cib/codes.h"   /* CIB_FAULT_EXPOSURE_* */
 #include "clock.h"       /* clock_extend, clock_ticks_to_us */
 #include "events.h"      /* events_push */
+#include "scheduler.h"   /* sched_arm */
 #include "stepper.h"     /* stepper_position */
 
 /* Line sequence, advanced by the timer handler. */
@@ -42,7 +43,7 @@ static struct {
 } tg;
 
 void trigger_init(void) {
-  timer_disarm(CIB_TIMER_TRIGGER);
+  sched_disarm(CIB_TIMER_TRIGGER);
   tg.pulse = timer_from_us(100000);
   tg.lead = 0;
   tg.min_interval = 0;
@@ -89,10 +90,10 @@ static void fire_at(uint32_t at) {
   irqstatus_t f = irq_save();
   if (tg.use_focus) {
     tg.line = L_FOCUS;
-    timer_arm(CIB_TIMER_TRIGGER, t0);
+    sched_arm(CIB_TIMER_TRIGGER, t0);
   } else {
     tg.line = L_SHUTTER;
-    timer_arm(CIB_TIMER_TRIGGER, on);
+    sched_arm(CIB_TIMER_TRIGGER, on);
   }
   irq_restore(f);
   tg.state = S_PULSE;
@@ -154,7 +155,7 @@ uint32_t trigger_last_start_time(void) { return tg.start_time; }
 
 void trigger_abort(void) {
   irqstatus_t f = irq_save();
-  timer_disarm(CIB_TIMER_TRIGGER);
+  sched_disarm(CIB_TIMER_TRIGGER);
   gpio_out_write(tg.shutter, 0);
   gpio_out_write(tg.focus, 0);
   tg.line = L_IDLE;

@@ -9,6 +9,7 @@
 #include "board/uart.h"
 #include "cib_identify_reply.h" /* PORT_HOST, CAP_* */
 #include "core.h"               /* core_init, core_poll */
+#include "scheduler.h"          /* sched_dispatch */
 
 #define SIM_EVENTS 256
 #define SIM_RX 8192
@@ -22,9 +23,9 @@ static struct {
   struct sim_settings s;
   uint64_t now;                 /* ticks */
   uint8_t irq_off;
-  /* timers */
-  uint8_t armed[CIB_N_TIMERS];
-  uint64_t wake[CIB_N_TIMERS];
+  /* the scheduler's compare (core/scheduler.h) */
+  uint8_t cmp_on;
+  uint64_t cmp;                 /* ticks */
   /* plant events (unsorted small set) */
   struct sim_ev ev[SIM_EVENTS];
   int n_ev;
@@ -105,16 +106,13 @@ uint8_t gpio_in_read(struct gpio_in g) { return plant_input(g.pin); }
 
 uint32_t timer_read_time(void) { return (uint32_t)sim.now; }
 
-void timer_arm(uint8_t ch, uint32_t wake) {
-  if (ch >= CIB_N_TIMERS) return;
+void timer_set_compare(uint32_t wake) {
   /* Place the 32-bit wake time within +-2^31 of now. */
-  sim.wake[ch] = sim.now + (int64_t)(int32_t)(wake - (uint32_t)sim.now);
-  sim.armed[ch] = 1;
+  sim.cmp = sim.now + (int64_t)(int32_t)(wake - (uint32_t)sim.now);
+  sim.cmp_on = 1;
 }
 
-void timer_disarm(uint8_t ch) {
-  if (ch < CIB_N_TIMERS) sim.armed[ch] = 0;
-}
+void timer_stop_compare(void) { sim.cmp_on = 0; }
 
 /* ---- HAL: uart ---- */
 
@@ -202,7 +200,7 @@ static uint64_t next_boot_id(void) {
 void sim_reset(int watchdog) {
   /* The MCU restarts: timers stop, outputs go low, bytes in flight are lost; the plant stays. */
   int i;
-  for (i = 0; i < CIB_N_TIMERS; i++) sim.armed[i] = 0;
+  sim.cmp_on = 0;
   sim.rx_tail = sim.rx_head;
   sim.irq_off = 0;
   sim.hung = 0;
@@ -233,14 +231,19 @@ uint64_t sim_now(void) { return sim.now; }
 uint64_t sim_now_us(void) { return sim.now / CIB_TICKS_PER_US; }
 uint32_t sim_resets(void) { return sim.resets; }
 
-/* Next timer or plant event (ticks). */
-static uint64_t next_isr(void) {
-  uint64_t t = UINT64_MAX;
-  int i;
-  for (i = 0; i < CIB_N_TIMERS; i++)
-    if (sim.armed[i] && sim.wake[i] < t) t = sim.wake[i];
+/* The earliest plant event (-1 if none). */
+static int next_plant_event(void) {
+  int i, best = -1;
   for (i = 0; i < sim.n_ev; i++)
-    if (sim.ev[i].t < t) t = sim.ev[i].t;
+    if (best < 0 || sim.ev[i].t < sim.ev[best].t) best = i;
+  return best;
+}
+
+/* Next compare interrupt or plant event (ticks). */
+static uint64_t next_isr(void) {
+  uint64_t t = sim.cmp_on ? sim.cmp : UINT64_MAX;
+  int e = next_plant_event();
+  if (e >= 0 && sim.ev[e].t < t) t = sim.ev[e].t;
   return t;
 }
 
@@ -260,39 +263,29 @@ uint64_t sim_next_event(void) {
   return r < t ? r : t;
 }
 
-/* Run every interrupt and plant event due at or before now; returns the number run. */
+/* Run every interrupt and plant event due at or before now, in time order, each at its own time
+ * (interrupt latency 0); returns the number run. */
 static int run_due(void) {
-  int ran = 0, again = 1;
-  while (again) {
-    again = 0;
-    int i;
-    for (i = 0; i < CIB_N_TIMERS; i++) {
-      if (sim.armed[i] && sim.wake[i] <= sim.now) {
-        uint64_t t = sim.now;
-        sim.now = sim.wake[i]; /* the handler runs at its wake time (interrupt latency 0) */
-        sim.armed[i] = 0;
-        uint32_t next;
-        if (timer_dispatch((uint8_t)i, &next)) timer_arm((uint8_t)i, next);
-        sim.now = t;
-        ran++;
-        again = 1;
-      }
+  int ran = 0;
+  for (;;) {
+    int e = next_plant_event();
+    int cmp = sim.cmp_on && sim.cmp <= sim.now;
+    int ev = e >= 0 && sim.ev[e].t <= sim.now;
+    if (!cmp && !ev) return ran;
+    uint64_t t = sim.now;
+    if (cmp && (!ev || sim.cmp <= sim.ev[e].t)) {
+      sim.now = sim.cmp;
+      sim.cmp_on = 0;
+      sched_dispatch(); /* the compare interrupt */
+    } else {
+      struct sim_ev x = sim.ev[e];
+      sim.ev[e] = sim.ev[--sim.n_ev];
+      sim.now = x.t;
+      plant_event(x.kind, x.arg, x.t);
     }
-    for (i = 0; i < sim.n_ev; i++) {
-      if (sim.ev[i].t <= sim.now) {
-        struct sim_ev e = sim.ev[i];
-        sim.ev[i] = sim.ev[--sim.n_ev];
-        uint64_t t = sim.now;
-        sim.now = e.t;
-        plant_event(e.kind, e.arg, e.t);
-        sim.now = t;
-        ran++;
-        again = 1;
-        break;
-      }
-    }
+    sim.now = t;
+    ran++;
   }
-  return ran;
 }
 
 /* Advance to time t, running what falls due on the way in time order. */

@@ -4,8 +4,8 @@
  * emulator and on this image.
  *
  *  TIMER0 (0x40000000): free-running 32-bit down counter at 25 MHz; timer_read_time = ~VALUE.
- *  TIMER1 (0x40001000, IRQ 9): one-shot, programmed with the earliest of the core's compare
- *         channels and the plant's pending events.
+ *  TIMER1 (0x40001000, IRQ 9): one-shot, programmed with the earlier of the core scheduler's
+ *         compare and the plant's pending events.
  *  UART0 (0x40004000, RX IRQ 0): the link; received bytes are buffered by the RX interrupt.
  *  SysTick (1 kHz): software watchdog and the fault injections that act at a chosen time. */
 #include "board.h"
@@ -19,6 +19,7 @@
 #include "board/uart.h"
 #include "cib_identify_reply.h"
 #include "plant.h"
+#include "scheduler.h"
 #include "semihost.h"
 
 #define TIMER0_BASE 0x40000000u
@@ -53,9 +54,9 @@ static struct {
   /* time */
   uint32_t last;
   uint32_t high;
-  /* compare channels and plant events */
-  uint8_t armed[CIB_N_TIMERS];
-  uint32_t wake[CIB_N_TIMERS];
+  /* the scheduler's compare and the plant's events, on one timer */
+  uint8_t cmp_on;
+  uint32_t cmp;
   struct { uint64_t t; int kind, arg; } ev[N_PLANT_EV];
   int n_ev;
   /* uart */
@@ -83,13 +84,12 @@ uint64_t board_now64(void) {
   return r;
 }
 
-/* Program TIMER1 for the earliest deadline. Called with interrupts masked. */
+/* Program TIMER1 for the earliest of the scheduler's compare and the plant's events. Called with
+ * interrupts masked. */
 static void reprogram(void) {
   uint32_t now = timer_read_time();
-  int have = 0, i;
-  uint32_t best = 0;
-  for (i = 0; i < CIB_N_TIMERS; i++)
-    if (bd.armed[i] && (!have || timer_is_before(bd.wake[i], best))) { best = bd.wake[i]; have = 1; }
+  int have = bd.cmp_on, i;
+  uint32_t best = bd.cmp;
   for (i = 0; i < bd.n_ev; i++) {
     uint32_t t = (uint32_t)bd.ev[i].t;
     if (!have || timer_is_before(t, best)) { best = t; have = 1; }
@@ -105,19 +105,15 @@ static void reprogram(void) {
   T_CTRL(TIMER1_BASE) = 1u | 8u; /* enable, interrupt enable */
 }
 
-void timer_arm(uint8_t ch, uint32_t wake) {
-  uint32_t f = cm_irq_save();
-  bd.armed[ch] = 1;
-  bd.wake[ch] = wake;
+void timer_set_compare(uint32_t wake) {
+  bd.cmp_on = 1;
+  bd.cmp = wake;
   reprogram();
-  cm_irq_restore(f);
 }
 
-void timer_disarm(uint8_t ch) {
-  uint32_t f = cm_irq_save();
-  bd.armed[ch] = 0;
+void timer_stop_compare(void) {
+  bd.cmp_on = 0;
   reprogram();
-  cm_irq_restore(f);
 }
 
 static void plant_sched(uint64_t t, int kind, int arg) {
@@ -130,34 +126,32 @@ static void plant_sched(uint64_t t, int kind, int arg) {
 
 static void plant_in(uint8_t pin, uint8_t level, uint64_t t) { gpio_edge_event(pin, level, (uint32_t)t); }
 
+/* Run one plant event that is due; returns 1 if one ran. */
+static int run_plant_event(void) {
+  uint64_t now64 = board_now64();
+  int i;
+  for (i = 0; i < bd.n_ev; i++) {
+    if (bd.ev[i].t <= now64) {
+      uint64_t t = bd.ev[i].t;
+      int kind = bd.ev[i].kind, arg = bd.ev[i].arg;
+      bd.ev[i] = bd.ev[--bd.n_ev];
+      plant_event(kind, arg, t);
+      return 1;
+    }
+  }
+  return 0;
+}
+
 void IRQ9_Handler(void) {
   T_CTRL(TIMER1_BASE) = 0;
   T_INTCLR(TIMER1_BASE) = 1;
-  /* Run everything due, in time order, then program the next deadline. */
+  /* Run everything due (the scheduler's channels, the plant's events), then the next deadline. */
   for (;;) {
-    uint32_t now = timer_read_time();
-    int i, done = 1;
-    for (i = 0; i < CIB_N_TIMERS; i++) {
-      if (bd.armed[i] && !timer_is_before(now, bd.wake[i])) {
-        uint32_t next;
-        bd.armed[i] = 0;
-        if (timer_dispatch((uint8_t)i, &next)) { bd.armed[i] = 1; bd.wake[i] = next; }
-        done = 0;
-      }
-    }
-    uint64_t now64 = board_now64();
-    for (i = 0; i < bd.n_ev; i++) {
-      if (bd.ev[i].t <= now64) {
-        uint64_t t = bd.ev[i].t;
-        int kind = bd.ev[i].kind, arg = bd.ev[i].arg;
-        bd.ev[i] = bd.ev[--bd.n_ev];
-        plant_event(kind, arg, t);
-        done = 0;
-        break;
-      }
-    }
-    if (done) break;
+    int ran = sched_run();
+    ran += run_plant_event();
+    if (!ran) break;
   }
+  bd.cmp_on = (uint8_t)sched_next_wake(&bd.cmp);
   reprogram();
 }
 

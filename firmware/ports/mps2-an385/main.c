@@ -17,6 +17,7 @@
 #include "homing.h"
 #include "motion.h"
 #include "safety.h"
+#include "scheduler.h"
 #include "semihost.h"
 #include "stepper.h"
 #include "settings.h"
@@ -65,7 +66,7 @@ static uint64_t bench_core(int32_t pulse_ns, uint32_t interval, uint64_t *base_o
   stepper_resume();
   for (i = 0; i < STEPPER_RING; i++) stepper_push(interval);
   stepper_kick();
-  timer_disarm(CIB_TIMER_STEP);
+  sched_disarm(CIB_TIMER_STEP);
   uint32_t c0 = stepper_step_count();
   t0 = timer_read_time();
   for (i = 0; i < BENCH_N; i++) {
@@ -95,14 +96,14 @@ static void bench_isr(void) {
   t0 = timer_read_time();
   for (i = 0; i < BENCH_N; i++) {
     if (stepper_space() > 0) stepper_push(1u);
-    timer_arm(CIB_TIMER_STEP, timer_read_time() - 10);
+    sched_arm(CIB_TIMER_STEP, timer_read_time() - 10);
     IRQ9_Handler();
   }
   t1 = timer_read_time();
   uint64_t port_one = elapsed_instr(t0, t1) - base;
   stepper_halt();
   stepper_resume();
-  timer_disarm(CIB_TIMER_STEP);
+  sched_disarm(CIB_TIMER_STEP);
   /* Planner: motion_poll() filling the ring from a long trapezoid, per generated step (cruise). */
   motion_move_to(2000000, 0, 0);
   uint32_t steps = 0;
@@ -113,7 +114,7 @@ static void bench_isr(void) {
     t0 = timer_read_time();
     motion_poll();
     t1 = timer_read_time();
-    timer_disarm(CIB_TIMER_STEP);
+    sched_disarm(CIB_TIMER_STEP);
     plan += elapsed_instr(t0, t1);
     steps += STEPPER_RING;
   }

@@ -1,8 +1,9 @@
 # STM32F103 (Blue Pill, 72 MHz) image, register level: the core without the S-curve planner (no
 # floating point linked), DWT/SysTick/EXTI/TIM2/USART1/IWDG HAL. No malloc: checked after linking.
 cib_fw_core(cib_fw_core_stm32 72000000 OFF)
-# STEP pulses up to 1 us are timed inside the step interrupt (one interrupt per step).
-target_compile_definitions(cib_fw_core_stm32 PRIVATE CIB_STEP_INLINE_TICKS=72)
+# STEP pulses up to 1 us are timed inside the step interrupt (one interrupt per step); a wake
+# nearer than SysTick's entry and exit (64 cycles) is waited for inside the interrupt.
+target_compile_definitions(cib_fw_core_stm32 PRIVATE CIB_STEP_INLINE_TICKS=72 SCHED_SPIN_TICKS=64)
 target_compile_options(cib_fw_core_stm32 PRIVATE ${CIB_M3_FLAGS} -fstack-usage)
 
 add_executable(cibfw-stm32f103.elf board.c ../common/vectors.c)

@@ -2,8 +2,8 @@
  *
  *  Clock: HSE 8 MHz x 9 = 72 MHz SYSCLK and HCLK, APB1 36 MHz (timers x2 = 72 MHz), flash 2 wait states.
  *  Time:  DWT->CYCCNT, the free-running 32-bit cycle counter (72 MHz = CIB_TIMER_HZ), as in Klipper.
- *  Compare channels: SysTick as a one-shot timer programmed with the earliest channel (24 bits:
- *         at most 233 ms ahead; a later wake re-arms on the way).
+ *  Compare: SysTick as a one-shot timer, programmed by the core's scheduler with the earliest
+ *         channel (24 bits: at most 233 ms ahead; a later wake re-arms on the way).
  *  Inputs: HOME and ESTOP on EXTI0/EXTI2 (time = CYCCNT at interrupt entry); FLASH_SYNC on
  *         TIM2_CH2 input capture (16-bit capture at 72 MHz, extended with CYCCNT: 13.9 ns
  *         resolution, independent of interrupt latency; the polarity is flipped after every
@@ -21,6 +21,7 @@
 #include "cib_identify_reply.h"
 #include "core.h"
 #include "pins.h"
+#include "scheduler.h"
 
 #define RCC 0x40021000u
 #define RCC_CR REG32(RCC + 0x00)
@@ -68,8 +69,6 @@
 #define TX_RING 256 /* a status and two events; the main loop never waits for the line */
 
 static struct {
-  uint8_t armed[CIB_N_TIMERS];
-  uint32_t wake[CIB_N_TIMERS];
   volatile uint8_t rx[RX_RING];
   volatile uint32_t rx_head, rx_tail;
   volatile uint8_t tx[TX_RING];
@@ -147,65 +146,21 @@ void IRQ28_Handler(void) { /* TIM2: flash-sync input capture on CH2, both edges 
 
 uint32_t timer_read_time(void) { return DWT_CYCCNT; }
 
-static void reprogram(void) {
-  int have = 0, i;
-  uint32_t best = 0, now = DWT_CYCCNT;
-  for (i = 0; i < CIB_N_TIMERS; i++)
-    if (bd.armed[i] && (!have || timer_is_before(bd.wake[i], best))) { best = bd.wake[i]; have = 1; }
+/* The scheduler's compare (core/scheduler.h): SysTick as a one-shot, at least 64 cycles ahead (its
+ * interrupt's entry and exit; nearer wakes are waited for inside the interrupt: SCHED_SPIN_TICKS). */
+void timer_set_compare(uint32_t wake) {
+  int32_t d = (int32_t)(wake - DWT_CYCCNT);
+  if (d < 64) d = 64;
+  if (d > 0xFFFFFF) d = 0xFFFFFF; /* SysTick is 24 bits: a later wake re-arms on the way */
   SYST_CSR = 0;
-  if (!have) return;
-  int32_t d = (int32_t)(best - now);
-  if (d < 64) d = 64;               /* the interrupt entry itself takes a few dozen cycles */
-  if (d > 0xFFFFFF) d = 0xFFFFFF;   /* SysTick is 24 bits */
   SYST_RVR = (uint32_t)d - 1u;
   SYST_CVR = 0;
   SYST_CSR = 7; /* HCLK, interrupt, enable */
 }
 
-void timer_arm(uint8_t ch, uint32_t wake) {
-  uint32_t f = cm_irq_save();
-  bd.armed[ch] = 1;
-  bd.wake[ch] = wake;
-  reprogram();
-  cm_irq_restore(f);
-}
+void timer_stop_compare(void) { SYST_CSR = 0; }
 
-void timer_disarm(uint8_t ch) {
-  uint32_t f = cm_irq_save();
-  bd.armed[ch] = 0;
-  reprogram();
-  cm_irq_restore(f);
-}
-
-void SysTick_Handler(void) {
-  /* One pass runs what is due and finds the next wake; a wake closer than an interrupt's entry and
-   * exit is run at once instead of being scheduled. */
-  for (;;) {
-    uint32_t now = DWT_CYCCNT, best = 0;
-    int i, have = 0;
-    for (i = 0; i < CIB_N_TIMERS; i++) {
-      if (!bd.armed[i]) continue;
-      if (!timer_is_before(now, bd.wake[i])) {
-        uint32_t next;
-        if (!timer_dispatch((uint8_t)i, &next)) {
-          bd.armed[i] = 0;
-          continue;
-        }
-        bd.wake[i] = next;
-      }
-      if (!have || timer_is_before(bd.wake[i], best)) { best = bd.wake[i]; have = 1; }
-    }
-    SYST_CSR = 0;
-    if (!have) return;
-    int32_t d = (int32_t)(best - DWT_CYCCNT);
-    if (d < 64) continue;
-    if (d > 0xFFFFFF) d = 0xFFFFFF;
-    SYST_RVR = (uint32_t)d - 1u;
-    SYST_CVR = 0;
-    SYST_CSR = 7;
-    return;
-  }
-}
+void SysTick_Handler(void) { sched_dispatch(); }
 
 /* ---- uart ---- */
 
