@@ -53,7 +53,7 @@ void block_init(void) {
   bk.req.block = -1;
 }
 
-void block_configure(const struct fw_config *c) {
+void block_configure(const fw_config *c) {
   bk.settle_ticks = timer_from_us((uint32_t)c->settle_us);
   bk.rev = config_rev_steps(c);
 }

@@ -12,7 +12,7 @@
 
 #include <stdint.h> /* int16_t, int32_t */
 
-#include "config.h" /* struct fw_config */
+#include "config.h" /* fw_config */
 
 #ifdef __cplusplus
 extern "C" {
@@ -38,7 +38,7 @@ struct block_request {
 /* Reset (boot). */
 void block_init(void);
 /* Take revolution length and settle time from a configuration. */
-void block_configure(const struct fw_config *c);
+void block_configure(const fw_config *c);
 /* Start a block; returns CIB_OK, CIB_ERR_BLOCK_PLAN (detail: offending value) or CIB_ERR_BUSY. */
 int block_start(const struct block_request *r, int32_t *detail);
 /* Host-paced single stop: move (if move) to position, settle, trigger. */

@@ -38,31 +38,7 @@ static int may_move(void) {
 static int do_configure(const struct cib_frame *f, int32_t *detail) {
   DECODE(cib_configure, m);
   if (busy()) return CIB_ERR_BUSY;
-  struct fw_config c;
-  c.microsteps_per_rev = m.microsteps_per_rev;
-  c.gear_ratio = m.gear_ratio;
-  c.max_speed = m.max_speed;
-  c.acceleration = m.acceleration;
-  c.jerk = m.jerk;
-  c.step_pulse_ns = m.step_pulse_ns;
-  c.backlash_takeup = m.backlash_takeup;
-  c.approach_direction = m.approach_direction;
-  c.homing_direction = m.homing_direction;
-  c.homing_fast_speed = m.homing_fast_speed;
-  c.homing_slow_speed = m.homing_slow_speed;
-  c.homing_backoff = m.homing_backoff;
-  c.home_offset = m.home_offset;
-  c.home_debounce_us = m.home_debounce_us;
-  c.lost_steps_threshold = m.lost_steps_threshold;
-  c.trigger_pulse_us = m.trigger_pulse_us;
-  c.focus_lead_us = m.focus_lead_us;
-  c.min_trigger_interval_us = m.min_trigger_interval_us;
-  c.settle_us = m.settle_us;
-  c.exposure_timeout_us = m.exposure_timeout_us;
-  c.trigger_retries = m.trigger_retries;
-  c.heartbeat_timeout_us = m.heartbeat_timeout_us;
-  c.motor_idle_timeout_us = m.motor_idle_timeout_us;
-  return core_configure(&c, detail);
+  return core_configure(&m, detail); /* the message is the configuration (config.h) */
 }
 
 static int do_home(const struct cib_frame *f, int32_t *detail) {

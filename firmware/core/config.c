@@ -11,9 +11,9 @@
 static int in_range(int32_t v, int32_t lo, int32_t hi) { return v >= lo && v <= hi; }
 static int is_dir(int8_t d) { return d == 1 || d == -1; }
 
-int32_t config_rev_steps(const struct fw_config *c) { return c->microsteps_per_rev * c->gear_ratio; }
+int32_t config_rev_steps(const fw_config *c) { return c->microsteps_per_rev * c->gear_ratio; }
 
-int config_validate(const struct fw_config *c, int scurve_ok, int32_t *detail) {
+int config_validate(const fw_config *c, int scurve_ok, int32_t *detail) {
   *detail = 0;
   if (!in_range(c->microsteps_per_rev, 1, 1000000) || !in_range(c->gear_ratio, 1, 10000) ||
       (int64_t)c->microsteps_per_rev * c->gear_ratio > 100000000)
@@ -50,8 +50,9 @@ int config_validate(const struct fw_config *c, int scurve_ok, int32_t *detail) {
   return CIB_OK;
 }
 
-void config_defaults(struct fw_config *c) {
+void config_defaults(fw_config *c) {
   /* A 1.8 deg motor at 16 microsteps behind a 1:90 worm: 288000 microsteps per bar revolution. */
+  c->host_time_us = 0;
   c->microsteps_per_rev = 3200;
   c->gear_ratio = 90;
   c->max_speed = 20000;

@@ -23,7 +23,7 @@
 #endif
 
 static struct {
-  struct fw_config cfg;
+  fw_config cfg;
   uint8_t configured;
   int64_t boot_id;
 } core;
@@ -46,7 +46,7 @@ void core_init(void) {
   sched_arm(CIB_TIMER_TICK, timer_read_time() + timer_from_us(CORE_TICK_US));
 }
 
-int core_configure(const struct fw_config *c, int32_t *detail) {
+int core_configure(const fw_config *c, int32_t *detail) {
   int r = config_validate(c, SCURVE_OK, detail);
   if (r != CIB_OK) return r;
   core.cfg = *c;
@@ -60,7 +60,7 @@ int core_configure(const struct fw_config *c, int32_t *detail) {
 }
 
 int core_configured(void) { return core.configured; }
-const struct fw_config *core_config(void) { return &core.cfg; }
+const fw_config *core_config(void) { return &core.cfg; }
 int64_t core_boot_id(void) { return core.boot_id; }
 
 int core_state(void) {

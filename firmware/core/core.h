@@ -5,7 +5,7 @@
 
 #include <stdint.h> /* int64_t */
 
-#include "config.h" /* struct fw_config */
+#include "config.h" /* fw_config */
 
 #ifdef __cplusplus
 extern "C" {
@@ -21,11 +21,11 @@ void core_poll(void);
 /* The main loop: core_poll() and irq_wait() forever. */
 void core_run(void);
 /* Apply a configuration (validated first); returns CIB_OK or the CIB_ERR_CONFIG_* code. */
-int core_configure(const struct fw_config *c, int32_t *detail);
+int core_configure(const fw_config *c, int32_t *detail);
 /* 1 once a valid configuration was applied. */
 int core_configured(void);
 /* The applied configuration. */
-const struct fw_config *core_config(void);
+const fw_config *core_config(void);
 /* Random value chosen at boot (identify_reply.boot_id, status.boot_id). */
 int64_t core_boot_id(void);
 /* Station state for status reports (status STATE_* values). */

@@ -70,7 +70,7 @@ void homing_init(void) {
   hm.checks = 0;
 }
 
-void homing_configure(const struct fw_config *c) {
+void homing_configure(const fw_config *c) {
   hm.dir = c->homing_direction;
   hm.fast = (uint32_t)c->homing_fast_speed;
   hm.slow = (uint32_t)c->homing_slow_speed;

@@ -17,7 +17,7 @@
 
 #include <stdint.h> /* uint32_t, int32_t */
 
-#include "config.h" /* struct fw_config */
+#include "config.h" /* fw_config */
 
 #ifdef __cplusplus
 extern "C" {
@@ -31,7 +31,7 @@ extern "C" {
 /* Reset (boot): not homed. */
 void homing_init(void);
 /* Take speeds, distances, debounce and threshold from a configuration (clears homed). */
-void homing_configure(const struct fw_config *c);
+void homing_configure(const fw_config *c);
 /* Start the homing sequence; returns CIB_OK or CIB_ERR_BUSY. verify_only (when homed): find the
  * edge and check it against the home without re-zeroing (a lost-steps check on demand). */
 int homing_start(int verify_only);

@@ -57,7 +57,7 @@ void motion_init(void) {
   stepper_init();
 }
 
-void motion_configure(const struct fw_config *c) {
+void motion_configure(const fw_config *c) {
   mo.v_max = (uint32_t)c->max_speed;
   mo.accel = (uint32_t)c->acceleration;
   mo.jerk = (uint32_t)c->jerk;

@@ -10,7 +10,7 @@
 
 #include <stdint.h> /* int32_t */
 
-#include "config.h" /* struct fw_config */
+#include "config.h" /* fw_config */
 
 #ifdef __cplusplus
 extern "C" {
@@ -21,7 +21,7 @@ extern "C" {
 /* Reset (boot): queue empty, driver disabled. */
 void motion_init(void);
 /* Take speed, acceleration, jerk, pulse width and backlash from a validated configuration. */
-void motion_configure(const struct fw_config *c);
+void motion_configure(const fw_config *c);
 /* Move to target (microsteps) at up to speed (microsteps/s; 0 = configured max); approach = 1 ends
  * the move with the backlash take-up approach. Returns CIB_OK or CIB_ERR_QUEUE_FULL. */
 int motion_move_to(int32_t target, uint32_t speed, int approach);

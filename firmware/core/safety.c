@@ -53,7 +53,7 @@ void safety_init(void) {
   watchdog_init(SAFETY_WATCHDOG_MS);
 }
 
-void safety_configure(const struct fw_config *c) {
+void safety_configure(const fw_config *c) {
   sf.hb_timeout = timer_from_us((uint32_t)c->heartbeat_timeout_us);
   sf.idle_timeout = timer_from_us((uint32_t)c->motor_idle_timeout_us);
   sf.hb_last = clock_now();

@@ -13,7 +13,7 @@
 
 #include <stdint.h> /* uint32_t, int32_t */
 
-#include "config.h" /* struct fw_config */
+#include "config.h" /* fw_config */
 
 #ifdef __cplusplus
 extern "C" {
@@ -24,7 +24,7 @@ extern "C" {
 /* Reset (boot); latches CIB_FAULT_WATCHDOG if the watchdog caused the reset. */
 void safety_init(void);
 /* Take the heartbeat and idle timeouts from a configuration; (re)starts the heartbeat timer. */
-void safety_configure(const struct fw_config *c);
+void safety_configure(const fw_config *c);
 /* Immediate stop with every output safe, then latch code. */
 void safety_shutdown(int code, int32_t detail);
 /* Decelerate, end the program, latch code. */

@@ -62,7 +62,7 @@ void trigger_init(void) {
   tg.result = CIB_OK;
 }
 
-void trigger_configure(const struct fw_config *c) {
+void trigger_configure(const fw_config *c) {
   tg.pulse = timer_from_us((uint32_t)c->trigger_pulse_us);
   tg.lead = timer_from_us((uint32_t)c->focus_lead_us);
   tg.use_focus = c->focus_lead_us > 0;

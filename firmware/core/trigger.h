@@ -13,7 +13,7 @@
 
 #include <stdint.h> /* int16_t, uint32_t */
 
-#include "config.h" /* struct fw_config */
+#include "config.h" /* fw_config */
 
 #ifdef __cplusplus
 extern "C" {
@@ -24,7 +24,7 @@ extern "C" {
 /* Reset (boot): lines released. */
 void trigger_init(void);
 /* Take pulse, lead, interval, timeout and retries from a configuration. */
-void trigger_configure(const struct fw_config *c);
+void trigger_configure(const fw_config *c);
 /* Start triggering stop (block, stop) now; returns CIB_OK or CIB_ERR_BUSY. */
 int trigger_start(int16_t block, int16_t stop);
 /* Same, with the first line edge (focus, or the shutter without focus) at timer time t0 (ticks):

@@ -112,9 +112,6 @@ struct AcquisitionSummary {
 // The shortest time a block can take on the MCU clock: its moves, settle times and shutter pulses.
 double PhysicalLimitSeconds(const StationConfig& config, const std::vector<int32_t>& stops);
 
-// The configure message of a station configuration (degrees converted to microsteps).
-cib::configure ConfigureMessage(const StationConfig& config);
-
 class Acquisition {
  public:
   Acquisition(const StationConfig& config, link::Link& link, Inbox& inbox, capture::CameraSource& camera,

@@ -35,30 +35,13 @@ inline sim_settings TestSimSettings() {
   return s;
 }
 
-// fw_config from a configure message (the same mapping as commands.c).
-inline fw_config ToConfig(const cib_configure& m) {
-  fw_config c;
-  c.microsteps_per_rev = m.microsteps_per_rev; c.gear_ratio = m.gear_ratio; c.max_speed = m.max_speed;
-  c.acceleration = m.acceleration; c.jerk = m.jerk; c.step_pulse_ns = m.step_pulse_ns;
-  c.backlash_takeup = m.backlash_takeup; c.approach_direction = m.approach_direction;
-  c.homing_direction = m.homing_direction; c.homing_fast_speed = m.homing_fast_speed;
-  c.homing_slow_speed = m.homing_slow_speed; c.homing_backoff = m.homing_backoff; c.home_offset = m.home_offset;
-  c.home_debounce_us = m.home_debounce_us; c.lost_steps_threshold = m.lost_steps_threshold;
-  c.trigger_pulse_us = m.trigger_pulse_us; c.focus_lead_us = m.focus_lead_us;
-  c.min_trigger_interval_us = m.min_trigger_interval_us; c.settle_us = m.settle_us;
-  c.exposure_timeout_us = m.exposure_timeout_us; c.trigger_retries = m.trigger_retries;
-  c.heartbeat_timeout_us = m.heartbeat_timeout_us; c.motor_idle_timeout_us = m.motor_idle_timeout_us;
-  return c;
-}
-
 class SimTest : public ::testing::Test {
  protected:
   void Boot(const sim_settings& s) { sim_init(&s, &SimTest::Tx, this); }
   void Boot() { Boot(TestSimSettings()); }
   void Configure(const cib_configure& m) {
-    fw_config c = ToConfig(m);
-    int32_t detail;
-    ASSERT_EQ(core_configure(&c, &detail), CIB_OK) << "detail " << detail;
+    int32_t detail;  // the configure message is the firmware's configuration (config.h)
+    ASSERT_EQ(core_configure(&m, &detail), CIB_OK) << "detail " << detail;
   }
   // Run until pred() holds or timeout_us of virtual time passed; returns pred().
   bool RunUntil(const std::function<bool()>& pred, uint64_t timeout_us) {

@@ -11,6 +11,10 @@ target_link_libraries(host_lines_test PRIVATE cib_station GTest::gtest_main)
 gtest_discover_tests(host_lines_test)
 
 if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_measure AND TARGET cib_adjust AND TARGET cib_render)
+  add_executable(configure_message_test configure_message_test.cc)
+  target_link_libraries(configure_message_test PRIVATE cib_station GTest::gtest_main)
+  gtest_discover_tests(configure_message_test)
+
   add_executable(session_control_test session_control_test.cc)
   target_link_libraries(session_control_test PRIVATE cib_station GTest::gtest_main)
   gtest_discover_tests(session_control_test)

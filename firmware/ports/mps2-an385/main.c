@@ -46,7 +46,7 @@ static uint64_t elapsed_instr(uint32_t t0, uint32_t t1) { return (uint64_t)(uint
 /* Instructions per step of the core step interrupt (stepper_event) for a STEP pulse of pulse_ns:
  * 2000 ns takes two interrupts (step, unstep), 200 ns one (the pulse is timed inside). */
 static uint64_t bench_core(int32_t pulse_ns, uint32_t interval, uint64_t *base_out) {
-  struct fw_config c;
+  fw_config c;
   config_defaults(&c);
   c.step_pulse_ns = pulse_ns;
   int32_t detail;
@@ -160,7 +160,7 @@ int main(void) {
   if (bench) bench_isr();
   if (selftest) {
     /* Home and run a 30-stop block through the core's own API; exit with the result. */
-    struct fw_config c;
+    fw_config c;
     config_defaults(&c);
     c.gear_ratio = s.plant.gear_ratio;
     c.microsteps_per_rev = s.plant.microsteps_per_rev;
