@@ -184,17 +184,11 @@ void motion_stop(void) {
     uint32_t i = m->i0 + mo.done; /* profile index of the last generated step */
 #ifdef CIB_HAVE_SCURVE
     if (m->kind == MV_SCURVE) {
-      double v;
-      plan_scurve_pos(&m->sc, m->t_last, &v);
-      if (m->t_last < m->sc.t_acc + m->sc.tv) {
-        /* Replace the rest by a constant-deceleration tail: the second half of a triangle peaking
-         * at index d with the current speed, d = v^2 / (2a). */
-        uint32_t d = (uint32_t)(v * v / (2.0 * mo.accel)) + 1;
-        uint32_t vp = plan_isqrt64(2 * (uint64_t)d * mo.accel) + 1;
-        m->kind = MV_TRAP;
-        plan_trapezoid(&m->trap, 2 * d, vp, mo.accel);
+      uint32_t d = plan_scurve_stop(&m->sc, m->t_last, mo.accel, &m->trap);
+      if (d) {
         /* The tail is a move of its own starting at the last generated step: profile indices
          * d+1 .. 2d, times counted from T(d); intervals stay relative to that last step. */
+        m->kind = MV_TRAP;
         m->start += m->dir * (int32_t)mo.done;
         m->steps = d;
         m->i0 = d;
@@ -205,20 +199,8 @@ void motion_stop(void) {
     } else
 #endif
     {
-      const struct plan_trap *p = &m->trap;
-      uint64_t v2 = (uint64_t)p->v * p->v;
-      int decelerating = p->triangle ? 2 * (uint64_t)i > p->n : 2 * (uint64_t)p->a * (p->n - i) <= v2;
-      if (!decelerating) {
-        uint32_t n2;
-        if (p->triangle || 2 * (uint64_t)p->a * i <= v2)
-          n2 = 2 * i; /* still accelerating: mirror the ramp done so far */
-        else
-          n2 = i + (uint32_t)((v2 + 2 * (uint64_t)p->a - 1) / (2 * (uint64_t)p->a)); /* cruise: one ramp */
-        if (n2 < p->n) {
-          plan_trapezoid(&m->trap, n2, p->v, p->a);
-          m->steps = n2 - m->i0;
-        }
-      }
+      plan_trap_stop(&m->trap, i);
+      m->steps = m->trap.n - m->i0;
     }
     mo.planned_end = m->start + m->dir * (int32_t)m->steps;
   }

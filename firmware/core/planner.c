@@ -95,7 +95,14 @@ uint32_t plan_trap_speed(const struct plan_trap *p, uint32_t i) {
 }
 
 uint32_t plan_trap_stop_steps(const struct plan_trap *p, uint32_t i) {
-  /* s = v_i^2 / (2a), rounded up so that the ramp never exceeds a. */
-  uint64_t v = plan_trap_speed(p, i);
-  return (uint32_t)((v * v + 2 * (uint64_t)p->a - 1) / (2 * (uint64_t)p->a));
+  uint64_t v2 = (uint64_t)p->v * p->v, two_a = 2 * (uint64_t)p->a;
+  if (i >= p->n) return 0;
+  if (p->triangle ? 2 * (uint64_t)i > p->n : two_a * (p->n - i) <= v2) return p->n - i; /* decelerating */
+  if (p->triangle || two_a * i <= v2) return i;                                     /* the ramp mirrored */
+  return (uint32_t)((v2 + two_a - 1) / two_a); /* cruise: one ramp, rounded up so it never exceeds a */
+}
+
+void plan_trap_stop(struct plan_trap *p, uint32_t i) {
+  uint32_t n = i + plan_trap_stop_steps(p, i);
+  if (n < p->n) plan_trapezoid(p, n, p->v, p->a);
 }

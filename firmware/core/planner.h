@@ -83,8 +83,13 @@ uint64_t plan_sqrt_fp(uint64_t x);
 void plan_trapezoid(struct plan_trap *p, uint32_t n, uint32_t v, uint32_t a);
 /* Time of step i (0..n) from the start of the move (ticks, PLAN_FRAC fixed point); T(0) = 0. */
 uint64_t plan_trap_time(const struct plan_trap *p, uint32_t i);
-/* Steps needed to stop from the speed at step i (for a controlled stop). */
+/* Steps after step i to come to rest along the ramp (a controlled stop): n - i when step i already
+ * decelerates; i while accelerating (the ramp done so far, mirrored: a triangle of 2i steps); one
+ * ramp, ceil(v^2 / 2a), in the cruise. */
 uint32_t plan_trap_stop_steps(const struct plan_trap *p, uint32_t i);
+/* Shorten p to come to rest plan_trap_stop_steps(p, i) steps after step i. The times of steps 0..i
+ * are unchanged (the same accelerating ramp or cruise), so it replaces a move in progress. */
+void plan_trap_stop(struct plan_trap *p, uint32_t i);
 /* Speed (microsteps/s) of the profile after step i, rounded down. */
 uint32_t plan_trap_speed(const struct plan_trap *p, uint32_t i);
 
@@ -109,6 +114,11 @@ void plan_scurve(struct plan_scurve *p, uint32_t n, uint32_t v, uint32_t a, uint
 double plan_scurve_pos(const struct plan_scurve *p, double t, double *speed);
 /* Time (s) at which the position reaches s_steps; t_hint is a time not after it (previous step). */
 double plan_scurve_time(const struct plan_scurve *p, double s_steps, double t_hint);
+/* A controlled stop at time t (s) of p, before its deceleration: the rest is replaced by the second
+ * half of a trapezoid *tail of 2d steps (acceleration a) whose speed at step d is at least p's
+ * speed at t, with d = v^2 / 2a + 1. Returns d, or 0 when p already decelerates at t (the move
+ * then ends as planned). The tail's steps d+1 .. 2d follow p's step at t. */
+uint32_t plan_scurve_stop(const struct plan_scurve *p, double t, uint32_t a, struct plan_trap *tail);
 #endif
 
 #ifdef __cplusplus

@@ -78,4 +78,15 @@ double plan_scurve_time(const struct plan_scurve *p, double s_steps, double t_hi
   }
   return t;
 }
+
+uint32_t plan_scurve_stop(const struct plan_scurve *p, double t, uint32_t a, struct plan_trap *tail) {
+  if (t >= p->t_acc + p->tv) return 0;
+  double v;
+  plan_scurve_pos(p, t, &v);
+  /* The second half of a triangle peaking at index d with (at least) the current speed. */
+  uint32_t d = (uint32_t)(v * v / (2.0 * a)) + 1;
+  uint32_t vp = plan_isqrt64(2 * (uint64_t)d * a) + 1;
+  plan_trapezoid(tail, 2 * d, vp, a);
+  return d;
+}
 #endif

@@ -80,6 +80,31 @@ TEST(Planner, StopStepsMatchRamp) {
   plan_trapezoid(&p, 100000, 20000, 40000);
   EXPECT_EQ(plan_trap_stop_steps(&p, 50000), 5000u);  // v^2 / 2a at cruise
   EXPECT_EQ(plan_trap_speed(&p, 50000), 20000u);
+  EXPECT_EQ(plan_trap_stop_steps(&p, 1200), 1200u);    // accelerating: the ramp mirrored
+  EXPECT_EQ(plan_trap_stop_steps(&p, 97000), 3000u);   // decelerating already: as planned
+  plan_trapezoid(&p, 100, 20000, 40000);               // a triangle
+  EXPECT_EQ(plan_trap_stop_steps(&p, 30), 30u);
+  EXPECT_EQ(plan_trap_stop_steps(&p, 70), 30u);
+}
+
+// A controlled stop replaces a move in progress: the times of the steps already generated stay, and
+// the move ends at rest after the stop distance (a mirrored ramp, or one ramp after the cruise).
+TEST(Planner, StoppedMoveKeepsItsPastAndEndsAlongTheRamp) {
+  for (uint32_t i : {1200u, 50000u}) {
+    plan_trap p, q;
+    plan_trapezoid(&p, 100000, 20000, 40000);
+    q = p;
+    plan_trap_stop(&q, i);
+    EXPECT_EQ(q.n, i + plan_trap_stop_steps(&p, i)) << i;
+    for (uint32_t k = 0; k <= i; k += 97) EXPECT_EQ(plan_trap_time(&q, k), plan_trap_time(&p, k)) << i << " " << k;
+    EXPECT_EQ(plan_trap_speed(&q, q.n), 0u);
+  }
+  plan_trap p, q;
+  plan_trapezoid(&p, 100000, 20000, 40000);
+  q = p;
+  plan_trap_stop(&q, 97000);  // already decelerating: unchanged
+  EXPECT_EQ(q.n, p.n);
+  EXPECT_EQ(q.t_end_fp, p.t_end_fp);
 }
 
 #ifdef CIB_HAVE_SCURVE
@@ -111,6 +136,23 @@ TEST(Planner, ScurveShortMoveLowersPeak) {
   plan_scurve(&s, 200, 20000, 40000, 400000);
   EXPECT_LT(s.v, 20000.0);
   EXPECT_NEAR(2 * s.d_acc + s.v * s.tv, 200, 1e-3);
+}
+
+// A controlled stop of an S-curve before its deceleration: a constant-deceleration tail whose speed at
+// its first step is at least the current one; none once the move decelerates.
+TEST(Planner, ScurveStopTailStartsAtTheCurrentSpeed) {
+  struct plan_scurve s;
+  plan_scurve(&s, 96000, 20000, 40000, 400000);
+  double v;
+  const double t = s.t_acc + s.tv / 2;  // cruising
+  plan_scurve_pos(&s, t, &v);
+  plan_trap tail;
+  const uint32_t d = plan_scurve_stop(&s, t, 40000, &tail);
+  ASSERT_GT(d, 0u);
+  EXPECT_EQ(tail.n, 2 * d);
+  EXPECT_GE(plan_trap_speed(&tail, d), static_cast<uint32_t>(v) - 1);
+  EXPECT_NEAR(d, v * v / (2 * 40000.0), 2);
+  EXPECT_EQ(plan_scurve_stop(&s, s.t_acc + s.tv + 0.01, 40000, &tail), 0u);
 }
 #endif
 
