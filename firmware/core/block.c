@@ -3,6 +3,8 @@
 
 #include "board/timer.h" /* timer_from_us */
 #include "cib/codes.h"   /* CIB_ERR_BLOCK_PLAN */
+#include "cib_block_event.h"     /* CIB_BLOCK_EVENT_* (event kinds) */
+#include "cib_program_control.h" /* CIB_PROGRAM_CONTROL_* (actions) */
 #include "clock.h"       /* clock_now */
 #include "events.h"      /* events_push */
 #include "motion.h"      /* motion_move_to, motion_busy, motion_stop */
@@ -11,10 +13,6 @@
 enum { B_IDLE = 0, B_MOVE, B_SETTLE, B_TRIGGER, B_PAUSED, B_STOPPING };
 /* B_SETTLE: the trigger (if any) is already armed for the end of settling; the main loop only
  * reports STOP_REACHED when it sees that time pass. */
-/* block_event kinds (proto/block_event.lcm). */
-enum { K_STARTED = 1, K_STOP_REACHED = 2, K_PAUSED = 3, K_RESUMED = 4, K_FINISHED = 5, K_ABORTED = 6 };
-/* program_control actions (proto/program_control.lcm). */
-enum { A_PAUSE = 1, A_RESUME = 2, A_ABORT = 3 };
 
 static struct {
   struct block_request req;
@@ -98,7 +96,7 @@ int block_start(const struct block_request *r, int32_t *detail) {
   bk.abort_code = CIB_OK;
   bk.stop = r->first_stop;
   bk.end_stop = (int16_t)n;
-  emit(K_STARTED, -1, CIB_OK);
+  emit(CIB_BLOCK_EVENT_STARTED, -1, CIB_OK);
   begin_stop();
   return CIB_OK;
 }
@@ -135,17 +133,17 @@ static int16_t reported_stop(void) { return bk.single ? bk.req.first_stop : bk.s
 int block_control(int action) {
   if (bk.state == B_IDLE || bk.single || bk.state == B_STOPPING) return CIB_ERR_NOT_RUNNING;
   switch (action) {
-  case A_PAUSE:
+  case CIB_PROGRAM_CONTROL_PAUSE:
     bk.pause_requested = 1;
     return CIB_OK;
-  case A_RESUME:
+  case CIB_PROGRAM_CONTROL_RESUME:
     bk.pause_requested = 0;
     if (bk.state == B_PAUSED) {
-      emit(K_RESUMED, bk.stop, CIB_OK);
+      emit(CIB_BLOCK_EVENT_RESUMED, bk.stop, CIB_OK);
       begin_stop();
     }
     return CIB_OK;
-  case A_ABORT:
+  case CIB_PROGRAM_CONTROL_ABORT:
     block_abort(CIB_OK);
     return CIB_OK;
   default:
@@ -190,7 +188,7 @@ void block_poll(void) {
     break;
   case B_SETTLE:
     if (clock_now() >= bk.settle_end) {
-      emit(K_STOP_REACHED, bk.stop, CIB_OK);
+      emit(CIB_BLOCK_EVENT_STOP_REACHED, bk.stop, CIB_OK);
       bk.state = B_TRIGGER; /* wait for the armed trigger (nothing to wait for without one) */
     }
     break;
@@ -198,11 +196,11 @@ void block_poll(void) {
     if (trigger_busy()) break;
     bk.stop++;
     if (bk.stop >= bk.end_stop) {
-      emit(K_FINISHED, -1, CIB_OK);
+      emit(CIB_BLOCK_EVENT_FINISHED, -1, CIB_OK);
       bk.state = B_IDLE;
       bk.single = 0;
     } else if (bk.pause_requested) {
-      emit(K_PAUSED, bk.stop, CIB_OK);
+      emit(CIB_BLOCK_EVENT_PAUSED, bk.stop, CIB_OK);
       bk.state = B_PAUSED;
     } else {
       begin_stop();
@@ -210,7 +208,7 @@ void block_poll(void) {
     break;
   case B_STOPPING:
     if (!motion_busy()) {
-      emit(K_ABORTED, reported_stop(), bk.abort_code);
+      emit(CIB_BLOCK_EVENT_ABORTED, reported_stop(), bk.abort_code);
       bk.state = B_IDLE;
       bk.single = 0;
     }

@@ -12,13 +12,15 @@
 
 #include <stdint.h> /* int16_t, int32_t */
 
-#include "config.h" /* fw_config */
+#include "cib_run_block.h" /* cib_run_block: the length of its positions list */
+#include "config.h"        /* fw_config */
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define BLOCK_MAX_POSITIONS 64 /* explicit list length (run_block.positions) */
+/* Length of an explicit list of stops: that of run_block.positions (proto/run_block.lcm). */
+#define BLOCK_MAX_POSITIONS ((int)(sizeof((cib_run_block *)0)->positions / sizeof((cib_run_block *)0)->positions[0]))
 #define BLOCK_MAX_STOPS 10000
 
 /* A block as requested by run_block (or shoot, as a one-stop program). */

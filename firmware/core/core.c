@@ -6,6 +6,7 @@
 #include "board/irq.h"   /* irq_wait, board_entropy */
 #include "board/timer.h" /* timer_read_time */
 #include "cib/codes.h"   /* CIB_OK */
+#include "cib_status.h"  /* CIB_STATUS_STATE_* */
 #include "clock.h"       /* clock_init */
 #include "events.h"      /* events_init */
 #include "homing.h"      /* homing_poll */
@@ -65,11 +66,11 @@ int64_t core_boot_id(void) { return core.boot_id; }
 
 int core_state(void) {
   int paused;
-  if (safety_faulted() && !motion_busy()) return CORE_FAULT;
-  if (homing_active()) return CORE_HOMING;
-  if (block_active(&paused)) return paused ? CORE_PAUSED : CORE_BLOCK;
-  if (motion_busy()) return safety_faulted() ? CORE_STOPPING : CORE_MOVING;
-  return CORE_IDLE;
+  if (safety_faulted() && !motion_busy()) return CIB_STATUS_STATE_FAULT;
+  if (homing_active()) return CIB_STATUS_STATE_HOMING;
+  if (block_active(&paused)) return paused ? CIB_STATUS_STATE_PAUSED : CIB_STATUS_STATE_BLOCK;
+  if (motion_busy()) return safety_faulted() ? CIB_STATUS_STATE_STOPPING : CIB_STATUS_STATE_MOVING;
+  return CIB_STATUS_STATE_IDLE;
 }
 
 void core_poll(void) {

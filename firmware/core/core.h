@@ -28,11 +28,8 @@ int core_configured(void);
 const fw_config *core_config(void);
 /* Random value chosen at boot (identify_reply.boot_id, status.boot_id). */
 int64_t core_boot_id(void);
-/* Station state for status reports (status STATE_* values). */
+/* Station state for status reports: a CIB_STATUS_STATE_* value (proto/status.lcm). */
 int core_state(void);
-
-/* status STATE_* values (proto/status.lcm). */
-enum { CORE_IDLE = 0, CORE_HOMING, CORE_MOVING, CORE_BLOCK, CORE_PAUSED, CORE_STOPPING, CORE_FAULT };
 
 #ifdef __cplusplus
 }
