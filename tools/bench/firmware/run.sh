@@ -22,7 +22,7 @@ if arm-none-eabi-nm "$arm/firmware/ports/stm32f103/cibfw-stm32f103.elf" | grep -
 else
   echo "no malloc/free/_sbrk linked"
 fi
-echo "step interrupt path (SysTick_Handler, instructions in the listing):"
+echo "step interrupt path (SysTick_Handler -> sched_dispatch -> core_channel_event, instructions in the listings):"
 arm-none-eabi-objdump -d --no-show-raw-insn "$arm/firmware/ports/stm32f103/cibfw-stm32f103.elf" |
-  awk '/<(SysTick_Handler|stepper_event|unstep|load_next|gpio_out_write|timer_dispatch)>:/{name=$2; n=0; next}
+  awk '/<(SysTick_Handler|sched_dispatch|timer_set_compare|timer_read_time|core_channel_event|stepper_event|unstep|load_next|gpio_out_write)>:/{name=$2; n=0; next}
        name && /^ +[0-9a-f]+:/{n++} /^$/{if(name){print "  " name " " n; name=""}}'
