@@ -11,6 +11,7 @@ add_library(cib_link STATIC
   open_port.cc           # choose the station's port, refuse the others
   link_messages.cc       # the host's table of link types and fingerprints
   clock_sync.cc          # MCU time -> host time
+  code_text.cc           # the text of a code from codes.def
   link.cc)               # the reliable channel and its I/O thread
 # Both "link.h" and "link/link.h" (as the other host parts write it).
 target_include_directories(cib_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)

@@ -9,8 +9,9 @@
 #include <cmath>
 #include <random>
 
-#include "cib/codes.h"     // CIB_OK, CIB_LINK_*, cib_code_name, cib_code_message
+#include "cib/codes.h"     // CIB_OK, CIB_LINK_*
 #include "cib/protocol.h"  // CIB_PROTOCOL_VERSION
+#include "code_text.h"     // CodeText
 
 namespace cib::link {
 
@@ -36,14 +37,6 @@ const char* LinkStateName(LinkState s) {
 }
 
 namespace {
-
-// "ERR_NOT_HOMED: refused: the axis is not homed", from the one list of codes.
-std::string CodeText(int code) {
-  const char* name = cib_code_name(code);
-  const char* msg = cib_code_message(code);
-  if (!name) return "code " + std::to_string(code) + " (not in codes.def)";
-  return std::string(name) + ": " + (msg ? msg : "");
-}
 
 CommandResult Result(int status, const std::string& type, uint16_t seq, const std::string& extra = "") {
   CommandResult r;
