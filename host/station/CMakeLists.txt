@@ -3,7 +3,8 @@ find_package(tomlplusplus CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
-add_library(cib_station STATIC station_config.cc session_store.cc host_lines.cc emulator_process.cc progress.cc)
+add_library(cib_station STATIC station_config.cc session_store.cc host_lines.cc emulator_process.cc progress.cc
+                               acquisition_phase.cc)
 if(TARGET cibfw-sim)
   target_compile_definitions(cib_station PRIVATE CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>")
 endif()
@@ -19,6 +20,7 @@ target_link_libraries(cib_station PUBLIC tomlplusplus::tomlplusplus nlohmann_jso
 
 # The acquisition flow and the online adjustment need every part of the station.
 if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_measure AND TARGET cib_adjust AND TARGET cib_render)
-  target_sources(cib_station PRIVATE session_plan.cc block_adjuster.cc acquisition.cc session_control.cc session_runner.cc bus_recorder.cc daemon.cc)
+  target_sources(cib_station PRIVATE session_plan.cc block_adjuster.cc configure_message.cc acquisition_link.cc acquisition.cc
+                                     session_control.cc session_runner.cc bus_recorder.cc daemon.cc)
   target_link_libraries(cib_station PUBLIC cib_link cib_bus cib_capture cib_measure cib_adjust cib_render cib_codes)
 endif()

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
+#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -12,18 +12,13 @@ extern "C" {
 }
 #include "cib/controlled_stop.hpp"
 #include "cib/program_control.hpp"
-#include "station/session_plan.h"
+#include "link/code_text.h"
 
 namespace cib::station {
 using nlohmann::json;
+using std::chrono::milliseconds;
 
 namespace {
-
-std::string CodeText(int code) {
-  const char* name = cib_code_name(code);
-  const char* message = cib_code_message(code);
-  return std::string(name ? name : "code " + std::to_string(code)) + ": " + (message ? message : "unknown code");
-}
 
 int64_t MonotonicUs() { return link::HostNowUs(); }
 
@@ -33,109 +28,22 @@ int64_t UnixUs() {
 }
 
 const char* BlockName(int b) { return b == 0 ? "I" : b == 1 ? "II" : "III"; }
+std::string BlockLabel(int b) { return std::string("block ") + BlockName(b); }
+
+std::string UnusableWhy(const measure::FrameQuality& q) {
+  std::string why = "frame unusable:";
+  for (const auto& f : q.flags) why += " " + f;
+  return why;
+}
+
+bool InBlockPhase(Phase p) { return p == Phase::kBlock || p == Phase::kReshoot || p == Phase::kPausing || p == Phase::kPaused; }
 
 }  // namespace
 
-double PhysicalLimitSeconds(const StationConfig& c, const std::vector<int32_t>& stops) {
-  // Each move is a trapezoid (or a triangle when too short to reach cruise): t = d/v + v/a, or
-  // 2 sqrt(d/a); then the settle time and the shutter pulse. The first stop is where homing left it.
-  const double v = c.max_speed_deg_s, a = c.acceleration_deg_s2;
-  double t = 0;
-  for (size_t k = 0; k < stops.size(); ++k) {
-    const double d = k == 0 ? 0.0 : std::abs(c.drive.Degrees(stops[k]) - c.drive.Degrees(stops[k - 1]));
-    if (d > 0) t += d >= v * v / a ? d / v + v / a : 2.0 * std::sqrt(d / a);
-    t += (c.settle_ms + c.trigger_pulse_ms) / 1000.0;
-  }
-  return t;
-}
-
-// ---- Inbox ------------------------------------------------------------------------------------
-
-link::Link::Callbacks Inbox::Callbacks() {
-  link::Link::Callbacks cb;
-  cb.on_message = [this](const link::Incoming& m) { Push(m); };
-  cb.on_reset = [this](const link::ResetInfo& r) { PushReset(r); };
-  return cb;
-}
-
-void Inbox::Push(link::Incoming message) {
-  std::function<void(const link::Incoming&)> observer;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    observer = observer_;
-    messages_.push_back(message);
-  }
-  if (observer) observer(message);
-  cv_.notify_one();
-}
-
-void Inbox::PushReset(const link::ResetInfo& reset) {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    resets_.push_back(reset);
-  }
-  cv_.notify_one();
-}
-
-std::optional<link::Incoming> Inbox::Pop(int timeout_ms) {
-  std::unique_lock<std::mutex> lock(mu_);
-  cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return !messages_.empty() || !resets_.empty(); });
-  if (messages_.empty()) return std::nullopt;
-  link::Incoming m = std::move(messages_.front());
-  messages_.pop_front();
-  return m;
-}
-
-std::vector<link::ResetInfo> Inbox::TakeResets() {
-  std::lock_guard<std::mutex> lock(mu_);
-  std::vector<link::ResetInfo> r;
-  r.swap(resets_);
-  return r;
-}
-
-void Inbox::SetObserver(std::function<void(const link::Incoming&)> observer) {
-  std::lock_guard<std::mutex> lock(mu_);
-  observer_ = std::move(observer);
-}
-
-// ---- Acquisition -----------------------------------------------------------------------------
-
-cib::configure ConfigureMessage(const StationConfig& c) {
-  const Drive& d = c.drive;
-  auto steps = [&](double deg) { return static_cast<int32_t>(d.Microsteps(deg)); };
-  cib::configure m{};
-  m.host_time_us = MonotonicUs();
-  m.microsteps_per_rev = d.microsteps_per_rev;
-  m.gear_ratio = d.gear_ratio;
-  m.max_speed = steps(c.max_speed_deg_s);
-  m.acceleration = steps(c.acceleration_deg_s2);
-  m.jerk = steps(c.jerk_deg_s3);
-  m.step_pulse_ns = static_cast<int32_t>(std::lround(c.step_pulse_us * 1000.0));
-  m.backlash_takeup = steps(c.backlash_takeup_deg);
-  m.approach_direction = static_cast<int8_t>(c.approach_direction);
-  m.homing_direction = static_cast<int8_t>(c.homing_direction);
-  m.homing_fast_speed = steps(c.homing_fast_deg_s);
-  m.homing_slow_speed = std::max<int32_t>(1, steps(c.homing_slow_deg_s));
-  m.homing_backoff = steps(c.homing_backoff_deg);
-  m.home_offset = steps(c.home_offset_deg);
-  m.home_debounce_us = static_cast<int32_t>(std::lround(c.home_debounce_ms * 1000.0));
-  m.lost_steps_threshold = steps(c.lost_steps_threshold_deg);
-  m.trigger_pulse_us = static_cast<int32_t>(std::lround(c.trigger_pulse_ms * 1000.0));
-  m.focus_lead_us = static_cast<int32_t>(std::lround(c.focus_lead_ms * 1000.0));
-  m.min_trigger_interval_us = static_cast<int32_t>(std::lround(c.min_trigger_interval_ms * 1000.0));
-  m.settle_us = static_cast<int32_t>(std::lround(c.settle_ms * 1000.0));
-  m.exposure_timeout_us = static_cast<int32_t>(std::lround(c.exposure_timeout_ms * 1000.0));
-  m.trigger_retries = static_cast<int8_t>(c.trigger_retries);
-  m.heartbeat_timeout_us = static_cast<int32_t>(std::lround(c.heartbeat_timeout_ms * 1000.0));
-  m.motor_idle_timeout_us = static_cast<int32_t>(std::min(2.0e9, c.motor_idle_timeout_s * 1e6));
-  return m;
-}
-
-Acquisition::Acquisition(const StationConfig& config, link::Link& link, Inbox& inbox, capture::CameraSource& camera,
+Acquisition::Acquisition(const StationConfig& config, AcquisitionLink& link, capture::CameraSource& camera,
                          SessionStore& store, json session_description, AcquisitionCallbacks callbacks)
     : config_(config),
       link_(link),
-      inbox_(inbox),
       camera_(camera),
       store_(store),
       description_(std::move(session_description)),
@@ -151,212 +59,202 @@ Acquisition::Acquisition(const StationConfig& config, link::Link& link, Inbox& i
   epoch_offset_us_ = UnixUs() - MonotonicUs();
 }
 
-void Acquisition::State(const std::string& state, const std::string& message) {
-  store_.SetState(state);
-  if (cb_.on_state) cb_.on_state(state, message);
+// ---- Phases and what an observer sees -------------------------------------------------------------
+
+void Acquisition::Enter(Phase next, const std::string& message) {
+  if (!TransitionAllowed(phase_, next))
+    throw std::logic_error(std::string("acquisition: no transition from ") + PhaseName(phase_) + " to " + PhaseName(next));
+  phase_ = next;
+  store_.SetState(PhaseName(next));
+  Say(message);
 }
 
-void Acquisition::SeeMcuTime(int64_t mcu_us) {
-  if (mcu_us <= 0) return;
-  if (block_mcu_first_us_ == 0 || mcu_us < block_mcu_first_us_) block_mcu_first_us_ = mcu_us;
-  block_mcu_last_us_ = std::max(block_mcu_last_us_, mcu_us);
+void Acquisition::Say(const std::string& message) {
+  message_ = message;
+  if (cb_.on_state) cb_.on_state(PhaseName(phase_), message);
+  Publish();
 }
 
-int64_t Acquisition::HostTime(int64_t mcu_us, int64_t fallback) const {
-  if (mcu_us == 0) return 0;
-  int64_t host = 0;
-  return link_.HostFromMcu(mcu_us, &host) ? host : fallback;
-}
-
-template <typename T>
-link::CommandResult Acquisition::Command(const T& message, const std::string& what) {
-  auto future = link_.Send(message);
-  if (future.wait_for(std::chrono::seconds(30)) != std::future_status::ready)
-    throw AcquisitionError(what + ": no answer from the firmware in 30 s", CIB_LINK_TIMEOUT);
-  link::CommandResult r = future.get();
-  if (r.dropped_by_reset) throw FirmwareReset();
-  if (!r.ok()) throw AcquisitionError(what + " refused: " + r.message, r.status);
-  return r;
-}
-
-void Acquisition::WaitHoming() {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
-  homing_done_ = false;
-  while (!homing_done_) {
-    if (std::chrono::steady_clock::now() > deadline) throw AcquisitionError("homing did not end within 5 minutes");
-    if (auto m = inbox_.Pop(50)) HandleMessage(*m, -1);
-    if (!inbox_.TakeResets().empty()) throw FirmwareReset();
-    if (control_ && control_->stop_requested() != SessionControl::Stop::kNone) ApplyControl(-1);
+void Acquisition::Publish() {
+  AcquisitionStatus s;
+  s.phase = phase_;
+  s.message = message_;
+  s.block = block_;
+  s.stop = current_stop_;
+  if (block_ >= 0) {
+    s.stops_done = DoneStops(block_);
+    s.stops_total = static_cast<int>(stops_[static_cast<size_t>(block_)].size());
   }
-  if (homing_status_ != CIB_OK) throw AcquisitionError("homing failed: " + CodeText(homing_status_), homing_status_);
-}
-
-void Acquisition::Prepare(bool after_reset) {
-  // A reset while preparing (the watchdog, a power glitch) starts the preparation again, a few times.
-  for (int attempt = 0;; ++attempt) {
-    try {
-      PrepareOnce(after_reset || attempt > 0);
-      return;
-    } catch (const FirmwareReset&) {
-      ++summary_.resets;
-      store_.RecordEvent("firmware_reset", {{"during", "preparation"}});
-      if (attempt >= 3) throw AcquisitionError("the firmware keeps resetting while it is being prepared");
-    }
+  for (const auto& b : stops_)
+    for (const Stop& st : b) s.good_stops += st.state == StopState::kGood;
+  s.frames_stored = summary_.frames_stored;
+  s.reshoots = summary_.reshoots;
+  s.flagged = summary_.flagged;
+  s.orphans = summary_.orphans;
+  s.resets = summary_.resets;
+  s.missed_exposures = summary_.missed_exposures;
+  s.fault = fault_;
+  {
+    std::lock_guard<std::mutex> lock(status_mu_);
+    status_ = s;
   }
+  if (cb_.on_status) cb_.on_status(s);
 }
 
-void Acquisition::PrepareOnce(bool after_reset) {
-  State("identify", after_reset ? "firmware reset: identifying it again" : "identifying the firmware");
-  const link::IdentifyResult id = link_.WaitIdentified(std::chrono::seconds(20));
-  if (id.status != CIB_OK)
-    throw AcquisitionError(id.status < 0 ? "no firmware answered on " + link_.port_description() + " within 20 s"
-                                         : id.message,
-                           id.status < 0 ? CIB_LINK_TIMEOUT : id.status);
-  State("configure", "configuring the drive and the trigger");
-  cib::clear_fault clear{};
-  clear.mask = -1;
-  Command(clear, "clear_fault");
-  Command(ConfigureMessage(config_), "configure");
-  State("home", "homing");
-  cib::home home{};
-  home.host_time_us = MonotonicUs();
-  Command(home, "home");
-  WaitHoming();
+AcquisitionStatus Acquisition::status() const {
+  std::lock_guard<std::mutex> lock(status_mu_);
+  return status_;
 }
 
-void Acquisition::HandleMessage(const link::Incoming& m, int block) {
+// ---- The pump --------------------------------------------------------------------------------------
+
+void Acquisition::Pump(Clock::time_point deadline) {
+  // 1. The firmware's messages: wait for the first until the deadline, then take those queued. The
+  //    camera's frames are looked at after each: a frame is paired while its shot is the only one
+  //    waiting (the pairer refuses a frame that fits two shots before it has learnt the lag).
+  const auto left = std::chrono::duration_cast<milliseconds>(deadline - Clock::now()).count();
+  int wait_ms = static_cast<int>(std::max<int64_t>(0, left));
+  while (auto m = link_.Pop(wait_ms)) {
+    HandleMessage(*m);
+    HandleFrames();
+    wait_ms = 0;
+  }
+  // 2. The firmware's resets.
+  for (const link::ResetInfo& r : link_.TakeResets()) OnReset(r);
+  // 3. The camera's frames.
+  HandleFrames();
+  // 4. The operator.
+  ApplyControl();
+}
+
+void Acquisition::HandleMessage(const link::Incoming& m) {
   cib::trigger_event te;
   cib::block_event be;
   cib::fault_event fe;
   cib::homing_result hr;
   if (m.Decode(&te)) {
-    capture::Shot shot;
-    shot.block = te.block;
-    shot.stop = te.stop;
-    shot.attempt = te.attempt;
-    shot.position = te.position;
-    shot.exposure_confirmed = te.result == CIB_OK && te.t_exposure_start_us != 0;
-    shot.t_received_us = m.host_recv_us;
-    shot.t_trigger_us = HostTime(te.t_trigger_us, m.host_recv_us);
-    shot.t_exposure_us = HostTime(te.t_exposure_start_us, 0);
-    shot.t_trigger_mcu_us = te.t_trigger_us;
-    shot.t_exposure_mcu_us = te.t_exposure_start_us;
-    const bool feedback = config_.exposure_timeout_ms > 0;
-    if (te.result != CIB_OK) {
-      ++summary_.missed_exposures;
-      store_.RecordEvent("missed_exposure", {{"block", te.block}, {"stop", te.stop}, {"attempt", te.attempt},
-                                             {"code", cib_code_name(te.result) ? cib_code_name(te.result) : "?"}});
-    }
-    if (te.block != block || te.stop < 0 || te.stop >= static_cast<int>(stops_[static_cast<size_t>(block)].size())) {
-      store_.RecordEvent("stray_trigger", {{"block", te.block}, {"stop", te.stop}});
-      return;
-    }
-    Stop& s = stops_[static_cast<size_t>(block)][static_cast<size_t>(te.stop)];
-    SeeMcuTime(te.t_trigger_us);
-    if (te.result == CIB_FAULT_EXPOSURE_FAILED) {
-      RetryOrFlag(block, te.stop, "no exposure feedback after the firmware's retries");
-      return;
-    }
-    // Without feedback every trigger is an exposure; with it, only a confirmed one will bring a frame.
-    if (!feedback || shot.exposure_confirmed) {
-      ++s.awaiting;
-      camera_.OnShutter(shot);
-      pairer_.AddShot(shot);
-    }
+    OnTrigger(te, m.host_recv_us);
   } else if (m.Decode(&be)) {
-    if (be.block == block && be.kind == cib::block_event::STARTED) SeeMcuTime(be.mcu_time_us);
-    if (be.block == block && be.kind == cib::block_event::PAUSED) program_held_ = true;
-    if (be.block == block && be.kind == cib::block_event::RESUMED) program_held_ = false;
-    if (be.block == block && (be.kind == cib::block_event::FINISHED || be.kind == cib::block_event::ABORTED)) {
-      program_running_ = false;
-      if (be.kind == cib::block_event::ABORTED && !aborting_)
-        throw AcquisitionError("block " + std::string(BlockName(block)) + " aborted by the firmware: " + CodeText(be.status),
-                               be.status);
-    }
+    OnBlockEvent(be);
   } else if (m.Decode(&fe)) {
-    if (fe.code == CIB_FAULT_EXPOSURE_MISSED || fe.code == CIB_FAULT_EXPOSURE_FAILED) return;  // handled per trigger
-    if (fe.code == CIB_FAULT_ESTOP_COMMAND) RecordEmergencyStop(block);
-    store_.RecordEvent("fault", {{"code", cib_code_name(fe.code) ? cib_code_name(fe.code) : "?"},
-                                 {"detail", fe.detail},
-                                 {"position", fe.position}});
-    if (fe.code == CIB_FAULT_EVENTS_LOST)
-      throw AcquisitionError("link: " + std::to_string(fe.detail) + " firmware events were lost (" + CodeText(fe.code) + ")",
-                             fe.code);
-    throw AcquisitionError("firmware fault " + CodeText(fe.code) + " (detail " + std::to_string(fe.detail) + ")", fe.code);
+    OnFault(fe);
   } else if (m.Decode(&hr)) {
     homing_done_ = true;
     homing_status_ = hr.status;
   }
 }
 
-void Acquisition::StartProgram(int block) {
-  const auto& stops = plan_.stops[static_cast<size_t>(block)];
-  int first = -1;
-  for (size_t k = 0; k < stops.size(); ++k)
-    if (stops_[static_cast<size_t>(block)][k].state == StopState::kPending) {
-      first = static_cast<int>(k);
-      break;
-    }
-  if (first < 0) return;
-  cib::run_block rb{};
-  rb.host_time_us = MonotonicUs();
-  rb.block = static_cast<int16_t>(block);
-  rb.first_stop = static_cast<int16_t>(first);
-  rb.n_stops = static_cast<int16_t>(stops.size());
-  rb.first_position = stops[0];
-  rb.direction = static_cast<int8_t>(config_.block_direction);
-  rb.settle_us = -1;
-  rb.trigger = 1;
-  if (stops.size() <= 64) {
-    // Explicit positions: exactly the plan's, with no rounding of an integer spacing.
-    rb.n_positions = static_cast<int16_t>(stops.size());
-    for (size_t k = 0; k < stops.size(); ++k) rb.positions[k] = stops[k];
+void Acquisition::OnTrigger(const cib::trigger_event& te, int64_t host_recv_us) {
+  capture::Shot shot;
+  shot.block = te.block;
+  shot.stop = te.stop;
+  shot.attempt = te.attempt;
+  shot.position = te.position;
+  shot.exposure_confirmed = te.result == CIB_OK && te.t_exposure_start_us != 0;
+  shot.t_received_us = host_recv_us;
+  shot.t_trigger_us = HostTime(te.t_trigger_us, host_recv_us);
+  shot.t_exposure_us = HostTime(te.t_exposure_start_us, 0);
+  shot.t_trigger_mcu_us = te.t_trigger_us;
+  shot.t_exposure_mcu_us = te.t_exposure_start_us;
+  const bool feedback = config_.exposure_timeout_ms > 0;
+  if (te.result != CIB_OK) {
+    ++summary_.missed_exposures;
+    store_.RecordEvent("missed_exposure",
+                       {{"block", te.block}, {"stop", te.stop}, {"attempt", te.attempt}, {"code", CodeName(te.result)}});
   }
-  try {
-    Command(rb, "run_block");
-  } catch (const FirmwareReset&) {
-    return;  // the reset waits in the inbox: HandleResets prepares again and restarts the program
-  }
-  program_running_ = true;
-}
-
-void Acquisition::ShootAgain(int block, int stop) {
-  cib::shoot sh{};
-  sh.host_time_us = MonotonicUs();
-  sh.block = static_cast<int16_t>(block);
-  sh.stop = static_cast<int16_t>(stop);
-  sh.move = 1;
-  sh.position = plan_.stops[static_cast<size_t>(block)][static_cast<size_t>(stop)];
-  try {
-    Command(sh, "shoot");
-  } catch (const FirmwareReset&) {
-    return;  // as in StartProgram: the program is restarted after the reset, this stop included
-  }
-  ++summary_.reshoots;
-}
-
-void Acquisition::RetryOrFlag(int block, int stop, const std::string& why) {
-  Stop& s = stops_[static_cast<size_t>(block)][static_cast<size_t>(stop)];
-  ++s.attempts;
-  if (s.state == StopState::kGood) return;
-  if (s.attempts > config_.max_reshoots) {
-    s.state = StopState::kFlagged;
-    s.want_reshoot = false;
-    ++summary_.flagged;
-    store_.RecordEvent("flagged", {{"block", block}, {"stop", stop}, {"reason", why}, {"attempts", s.attempts}});
-    if (cb_.on_state) cb_.on_state("block", StationImageId(block, stop) + " flagged: " + why);
+  if (block_ < 0 || te.block != block_ || te.stop < 0 || te.stop >= static_cast<int>(stops_[static_cast<size_t>(block_)].size())) {
+    store_.RecordEvent("stray_trigger", {{"block", te.block}, {"stop", te.stop}});
     return;
   }
-  s.want_reshoot = true;
-  store_.RecordEvent("reshoot", {{"block", block}, {"stop", stop}, {"reason", why}});
+  Stop& s = StopOf(te.stop);
+  current_stop_ = te.stop;
+  SeeMcuTime(te.t_trigger_us);
+  if (te.result == CIB_FAULT_EXPOSURE_FAILED) {
+    RetryOrFlag(te.stop, "no exposure feedback after the firmware's retries");
+    return;
+  }
+  // Without feedback every trigger is an exposure; with it, only a confirmed one will bring a frame.
+  if (!feedback || shot.exposure_confirmed) {
+    ++s.awaiting;
+    camera_.OnShutter(shot);
+    pairer_.AddShot(shot);
+  }
+  Publish();
 }
 
-void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image, int block) {
+void Acquisition::OnBlockEvent(const cib::block_event& be) {
+  if (be.block != block_) return;
+  switch (be.kind) {
+    case cib::block_event::STARTED: SeeMcuTime(be.mcu_time_us); break;
+    case cib::block_event::STOP_REACHED: current_stop_ = be.stop; break;
+    case cib::block_event::PAUSED: program_held_ = true; break;
+    case cib::block_event::RESUMED: program_held_ = false; break;
+    case cib::block_event::FINISHED:
+    case cib::block_event::ABORTED:
+      program_running_ = false;
+      if (be.kind == cib::block_event::ABORTED && !aborting_)
+        throw AcquisitionError(BlockLabel(block_) + " aborted by the firmware: " + CodeText(be.status), be.status);
+      break;
+    default: break;
+  }
+}
+
+void Acquisition::OnFault(const cib::fault_event& fe) {
+  if (fe.code == CIB_FAULT_EXPOSURE_MISSED || fe.code == CIB_FAULT_EXPOSURE_FAILED) return;  // handled per trigger
+  if (fe.code == CIB_FAULT_ESTOP_COMMAND) RecordEmergencyStop();
+  store_.RecordEvent("fault", {{"code", CodeName(fe.code)}, {"detail", fe.detail}, {"position", fe.position}});
+  if (fe.code == CIB_FAULT_EVENTS_LOST)
+    fault_ = "link: " + std::to_string(fe.detail) + " firmware events were lost (" + CodeText(fe.code) + ")";
+  else
+    fault_ = "firmware fault " + CodeText(fe.code) + " (detail " + std::to_string(fe.detail) + ")";
+  throw AcquisitionError(fault_, fe.code);
+}
+
+void Acquisition::OnReset(const link::ResetInfo& r) {
+  ++summary_.resets;
+  store_.RecordEvent("firmware_reset", {{"old_boot_id", r.old_boot_id},
+                                        {"new_boot_id", r.new_boot_id},
+                                        {"dropped", r.dropped},
+                                        {"during", PhaseName(phase_)}});
+  // Shots in flight at the reset will bring no frame: forget their wait, the stops stay pending.
+  if (block_ >= 0)
+    for (Stop& s : stops_[static_cast<size_t>(block_)]) s.awaiting = 0;
+  program_running_ = program_held_ = false;
+  reset_pending_ = true;
+  Publish();
+}
+
+void Acquisition::HandleFrames() {
+  if (block_ < 0) return;  // no block yet: the camera's frames wait in it
+  while (auto img = camera_.Next(0)) {
+    images_[img->frame.camera_seq] = img->image;
+    pairer_.AddFrame(img->frame);
+  }
+  const capture::PairerUpdate u = pairer_.Poll(MonotonicUs());
+  for (const capture::Pair& p : u.paired) {
+    cv::Mat image = images_[p.frame.camera_seq];
+    images_.erase(p.frame.camera_seq);
+    if (p.shot.block != block_) continue;
+    HandlePaired(p, image);
+  }
+  for (const capture::Shot& s : u.timed_out) {
+    if (s.block != block_) continue;
+    Stop& st = StopOf(s.stop);
+    st.awaiting = std::max(0, st.awaiting - 1);
+    RetryOrFlag(s.stop, "no frame within " + std::to_string(static_cast<int>(config_.frame_timeout_ms)) + " ms");
+  }
+  for (const capture::Frame& f : u.orphans) {
+    StoreOrphan(f, images_[f.camera_seq]);
+    images_.erase(f.camera_seq);
+  }
+}
+
+void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image) {
   const int stop = p.shot.stop;
-  Stop& s = stops_[static_cast<size_t>(block)][static_cast<size_t>(stop)];
+  Stop& s = StopOf(stop);
   s.awaiting = std::max(0, s.awaiting - 1);
   FrameRecord r;
-  r.block = block;
+  r.block = block_;
   r.stop = stop;
   r.attempt = s.stored++;
   r.position = p.shot.position;
@@ -365,7 +263,7 @@ void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image, int
   r.t_trigger_mcu_us = p.shot.t_trigger_mcu_us;
   r.t_exposure_mcu_us = p.shot.t_exposure_mcu_us;
   r.t_exposure_host_us = (p.shot.t_exposure_us ? p.shot.t_exposure_us : p.shot.t_trigger_us) + epoch_offset_us_;
-  r.image_id = StationImageId(block, stop);
+  r.image_id = StationImageId(block_, stop);
   cv::Mat grey;
   if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
   else grey = image;
@@ -378,7 +276,8 @@ void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image, int
   if (s.state != StopState::kPending) {
     // A second frame for a stop that has its good one (e.g. shot again across a firmware reset): it
     // is kept, not measured, and the good one stays.
-    store_.RecordEvent("extra_frame", {{"block", block}, {"stop", stop}, {"file", r.file}});
+    store_.RecordEvent("extra_frame", {{"block", block_}, {"stop", stop}, {"file", r.file}});
+    Publish();
     return;
   }
   const measure::FrameQuality q = measurer_->AddFrame(r.image_id, grey);
@@ -388,142 +287,56 @@ void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image, int
     s.want_reshoot = false;
     files_[r.image_id] = r.file;
   } else {
-    std::string why = "frame unusable:";
-    for (const auto& f : q.flags) why += " " + f;
-    RetryOrFlag(block, stop, why);
+    RetryOrFlag(stop, UnusableWhy(q));
   }
+  Publish();
 }
 
-void Acquisition::HandleFrames(int block) {
-  while (auto img = camera_.Next(0)) {
-    images_[img->frame.camera_seq] = img->image;
-    pairer_.AddFrame(img->frame);
-  }
-  const capture::PairerUpdate u = pairer_.Poll(MonotonicUs());
-  for (const capture::Pair& p : u.paired) {
-    cv::Mat image = images_[p.frame.camera_seq];
-    images_.erase(p.frame.camera_seq);
-    if (p.shot.block != block) continue;
-    HandlePaired(p, image, block);
-  }
-  for (const capture::Shot& s : u.timed_out) {
-    if (s.block != block) continue;
-    Stop& st = stops_[static_cast<size_t>(block)][static_cast<size_t>(s.stop)];
-    st.awaiting = std::max(0, st.awaiting - 1);
-    RetryOrFlag(block, s.stop, "no frame within " + std::to_string(static_cast<int>(config_.frame_timeout_ms)) + " ms");
-  }
-  for (const capture::Frame& f : u.orphans) {
-    cv::Mat image = images_[f.camera_seq];
-    images_.erase(f.camera_seq);
-    std::vector<uint8_t> png;
-    if (!image.empty()) cv::imencode(".png", image, png);
-    const std::string name = "orphan-" + std::to_string(f.camera_seq);
-    WriteFileAtomic(store_.dir() + "/frames/" + name + ".png", std::string(png.begin(), png.end()));
-    store_.RecordEvent("orphan_frame", {{"file", "frames/" + name + ".png"}, {"camera_seq", f.camera_seq}, {"t_us", f.t_us}});
-    ++summary_.orphans;
-  }
+void Acquisition::StoreOrphan(const capture::Frame& f, const cv::Mat& image) {
+  std::vector<uint8_t> png;
+  if (!image.empty()) cv::imencode(".png", image, png);
+  const std::string name = "orphan-" + std::to_string(f.camera_seq);
+  WriteFileAtomic(store_.dir() + "/frames/" + name + ".png", std::string(png.begin(), png.end()));
+  store_.RecordEvent("orphan_frame", {{"file", "frames/" + name + ".png"}, {"camera_seq", f.camera_seq}, {"t_us", f.t_us}});
+  ++summary_.orphans;
+  Publish();
 }
 
-void Acquisition::HandleResets(int block, bool* program_running) {
-  const auto resets = inbox_.TakeResets();
-  if (resets.empty()) return;
-  summary_.resets += static_cast<int>(resets.size());
-  for (const auto& r : resets)
-    store_.RecordEvent("firmware_reset", {{"old_boot_id", r.old_boot_id}, {"new_boot_id", r.new_boot_id}, {"dropped", r.dropped}});
-  // Shots in flight at the reset will bring no frame: forget their wait, the stops stay pending.
-  for (Stop& s : stops_[static_cast<size_t>(block)]) s.awaiting = 0;
-  *program_running = false;
-  Prepare(true);
-  State("block", std::string("block ") + BlockName(block) + ": resuming after a firmware reset");
-  if (paused_) {
-    // The operator's pause outlives the reset: the program starts again when the session is resumed.
-    holding_ = program_held_ = false;
-    restart_program_ = true;
-    return;
-  }
-  StartProgram(block);
+void Acquisition::ApplyControl() {
+  if (!control_ || ending_) return;
+  const SessionControl::Stop stop = control_->stop_requested();
+  if (stop == SessionControl::Stop::kEmergency) EmergencyStopped();
+  if (stop == SessionControl::Stop::kAbort) AbortSession();
+  // A pause means something while a block is under way; before it (preparing, turning, adjusting)
+  // it stays asked and holds the block before its first stop.
+  if (!InBlockPhase(phase_)) return;
+  const bool want = control_->pause_requested();
+  if (want && !paused_) Pause();
+  else if (!want && paused_) Resume();
 }
 
-int Acquisition::DoneStops(int block) const {
-  int n = 0;
-  for (const Stop& s : stops_[static_cast<size_t>(block)]) n += s.state != StopState::kPending;
-  return n;
-}
+// ---- Commands ------------------------------------------------------------------------------------
 
-void Acquisition::RunBlock(int block) {
-  const auto t0 = std::chrono::steady_clock::now();
-  block_mcu_first_us_ = block_mcu_last_us_ = 0;
-  auto& stops = stops_[static_cast<size_t>(block)];
-  const int total = static_cast<int>(stops.size());
-  State("block", std::string("block ") + BlockName(block) + ": " + std::to_string(total) + " stops");
-  HoldWhilePaused(block);  // a pause asked before the block: it does not start until resumed
-  StartProgram(block);
-  int last_done = -1;
-  while (true) {
-    if (auto m = inbox_.Pop(10)) HandleMessage(*m, block);
-    HandleResets(block, &program_running_);
-    HandleFrames(block);
-    ApplyControl(block);
-    const int done = DoneStops(block);
-    if (done != last_done && cb_.on_progress) cb_.on_progress(block, done, total);
-    last_done = done;
-    bool waiting = false;
-    for (const Stop& s : stops) waiting |= s.awaiting > 0;
-    // Paused: the station holds once the program holds (or is over) and the last frame is in.
-    if (paused_ && !holding_ && (!program_running_ || program_held_) && !waiting) {
-      holding_ = true;
-      if (control_) control_->SetHolding(true);
-      State("paused", "block " + std::string(BlockName(block)) + " holds (" + std::to_string(DoneStops(block)) + " of " +
-                          std::to_string(total) + " stops done)");
+template <typename T>
+bool Acquisition::Command(const T& message, const std::string& what) {
+  auto future = link_.Send(message);
+  if (future.wait_for(std::chrono::seconds(30)) != std::future_status::ready)
+    throw AcquisitionError(what + ": no answer from the firmware in 30 s", CIB_LINK_TIMEOUT);
+  const link::CommandResult r = future.get();
+  if (r.dropped_by_reset) {
+    // The link completes the commands a reset dropped just before it reports the reset: take it
+    // now, so that whoever handles the reset sees it.
+    const auto until = Clock::now() + std::chrono::seconds(2);
+    while (!reset_pending_ && Clock::now() < until) {
+      for (const link::ResetInfo& reset : link_.TakeResets()) OnReset(reset);
+      if (!reset_pending_) std::this_thread::sleep_for(milliseconds(1));
     }
-    if (program_running_ || waiting || paused_) continue;
-    // The program is over and nothing is in flight: re-shoot, one stop at a time.
-    bool shot = false;
-    for (int k = 0; k < total && !shot; ++k) {
-      Stop& s = stops[static_cast<size_t>(k)];
-      if (s.state != StopState::kPending) continue;
-      if (!s.want_reshoot) RetryOrFlag(block, k, "no trigger event reached the host");  // never shot at all
-      if (s.state != StopState::kPending) continue;
-      ShootAgain(block, k);
-      s.want_reshoot = false;
-      shot = true;
-      // The shot's trigger event will raise awaiting; until it comes, wait for it here.
-      const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(config_.frame_timeout_ms) + 30000);
-      while (s.awaiting == 0 && s.state == StopState::kPending && !s.want_reshoot &&
-             std::chrono::steady_clock::now() < deadline) {
-        if (auto m = inbox_.Pop(10)) HandleMessage(*m, block);
-        HandleResets(block, &program_running_);
-        if (program_running_) break;
-        if (control_ && control_->stop_requested() != SessionControl::Stop::kNone) ApplyControl(block);
-      }
-    }
-    if (shot) continue;
-    // The stop check of the measurement runs when the block's last frame is in: a frame that shows
-    // another stop than it should is unusable, and its stop is shot again.
-    bool again = false;
-    for (const measure::FrameQuality& q : measurer_->Qualities()) {
-      int b, im;
-      if (q.usable() || !meta_.Find(q.image, &b, &im) || b != block) continue;
-      Stop& s = stops[static_cast<size_t>(im)];
-      if (s.state != StopState::kGood) continue;
-      s.state = StopState::kPending;
-      files_.erase(q.image);
-      std::string why = "frame unusable:";
-      for (const auto& f : q.flags) why += " " + f;
-      RetryOrFlag(block, im, why);
-      again = true;
-    }
-    if (!again) break;
+    reset_pending_ = true;
+    return false;
   }
-  block_end_ = std::chrono::steady_clock::now();
-  summary_.block_seconds[std::min(block, 1)] = std::chrono::duration<double>(block_end_ - t0).count();
-  summary_.block_limit_seconds[std::min(block, 1)] = PhysicalLimitSeconds(config_, plan_.stops[static_cast<size_t>(block)]);
-  // A reset restarts the MCU clock: the span is then that of the last boot's part (the report says so).
-  summary_.block_mcu_seconds[std::min(block, 1)] = (block_mcu_last_us_ - block_mcu_first_us_) / 1e6;
-  for (const Stop& s : stops) summary_.good_stops += s.state == StopState::kGood;
+  if (!r.ok()) throw AcquisitionError(what + " refused: " + r.message, r.status);
+  return true;
 }
-
-// ---- Operator control (session_control.h) ------------------------------------------------------
 
 void Acquisition::SendProgramControl(int8_t action) {
   cib::program_control pc{};
@@ -533,87 +346,272 @@ void Acquisition::SendProgramControl(int8_t action) {
     Command(pc, action == cib::program_control::PAUSE    ? "pause"
                 : action == cib::program_control::RESUME ? "resume"
                                                          : "abort");
-  } catch (const FirmwareReset&) {
-    // The program is gone with the reset; HandleResets restarts it (or the abort ends the session).
   } catch (const AcquisitionError& e) {
     // The program ended between our look and the command: nothing to pause, resume or abort.
     if (e.code() != CIB_ERR_NOT_RUNNING) throw;
   }
 }
 
-void Acquisition::ApplyControl(int block) {
-  if (!control_) return;
-  const SessionControl::Stop stop = control_->stop_requested();
-  if (stop == SessionControl::Stop::kEmergency) EmergencyStopped(block);
-  if (stop == SessionControl::Stop::kAbort) AbortSession(block);
-  if (block < 0) return;
-  const bool want = control_->pause_requested();
-  if (want && !paused_) {
-    paused_ = true;
-    holding_ = false;
-    store_.RecordEvent("paused", {{"block", block}, {"done", DoneStops(block)}});
-    State("pausing", std::string("block ") + BlockName(block) + ": pausing after the current stop");
-    if (program_running_) SendProgramControl(cib::program_control::PAUSE);
-  } else if (!want && paused_) {
-    paused_ = false;
-    holding_ = false;
-    program_held_ = false;
-    control_->SetHolding(false);
-    store_.RecordEvent("resumed", {{"block", block}, {"done", DoneStops(block)}});
-    State("block", std::string("block ") + BlockName(block) + ": resumed");
-    if (restart_program_) {
-      restart_program_ = false;
-      StartProgram(block);
-    } else if (program_running_) {
-      SendProgramControl(cib::program_control::RESUME);
-    }
+// ---- Preparation: identify, configure, home --------------------------------------------------------
+
+void Acquisition::Prepare() {
+  // A reset while preparing (the watchdog, a power glitch) starts the preparation again, a few times.
+  for (int attempt = 0;; ++attempt) {
+    if (PrepareOnce()) return;
+    if (attempt >= 3) throw AcquisitionError("the firmware keeps resetting while it is being prepared");
   }
 }
 
-void Acquisition::HoldWhilePaused(int block) {
-  ApplyControl(block);
-  if (!paused_) return;
-  holding_ = true;
-  if (control_) control_->SetHolding(true);
-  State("paused", std::string("block ") + BlockName(block) + " holds before its first stop");
-  while (paused_) {
-    if (auto m = inbox_.Pop(20)) HandleMessage(*m, block);
-    if (!inbox_.TakeResets().empty()) {
-      ++summary_.resets;
-      store_.RecordEvent("firmware_reset", {{"during", "pause"}});
-      Prepare(true);
-    }
-    ApplyControl(block);
-  }
+bool Acquisition::PrepareOnce() {
+  const bool again = phase_ != Phase::kIdle;  // only a reset prepares the firmware a second time
+  reset_pending_ = false;
+  Enter(Phase::kIdentify, again ? "firmware reset: identifying it again" : "identifying the firmware");
+  const link::IdentifyResult id = link_.WaitIdentified(std::chrono::seconds(20));
+  if (id.status != CIB_OK)
+    throw AcquisitionError(id.status < 0 ? "no firmware answered on " + link_.port_description() + " within 20 s"
+                                         : id.message,
+                           id.status < 0 ? CIB_LINK_TIMEOUT : id.status);
+  Enter(Phase::kConfigure, "configuring the drive and the trigger");
+  cib::clear_fault clear{};
+  clear.mask = -1;
+  if (!Command(clear, "clear_fault") || !Command(ConfigureMessage(config_), "configure")) return false;
+  Enter(Phase::kHome, "homing");
+  cib::home home{};
+  home.host_time_us = MonotonicUs();
+  if (!Command(home, "home")) return false;
+  return WaitHoming();
 }
 
-void Acquisition::AbortSession(int block) {
-  State("stopping", "aborted by the operator: controlled stop");
+bool Acquisition::WaitHoming() {
+  const auto deadline = Clock::now() + std::chrono::minutes(5);
+  homing_done_ = false;
+  while (!homing_done_) {
+    if (Clock::now() > deadline) throw AcquisitionError("homing did not end within 5 minutes");
+    PumpFor(milliseconds(50));
+    if (reset_pending_) return false;
+  }
+  if (homing_status_ != CIB_OK) throw AcquisitionError("homing failed: " + CodeText(homing_status_), homing_status_);
+  return true;
+}
+
+// ---- A block -------------------------------------------------------------------------------------
+
+void Acquisition::RunBlock(int block) {
+  const auto t0 = Clock::now();
+  block_ = block;
+  current_stop_ = -1;
+  block_mcu_first_us_ = block_mcu_last_us_ = 0;
+  last_progress_ = -1;
+  reshoot_stop_ = -1;
+  program_started_ = false;
+  start_program_ = true;
+  const int total = static_cast<int>(stops_[static_cast<size_t>(block)].size());
+  Enter(Phase::kBlock, BlockLabel(block) + ": " + std::to_string(total) + " stops");
+  ApplyControl();  // a pause asked before the block: its program does not start until resumed
+  while (true) {
+    if (reset_pending_) ContinueAfterReset();
+    if (start_program_ && !paused_) {
+      start_program_ = false;
+      StartProgram();
+    }
+    PumpFor(milliseconds(10));
+    const int done = DoneStops(block);
+    if (done != last_progress_) {
+      if (cb_.on_progress) cb_.on_progress(block, done, total);
+      last_progress_ = done;
+    }
+    if (Hold() || reset_pending_ || start_program_ || program_running_ || Waiting()) continue;
+    if (reshoot_stop_ >= 0 && !ReshootAnswered()) continue;
+    if (Reshoot()) continue;
+    // The stop check of the measurement runs when the block's last frame is in: a frame that shows
+    // another stop than it should is unusable, and its stop is shot again.
+    if (!RecheckStops()) break;
+  }
+  FinishBlock(t0);
+}
+
+void Acquisition::ContinueAfterReset() {
+  reshoot_stop_ = -1;
+  if (paused_) {
+    // The operator's pause outlives the reset: the station holds again once it is prepared.
+    holding_ = false;
+    if (control_) control_->SetHolding(false);
+  }
+  Prepare();
+  Enter(Phase::kBlock, BlockLabel(block_) + ": resuming after a firmware reset");
+  start_program_ = true;  // from the first stop without a good frame (after the resume if paused)
+}
+
+// Paused: the station holds once the program holds (or is over) and the last frame is in.
+bool Acquisition::Hold() {
+  if (!paused_) return false;
+  if (!holding_ && (!program_running_ || program_held_) && !Waiting() && reshoot_stop_ < 0) {
+    holding_ = true;
+    if (control_) control_->SetHolding(true);
+    const int total = static_cast<int>(stops_[static_cast<size_t>(block_)].size());
+    Enter(Phase::kPaused, program_started_ ? BlockLabel(block_) + " holds (" + std::to_string(DoneStops(block_)) + " of " +
+                                                 std::to_string(total) + " stops done)"
+                                           : BlockLabel(block_) + " holds before its first stop");
+  }
+  return true;
+}
+
+bool Acquisition::ReshootAnswered() {
+  const Stop& s = StopOf(reshoot_stop_);
+  if (s.awaiting == 0 && s.state == StopState::kPending && !s.want_reshoot && Clock::now() < reshoot_deadline_)
+    return false;  // its trigger event has not come yet
+  reshoot_stop_ = -1;
+  return true;
+}
+
+// The program is over and nothing is in flight: shoot again, one stop at a time.
+bool Acquisition::Reshoot() {
+  const int total = static_cast<int>(stops_[static_cast<size_t>(block_)].size());
+  for (int k = 0; k < total; ++k) {
+    Stop& s = StopOf(k);
+    if (s.state != StopState::kPending) continue;
+    if (!s.want_reshoot) RetryOrFlag(k, "no trigger event reached the host");  // never shot at all
+    if (s.state != StopState::kPending) continue;
+    if (phase_ != Phase::kReshoot) Enter(Phase::kReshoot, BlockLabel(block_) + ": shooting again the stops without a good frame");
+    ShootAgain(k);
+    s.want_reshoot = false;
+    // The shot's trigger event will raise awaiting; the loop waits for it (or gives up) before the next.
+    reshoot_stop_ = k;
+    reshoot_deadline_ = Clock::now() + milliseconds(static_cast<int>(config_.frame_timeout_ms) + 30000);
+    return true;
+  }
+  return false;
+}
+
+bool Acquisition::RecheckStops() {
+  bool again = false;
+  for (const measure::FrameQuality& q : measurer_->Qualities()) {
+    int b, im;
+    if (q.usable() || !meta_.Find(q.image, &b, &im) || b != block_) continue;
+    Stop& s = StopOf(im);
+    if (s.state != StopState::kGood) continue;
+    s.state = StopState::kPending;
+    files_.erase(q.image);
+    RetryOrFlag(im, UnusableWhy(q));
+    again = true;
+  }
+  return again;
+}
+
+void Acquisition::FinishBlock(Clock::time_point t0) {
+  const size_t i = static_cast<size_t>(std::min(block_, 1));
+  block_end_ = Clock::now();
+  summary_.block_seconds[i] = std::chrono::duration<double>(block_end_ - t0).count();
+  summary_.block_limit_seconds[i] = PhysicalLimitSeconds(config_, plan_.stops[static_cast<size_t>(block_)]);
+  // A reset restarts the MCU clock: the span is then that of the last boot's part (the report says so).
+  summary_.block_mcu_seconds[i] = (block_mcu_last_us_ - block_mcu_first_us_) / 1e6;
+  for (const Stop& s : stops_[static_cast<size_t>(block_)]) summary_.good_stops += s.state == StopState::kGood;
+}
+
+void Acquisition::StartProgram() {
+  const auto& stops = plan_.stops[static_cast<size_t>(block_)];
+  int first = -1;
+  for (size_t k = 0; k < stops.size() && first < 0; ++k)
+    if (StopOf(static_cast<int>(k)).state == StopState::kPending) first = static_cast<int>(k);
+  if (first < 0) return;
+  cib::run_block rb{};
+  rb.host_time_us = MonotonicUs();
+  rb.block = static_cast<int16_t>(block_);
+  rb.first_stop = static_cast<int16_t>(first);
+  rb.n_stops = static_cast<int16_t>(stops.size());
+  rb.first_position = stops[0];
+  rb.direction = static_cast<int8_t>(config_.block_direction);
+  rb.settle_us = -1;
+  rb.trigger = 1;
+  if (stops.size() <= 64) {
+    // Explicit positions: exactly the plan's, with no rounding of an integer spacing.
+    rb.n_positions = static_cast<int16_t>(stops.size());
+    for (size_t k = 0; k < stops.size(); ++k) rb.positions[k] = stops[k];
+  }
+  if (!Command(rb, "run_block")) return;  // the reset is handled next: the program starts again after it
+  program_running_ = program_started_ = true;
+}
+
+void Acquisition::ShootAgain(int stop) {
+  cib::shoot sh{};
+  sh.host_time_us = MonotonicUs();
+  sh.block = static_cast<int16_t>(block_);
+  sh.stop = static_cast<int16_t>(stop);
+  sh.move = 1;
+  sh.position = plan_.stops[static_cast<size_t>(block_)][static_cast<size_t>(stop)];
+  if (!Command(sh, "shoot")) return;  // as in StartProgram: the program starts again, this stop included
+  ++summary_.reshoots;
+  Publish();
+}
+
+void Acquisition::RetryOrFlag(int stop, const std::string& why) {
+  Stop& s = StopOf(stop);
+  ++s.attempts;
+  if (s.state == StopState::kGood) return;
+  if (s.attempts > config_.max_reshoots) {
+    s.state = StopState::kFlagged;
+    s.want_reshoot = false;
+    ++summary_.flagged;
+    store_.RecordEvent("flagged", {{"block", block_}, {"stop", stop}, {"reason", why}, {"attempts", s.attempts}});
+    Say(StationImageId(block_, stop) + " flagged: " + why);
+    return;
+  }
+  s.want_reshoot = true;
+  store_.RecordEvent("reshoot", {{"block", block_}, {"stop", stop}, {"reason", why}});
+}
+
+bool Acquisition::Waiting() const {
+  if (block_ < 0) return false;
+  for (const Stop& s : stops_[static_cast<size_t>(block_)])
+    if (s.awaiting > 0) return true;
+  return false;
+}
+
+int Acquisition::DoneStops(int block) const {
+  int n = 0;
+  for (const Stop& s : stops_[static_cast<size_t>(block)]) n += s.state != StopState::kPending;
+  return n;
+}
+
+// ---- The operator (session_control.h) --------------------------------------------------------------
+
+void Acquisition::Pause() {
+  paused_ = true;
+  holding_ = false;
+  store_.RecordEvent("paused", {{"block", block_}, {"done", DoneStops(block_)}});
+  Enter(Phase::kPausing, BlockLabel(block_) + ": pausing after the current stop");
+  if (program_running_) SendProgramControl(cib::program_control::PAUSE);
+}
+
+void Acquisition::Resume() {
+  paused_ = holding_ = program_held_ = false;
+  control_->SetHolding(false);
+  store_.RecordEvent("resumed", {{"block", block_}, {"done", DoneStops(block_)}});
+  Enter(Phase::kBlock, BlockLabel(block_) + ": resumed");
+  // A program not started yet (paused before it, or reset meanwhile) is started by the block's loop.
+  if (!start_program_ && program_running_) SendProgramControl(cib::program_control::RESUME);
+}
+
+void Acquisition::AbortSession() {
+  ending_ = true;
+  Enter(Phase::kStopping, "aborted by the operator: controlled stop");
   aborting_ = true;
   if (program_running_) {
     SendProgramControl(cib::program_control::ABORT);
   } else {
     cib::controlled_stop cs{};
     cs.host_time_us = MonotonicUs();
-    try {
-      Command(cs, "controlled stop");
-    } catch (const FirmwareReset&) {
-    }
+    Command(cs, "controlled stop");
   }
   // The program's end, and the frames of shots in flight (each comes or times out in the pairer).
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(config_.frame_timeout_ms) + 30000);
-  while (std::chrono::steady_clock::now() < deadline && block >= 0) {
-    if (auto m = inbox_.Pop(10)) {
-      try {
-        HandleMessage(*m, block);
-      } catch (const AcquisitionError&) {
-        // a fault while stopping (e.g. the heartbeat): recorded by HandleMessage; we are stopping anyway
-      }
+  const auto deadline = Clock::now() + milliseconds(static_cast<int>(config_.frame_timeout_ms) + 30000);
+  while (Clock::now() < deadline && block_ >= 0) {
+    try {
+      PumpFor(milliseconds(10));
+    } catch (const AcquisitionError&) {
+      // a fault while stopping (e.g. the heartbeat): recorded by OnFault; we are stopping anyway
     }
-    HandleFrames(block);
-    bool waiting = false;
-    for (const Stop& s : stops_[static_cast<size_t>(block)]) waiting |= s.awaiting > 0;
-    if (!program_running_ && !waiting) break;
+    if (!program_running_ && !Waiting()) break;
   }
   int done = 0, total = 0;
   for (const auto& b : stops_)
@@ -621,26 +619,28 @@ void Acquisition::AbortSession(int block) {
       done += s.state == StopState::kGood;
       ++total;
     }
-  store_.RecordEvent("aborted", {{"block", block}, {"good_stops", done}, {"stops", total}});
+  store_.RecordEvent("aborted", {{"block", block_}, {"good_stops", done}, {"stops", total}});
   summary_.good_stops = done;
   throw SessionAborted("aborted by the operator with " + std::to_string(done) + " of " + std::to_string(total) +
                        " stops done: continue with `cib resume " + store_.dir() + "`");
 }
 
-void Acquisition::RecordEmergencyStop(int block) {
+void Acquisition::RecordEmergencyStop() {
   if (estop_recorded_ || !control_ || control_->stop_requested() != SessionControl::Stop::kEmergency) return;
   estop_recorded_ = true;
-  store_.RecordEvent("emergency_stop", {{"by", "operator"}, {"block", block}});
+  store_.RecordEvent("emergency_stop", {{"by", "operator"}, {"block", block_}});
 }
 
-void Acquisition::EmergencyStopped(int block) {
-  RecordEmergencyStop(block);
+void Acquisition::EmergencyStopped() {
+  ending_ = true;
+  RecordEmergencyStop();
   // The e-stop went to the firmware from the operator's thread; its fault event is the record.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (std::chrono::steady_clock::now() < deadline)
-    if (auto m = inbox_.Pop(10)) HandleMessage(*m, block);  // throws on the fault event
+  const auto deadline = Clock::now() + std::chrono::seconds(5);
+  while (Clock::now() < deadline) PumpFor(milliseconds(10));  // throws on the fault event
   throw AcquisitionError("emergency stop by the operator: " + CodeText(CIB_FAULT_ESTOP_COMMAND), CIB_FAULT_ESTOP_COMMAND);
 }
+
+// ---- After a block, and the whole session ----------------------------------------------------------
 
 void Acquisition::WriteDescription() {
   json d = description_;
@@ -658,7 +658,7 @@ void Acquisition::AdjustCompleted(int block) {
   store_.WriteProject(project);
   std::vector<std::string> ids;
   for (int b = 0; b <= block; ++b) ids.push_back(BlockName(b));
-  State("adjust", "adjusting " + std::string(block == 0 ? "block I" : "blocks I and II"));
+  Enter(Phase::kAdjust, "adjusting " + std::string(block == 0 ? "block I" : "blocks I and II"));
   const json* warm = summary_.solutions.empty() ? nullptr : &summary_.solutions.back().result;
   try {
     std::string label;
@@ -668,48 +668,71 @@ void Acquisition::AdjustCompleted(int block) {
       progress = [&](int step, int steps, const std::string& what) { cb_.on_adjust_progress(label, step, steps, what); };
     BlockSolution s = AdjustBlocks(project, ids, warm, config_.drive.ResolutionDeg(), progress);
     store_.WriteResult(s.blocks, s.result);
-    s.latency_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - block_end_).count();
+    s.latency_s = std::chrono::duration<double>(Clock::now() - block_end_).count();
     if (cb_.on_solution) cb_.on_solution(s);
     summary_.solutions.push_back(std::move(s));
   } catch (const std::exception& e) {
     // The frames and observations are stored; the adjustment can be run again with `cib adjust`.
     store_.RecordEvent("adjustment_failed", {{"blocks", ids}, {"message", e.what()}});
-    if (cb_.on_state) cb_.on_state("adjust", std::string("adjustment failed: ") + e.what());
+    Say(std::string("adjustment failed: ") + e.what());
+  }
+}
+
+void Acquisition::MeasureStored(const SessionState& resume) {
+  // Measure again what was stored; those stops are done.
+  for (const FrameRecord& f : resume.frames) {
+    if (f.block < 0 || f.block >= static_cast<int>(stops_.size())) continue;
+    if (f.stop < 0 || f.stop >= static_cast<int>(stops_[static_cast<size_t>(f.block)].size())) continue;
+    cv::Mat grey = cv::imread(store_.dir() + "/" + f.file, cv::IMREAD_GRAYSCALE);
+    if (grey.empty()) continue;
+    const measure::FrameQuality q = measurer_->AddFrame(f.image_id, grey);
+    Stop& s = stops_[static_cast<size_t>(f.block)][static_cast<size_t>(f.stop)];
+    s.attempts = f.attempt + 1;
+    s.stored = std::max(s.stored, f.attempt + 1);
+    if (q.usable()) {
+      s.state = StopState::kGood;
+      files_[f.image_id] = f.file;
+    }
   }
 }
 
 AcquisitionSummary Acquisition::Run(const SessionState* resume) {
-  if (resume) {
-    // Measure again what was stored; those stops are done.
-    for (const FrameRecord& f : resume->frames) {
-      if (f.block < 0 || f.block >= static_cast<int>(stops_.size())) continue;
-      if (f.stop < 0 || f.stop >= static_cast<int>(stops_[static_cast<size_t>(f.block)].size())) continue;
-      cv::Mat grey = cv::imread(store_.dir() + "/" + f.file, cv::IMREAD_GRAYSCALE);
-      if (grey.empty()) continue;
-      const measure::FrameQuality q = measurer_->AddFrame(f.image_id, grey);
-      Stop& s = stops_[static_cast<size_t>(f.block)][static_cast<size_t>(f.stop)];
-      s.attempts = f.attempt + 1;
-      s.stored = std::max(s.stored, f.attempt + 1);
-      if (q.usable()) {
-        s.state = StopState::kGood;
-        files_[f.image_id] = f.file;
+  try {
+    if (resume) MeasureStored(*resume);
+    Prepare();
+    for (int b = 0; b < static_cast<int>(stops_.size()); ++b) {
+      if (DoneStops(b) == static_cast<int>(stops_[static_cast<size_t>(b)].size())) continue;
+      if (b > 0 && DoneStops(b) == 0) {
+        Enter(Phase::kTurn, "turn the camera 180 degrees on the bar for " + BlockLabel(b));
+        if (cb_.wait_for_turn && !cb_.wait_for_turn(b)) throw AcquisitionError("stopped by the operator before " + BlockLabel(b));
       }
+      RunBlock(b);
+      AdjustCompleted(b);
+      PumpFor(milliseconds(0));  // an abort asked during the adjustment ends the session before the next block
     }
-  }
-  Prepare(false);
-  for (int b = 0; b < static_cast<int>(stops_.size()); ++b) {
-    if (DoneStops(b) == static_cast<int>(stops_[static_cast<size_t>(b)].size())) continue;
-    if (b > 0 && DoneStops(b) == 0) {
-      State("turn", "turn the camera 180 degrees on the bar for block " + std::string(BlockName(b)));
-      if (cb_.wait_for_turn && !cb_.wait_for_turn(b)) throw AcquisitionError("stopped by the operator before block II");
-    }
-    RunBlock(b);
-    AdjustCompleted(b);
-    ApplyControl(-1);  // an abort asked during the adjustment ends the session before the next block
+  } catch (const SessionAborted& e) {
+    Enter(Phase::kAborted, e.what());
+    throw;
+  } catch (const std::exception& e) {
+    if (fault_.empty()) fault_ = e.what();
+    Enter(Phase::kFault, e.what());
+    throw;
   }
   summary_.pairing_lag_ms = pairer_.lag_us() / 1000.0;
-  State("done", "session complete");
+  Enter(Phase::kDone, "session complete");
   return summary_;
+}
+
+int64_t Acquisition::HostTime(int64_t mcu_us, int64_t fallback) const {
+  if (mcu_us == 0) return 0;
+  int64_t host = 0;
+  return link_.HostFromMcu(mcu_us, &host) ? host : fallback;
+}
+
+void Acquisition::SeeMcuTime(int64_t mcu_us) {
+  if (mcu_us <= 0) return;
+  if (block_mcu_first_us_ == 0 || mcu_us < block_mcu_first_us_) block_mcu_first_us_ = mcu_us;
+  block_mcu_last_us_ = std::max(block_mcu_last_us_, mcu_us);
 }
 
 }  // namespace cib::station

@@ -11,33 +11,40 @@
 // complete its observations are adjusted (block I alone, then I and II together, warm-started) and
 // the solution is written and reported.
 //
-// A firmware reset (new boot id) mid-block: the session re-identifies, re-configures, re-homes and
-// runs the rest of the block from the first stop without a good frame. A fault (e-stop, lost steps,
-// homing failure, heartbeat) ends the session with the fault's code and message; what was stored
-// stays stored and `cib resume` continues from it.
+// How it is built: one thread runs the flow; its phase (acquisition_phase.h) changes only through
+// Enter(), and whatever it waits for, it waits in Pump(deadline), which always takes all of: the
+// firmware's messages, the firmware's resets, the camera's frames (paired, stored, measured) and the
+// operator's requests (session_control.h). The phase decides what each of them means now; the
+// firmware is reached through AcquisitionLink (acquisition_link.h), which tests replace.
+//
+// A firmware reset (new boot id), wherever it is seen, is counted once, recorded once, and the
+// session re-identifies, re-configures, re-homes and runs the rest of the block from the first stop
+// without a good frame (after the operator's resume if paused). A fault (e-stop, lost steps, homing
+// failure, heartbeat) ends the session with the fault's code and message; what was stored stays
+// stored and `cib resume` continues from it.
 #ifndef CIB_STATION_ACQUISITION_H
 #define CIB_STATION_ACQUISITION_H
 
 #include <nlohmann/json.hpp>
 
 #include <chrono>
-#include <condition_variable>
-#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
-#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "capture/camera_source.h"
 #include "capture/frame_pairer.h"
-#include "link/link.h"
 #include "measure/session_measurer.h"
+#include "station/acquisition_link.h"
+#include "station/acquisition_phase.h"
 #include "station/block_adjuster.h"
+#include "station/configure_message.h"
 #include "station/session_control.h"
+#include "station/session_plan.h"
 #include "station/session_store.h"
 #include "station/station_config.h"
 
@@ -60,29 +67,9 @@ class SessionAborted : public AcquisitionError {
   using AcquisitionError::AcquisitionError;
 };
 
-// Where the link's I/O thread leaves firmware messages and resets for the acquisition thread.
-class Inbox {
- public:
-  // Link callbacks that fill this inbox (give them to the Link's constructor).
-  link::Link::Callbacks Callbacks();
-  void Push(link::Incoming message);
-  void PushReset(const link::ResetInfo& reset);
-  // Next message within timeout_ms, or nullopt.
-  std::optional<link::Incoming> Pop(int timeout_ms);
-  // Resets seen since the last call.
-  std::vector<link::ResetInfo> TakeResets();
-  // Every message is also handed to this observer (on the I/O thread), e.g. the LCM bridge.
-  void SetObserver(std::function<void(const link::Incoming&)> observer);
-
- private:
-  std::mutex mu_;
-  std::condition_variable cv_;
-  std::deque<link::Incoming> messages_;
-  std::vector<link::ResetInfo> resets_;
-  std::function<void(const link::Incoming&)> observer_;
-};
-
+// Callbacks run on the acquisition's thread; each is optional.
 struct AcquisitionCallbacks {
+  // Every change of phase, and every new message within one (see AcquisitionStatus::message).
   std::function<void(const std::string& state, const std::string& message)> on_state;
   // Progress of the current block: stops with a good frame out of the total.
   std::function<void(int block, int done, int total)> on_progress;
@@ -92,6 +79,8 @@ struct AcquisitionCallbacks {
   std::function<void(const std::string& blocks, int step, int steps, const std::string& what)> on_adjust_progress;
   // The operator turns the camera 180 deg on the bar before block `block`; false aborts the session.
   std::function<bool(int block)> wait_for_turn;
+  // The session's observable state, whenever any part of it changed (phase, stop, counts, fault).
+  std::function<void(const AcquisitionStatus&)> on_status;
 };
 
 struct AcquisitionSummary {
@@ -109,24 +98,21 @@ struct AcquisitionSummary {
   std::vector<BlockSolution> solutions;
 };
 
-// The shortest time a block can take on the MCU clock: its moves, settle times and shutter pulses.
-double PhysicalLimitSeconds(const StationConfig& config, const std::vector<int32_t>& stops);
-
-// The configure message of a station configuration (degrees converted to microsteps).
-cib::configure ConfigureMessage(const StationConfig& config);
-
 class Acquisition {
  public:
-  Acquisition(const StationConfig& config, link::Link& link, Inbox& inbox, capture::CameraSource& camera,
-              SessionStore& store, nlohmann::json session_description, AcquisitionCallbacks callbacks);
+  Acquisition(const StationConfig& config, AcquisitionLink& link, capture::CameraSource& camera, SessionStore& store,
+              nlohmann::json session_description, AcquisitionCallbacks callbacks);
 
   // Runs the session; from `resume` (what SessionStore::Load found) if given: its good frames are
-  // measured again and only the stops without one are shot. Throws AcquisitionError.
+  // measured again and only the stops without one are shot. Throws AcquisitionError (SessionAborted).
   AcquisitionSummary Run(const SessionState* resume = nullptr);
   // Pause, resume, abort and emergency stop from other threads (see session_control.h); optional.
   void SetControl(SessionControl* control) { control_ = control; }
+  // A snapshot of what an observer sees (any thread).
+  AcquisitionStatus status() const;
 
  private:
+  using Clock = std::chrono::steady_clock;
   enum class StopState { kPending, kGood, kFlagged };
   struct Stop {
     StopState state = StopState::kPending;
@@ -136,37 +122,59 @@ class Acquisition {
     bool want_reshoot = false;
   };
 
-  // Thrown inside the flow when the firmware reset under a command or during homing.
-  struct FirmwareReset {};
-  void Prepare(bool after_reset);
-  void PrepareOnce(bool after_reset);
-  void RunBlock(int block);
+  // ---- phases
+  void Enter(Phase next, const std::string& message);
+  void Say(const std::string& message);  // a message within the phase
+  void Publish();
+  // ---- the pump: messages, resets, frames, operator control
+  void Pump(Clock::time_point deadline);
+  void PumpFor(std::chrono::milliseconds d) { Pump(Clock::now() + d); }
+  void HandleMessage(const link::Incoming& m);
+  void OnTrigger(const cib::trigger_event& te, int64_t host_recv_us);
+  void OnBlockEvent(const cib::block_event& be);
+  void OnFault(const cib::fault_event& fe);
+  void OnReset(const link::ResetInfo& r);
+  void HandleFrames();
+  void HandlePaired(const capture::Pair& p, const cv::Mat& image);
+  void StoreOrphan(const capture::Frame& f, const cv::Mat& image);
+  void ApplyControl();
+  // ---- commands (false: dropped by a firmware reset, which the pump then handles)
   template <typename T>
-  link::CommandResult Command(const T& message, const std::string& what);
-  void WaitHoming();
-  void HandleMessage(const link::Incoming& m, int block);
-  void HandleResets(int block, bool* program_running);
-  void HandleFrames(int block);
-  void HandlePaired(const capture::Pair& p, const cv::Mat& image, int block);
-  void StartProgram(int block);
-  void ShootAgain(int block, int stop);
-  void RetryOrFlag(int block, int stop, const std::string& why);
+  bool Command(const T& message, const std::string& what);
+  void SendProgramControl(int8_t action);
+  // ---- preparation
+  void Prepare();
+  bool PrepareOnce();
+  bool WaitHoming();
+  // ---- a block
+  void RunBlock(int block);
+  void ContinueAfterReset();
+  bool Hold();
+  bool ReshootAnswered();
+  bool Reshoot();
+  bool RecheckStops();
+  void FinishBlock(Clock::time_point t0);
+  void StartProgram();
+  void ShootAgain(int stop);
+  void RetryOrFlag(int stop, const std::string& why);
+  bool Waiting() const;
+  int DoneStops(int block) const;
+  // ---- operator
+  void Pause();
+  void Resume();
+  [[noreturn]] void AbortSession();
+  [[noreturn]] void EmergencyStopped();
+  void RecordEmergencyStop();
+  // ---- after a block, and the whole session
   void AdjustCompleted(int block);
   void WriteDescription();
-  int DoneStops(int block) const;
+  void MeasureStored(const SessionState& resume);
   int64_t HostTime(int64_t mcu_us, int64_t fallback) const;
-  void State(const std::string& state, const std::string& message);
   void SeeMcuTime(int64_t mcu_us);
-  void ApplyControl(int block);
-  void HoldWhilePaused(int block);
-  [[noreturn]] void AbortSession(int block);
-  [[noreturn]] void EmergencyStopped(int block);
-  void RecordEmergencyStop(int block);
-  void SendProgramControl(int8_t action);
+  Stop& StopOf(int stop) { return stops_[static_cast<size_t>(block_)][static_cast<size_t>(stop)]; }
 
   StationConfig config_;
-  link::Link& link_;
-  Inbox& inbox_;
+  AcquisitionLink& link_;
   capture::CameraSource& camera_;
   SessionStore& store_;
   nlohmann::json description_;
@@ -179,19 +187,34 @@ class Acquisition {
   std::map<uint64_t, cv::Mat> images_;  // frames waiting for their pairing, by camera_seq
   std::map<std::string, std::string> files_;  // image id -> stored file of its good frame
   SessionControl* control_ = nullptr;
-  bool paused_ = false;     // the operator's pause is in force (sent to the program if it runs)
-  bool holding_ = false;    // ... and the station holds (the program's PAUSED event, or nothing in flight)
-  bool program_held_ = false;  // the firmware's program said PAUSED
-  bool restart_program_ = false;  // a reset while paused: the program starts again on resume
-  bool aborting_ = false;   // the program's ABORTED event is ours
+
+  Phase phase_ = Phase::kIdle;
+  int block_ = -1;                // the block being shot (-1 before the first)
+  int current_stop_ = -1;         // the stop last reached or shot
+  bool reset_pending_ = false;    // a firmware reset was seen and the flow has not prepared again yet
+  bool ending_ = false;           // stopping (abort, e-stop): the pump no longer applies control
+  bool paused_ = false;           // the operator's pause is in force (sent to the program if it runs)
+  bool holding_ = false;          // ... and the station holds (the program's PAUSED event, or nothing in flight)
+  bool program_held_ = false;     // the firmware's program said PAUSED
+  bool program_running_ = false;  // a run_block was accepted and has not FINISHED or ABORTED
+  bool program_started_ = false;  // ... at least once in the current block
+  bool start_program_ = false;    // the block's loop starts the program (again) when not paused
+  bool aborting_ = false;         // the program's ABORTED event is ours
   bool estop_recorded_ = false;
-  bool program_running_ = false;
-  int64_t block_mcu_first_us_ = 0, block_mcu_last_us_ = 0;  // MCU times seen in the current block's events
   bool homing_done_ = false;
   int homing_status_ = 0;
+  int reshoot_stop_ = -1;               // the stop shot again whose trigger event is awaited
+  Clock::time_point reshoot_deadline_;  // ... until then
+  int last_progress_ = -1;              // stops done when on_progress last ran
+  int64_t block_mcu_first_us_ = 0, block_mcu_last_us_ = 0;  // MCU times seen in the current block's events
   int64_t epoch_offset_us_ = 0;  // host monotonic -> Unix time
-  std::chrono::steady_clock::time_point block_end_;  // when the current block's last frame was in
+  Clock::time_point block_end_;  // when the current block's last frame was in
   AcquisitionSummary summary_;
+  std::string message_;  // the phase's last message
+  std::string fault_;    // the last fault's text
+
+  mutable std::mutex status_mu_;
+  AcquisitionStatus status_;  // what status() returns, refreshed by Publish()
 };
 
 }  // namespace cib::station

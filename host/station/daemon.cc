@@ -18,7 +18,7 @@ extern "C" {
 #include "cib/move.hpp"
 #include "cib/session_state.hpp"
 #include "link/open_port.h"
-#include "station/acquisition.h"
+#include "station/configure_message.h"
 
 namespace cib::station {
 

@@ -1,5 +1,6 @@
 #include "session_plan.h"
 
+#include <cmath>
 #include <cstdio>
 
 namespace cib::station {
@@ -19,6 +20,19 @@ SessionPlan PlanFromConfig(const StationConfig& config) {
     plan.stops.push_back(stops);
   }
   return plan;
+}
+
+double PhysicalLimitSeconds(const StationConfig& c, const std::vector<int32_t>& stops) {
+  // Each move is a trapezoid (or a triangle when too short to reach cruise): t = d/v + v/a, or
+  // 2 sqrt(d/a); then the settle time and the shutter pulse. The first stop is where homing left it.
+  const double v = c.max_speed_deg_s, a = c.acceleration_deg_s2;
+  double t = 0;
+  for (size_t k = 0; k < stops.size(); ++k) {
+    const double d = k == 0 ? 0.0 : std::abs(c.drive.Degrees(stops[k]) - c.drive.Degrees(stops[k - 1]));
+    if (d > 0) t += d >= v * v / a ? d / v + v / a : 2.0 * std::sqrt(d / a);
+    t += (c.settle_ms + c.trigger_pulse_ms) / 1000.0;
+  }
+  return t;
 }
 
 std::string StationImageId(int block, int stop) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <vector>
 
 #include "render/scene.h"
 #include "station/session_store.h"
@@ -18,6 +19,10 @@ namespace cib::station {
 // Stop positions (microsteps) of every block: the explicit list of the configuration, or
 // stops_per_block equal steps over one bar revolution in the block direction.
 SessionPlan PlanFromConfig(const StationConfig& config);
+
+// The shortest time a block can take on the MCU clock: its moves (trapezoids, or triangles when too
+// short to reach cruise), settle times and shutter pulses (s).
+double PhysicalLimitSeconds(const StationConfig& config, const std::vector<int32_t>& stops);
 
 // Image id of stop k of block b ("I-00", "II-29"): the same ids as the renderer and the measurement.
 std::string StationImageId(int block, int stop);

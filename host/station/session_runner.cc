@@ -284,7 +284,8 @@ RunResult RunSession(const RunOptions& o) {
       return answer != "q";
     };
 
-    Acquisition acq(config, lnk, inbox, *camera, *store, description, cb);
+    LinkAdapter station_link(lnk, inbox);
+    Acquisition acq(config, station_link, *camera, *store, description, cb);
     acq.SetControl(control);
     std::string outcome = "complete";
     try {
