@@ -14,6 +14,11 @@ if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_meas
   add_executable(session_control_test session_control_test.cc)
   target_link_libraries(session_control_test PRIVATE cib_station GTest::gtest_main)
   gtest_discover_tests(session_control_test)
+
+  # The acquisition flow against the fakes of tests/support.
+  add_executable(acquisition_test acquisition_test.cc)
+  target_link_libraries(acquisition_test PRIVATE cib_test_support GTest::gtest_main)
+  gtest_discover_tests(acquisition_test PROPERTIES TIMEOUT 120)
 endif()
 
 if(TARGET cib_adjust)

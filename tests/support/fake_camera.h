@@ -1,0 +1,46 @@
+// A camera for unit tests of the acquisition: at each shutter edge it delivers the frame the
+// synthetic renderer gives for the bar's position, stamped a fixed lag after the exposure; chosen
+// shots bring no frame (a camera that missed them). The frames of the planned stops are rendered
+// when it is made (once per process), so that a shutter edge costs no rendering time.
+#ifndef CIB_TESTS_SUPPORT_FAKE_CAMERA_H
+#define CIB_TESTS_SUPPORT_FAKE_CAMERA_H
+
+#include <deque>
+#include <map>
+#include <mutex>
+#include <utility>
+
+#include "capture/camera_source.h"
+#include "render/scene.h"
+#include "station/session_store.h"
+#include "station/units.h"
+
+namespace cib::testing {
+
+class FakeCamera : public capture::CameraSource {
+ public:
+  FakeCamera(const render::Scene& scene, const station::Drive& drive, const station::SessionPlan& plan,
+             int64_t lag_us = 5000);
+  std::string Describe() const override { return "fake camera"; }
+  void OnShutter(const capture::Shot& shot) override;
+  std::optional<capture::CapturedImage> Next(int timeout_ms) override;
+
+  // The next `times` shutter edges at (block, stop) bring no frame.
+  void Drop(int block, int stop, int times = 1);
+  // Every shutter edge seen, in order: (block, stop).
+  std::vector<std::pair<int, int>> shutters() const;
+
+ private:
+  render::Scene scene_;
+  station::Drive drive_;
+  int64_t lag_us_;
+  mutable std::mutex mu_;
+  std::map<std::pair<int, int>, int> drops_;
+  std::vector<std::pair<int, int>> shutters_;
+  std::deque<capture::CapturedImage> ready_;
+  uint64_t count_ = 0;
+};
+
+}  // namespace cib::testing
+
+#endif
