@@ -22,6 +22,7 @@ if(CIB_WITH_MEASURE)
   cib_add_test_part(calibrate/plumb)
 endif()
 if(CIB_WITH_STATION)
+  cib_add_test_part(support)  # shared fixtures first: the parts below link them
   cib_add_test_part(link)
   cib_add_test_part(bus)
   cib_add_test_part(capture)

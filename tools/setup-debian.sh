@@ -15,6 +15,8 @@ DEBIAN_PACKAGES=(
   libserialport-dev libgpiod-dev
   # the protocol and the bus (lcm.pc needs glib's pkg-config file)
   liblcm-dev liblcm-bin libglib2.0-dev
+  # who may command the station: HMAC-SHA256 of the bus commands
+  libssl-dev
   # report plots: PLplot with its cairo devices (PNG, PDF; SVG is PLplot's own)
   libplplot-dev plplot-driver-cairo
   # command line, configuration, JSON, logging

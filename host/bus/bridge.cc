@@ -3,24 +3,16 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "bus_socket.h"
 #include "cib/codes.h"  // CIB_OK
 
 namespace cib::bus {
 
-namespace {
-
-int64_t EpochUs() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
-
-Bridge::Bridge(const std::string& url, Handler handler, ErrorSink on_error, CommandLimits limits)
-    : url_(url), lcm_(url), handler_(std::move(handler)), on_error_(std::move(on_error)), limits_(limits) {
-  if (!lcm_.good())
-    throw std::runtime_error("cannot open the LCM bus at " + url +
-                             " (for UDP multicast on this host only: sudo ip route add 224.0.0.0/4 dev lo)");
-  lcm_.subscribe(kCommandChannel, &Bridge::OnCommand, this);
+Bridge::Bridge(const std::string& url, Handler handler, ErrorSink on_error, BridgeOptions options)
+    : url_(url), lcm_(OpenBus(url)), handler_(std::move(handler)), on_error_(std::move(on_error)),
+      limits_(options.limits) {
+  if (options.key) verifier_ = std::make_unique<CommandVerifier>(*options.key);
+  lcm_->subscribe(kCommandChannel, &Bridge::OnCommand, this);
 }
 
 Bridge::~Bridge() { Stop(); }
@@ -29,7 +21,7 @@ void Bridge::Start() {
   if (thread_.joinable()) return;
   stop_ = false;
   thread_ = std::thread([this] {
-    while (!stop_) lcm_.handleTimeout(50);
+    while (!stop_) lcm_->handleTimeout(50);
   });
 }
 
@@ -42,7 +34,7 @@ bool Bridge::RepublishFirmware(const std::string& type, const uint8_t* data, siz
   const char* channel = ChannelForLinkType(type);
   if (!channel) return false;
   std::lock_guard<std::mutex> l(publish_mu_);
-  if (lcm_.publish(channel, data, static_cast<unsigned>(n)) != 0) {
+  if (lcm_->publish(channel, data, static_cast<unsigned>(n)) != 0) {
     stats_publish_errors_++;
     return false;
   }
@@ -52,7 +44,7 @@ bool Bridge::RepublishFirmware(const std::string& type, const uint8_t* data, siz
 
 void Bridge::SendResult(const cib::station_command& c, int status, const std::string& field, const std::string& message) {
   cib::command_result r;
-  r.utime = EpochUs();
+  r.utime = EpochNowUs();
   r.request_id = c.request_id;
   r.client = c.client;
   r.action = c.action;
@@ -72,6 +64,16 @@ void Bridge::OnCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channe
     return;
   }
   commands_++;
+  if (c.action != cib::station_command::ESTOP) {
+    const AuthCheck auth = verifier_ ? verifier_->Verify(c, EpochNowUs())
+                                     : AuthCheck{false, "this station has no bus key: it takes only ESTOP"};
+    if (!auth.ok) {
+      unauthorized_++;
+      if (on_error_) on_error_("refused " + ActionName(c.action) + " from \"" + c.client.substr(0, 64) + "\": " + auth.reason);
+      SendResult(c, CIB_ERR_NOT_AUTHORIZED, "mac", ActionName(c.action) + " refused: " + auth.reason);
+      return;
+    }
+  }
   const CommandCheck check = CheckCommand(c, limits_);
   if (!check.ok()) {
     refused_++;
@@ -91,6 +93,7 @@ BridgeStats Bridge::stats() const {
   s.published = published_;
   s.commands = commands_;
   s.refused = refused_;
+  s.unauthorized = unauthorized_;
   s.malformed = malformed_;
   s.publish_errors = stats_publish_errors_;
   return s;

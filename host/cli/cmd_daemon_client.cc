@@ -1,20 +1,28 @@
 // `cib home`, `cib jog ANGLE [--relative]`, `cib status`, `cib stop [--estop]`, and for a running
 // session `cib pause`, `cib continue`, `cib abort`: clients of cibd (or of the session `cib run` runs,
 // which answers pause, continue, abort, stop and estop itself). Each
-// publishes one station_command on CIB_COMMAND and waits for the command_result with its request_id
-// on CIB_COMMAND_RESULT. Output: the daemon's one-line message. Exit codes: 0 accepted; 1 refused by
+// publishes one station_command on CIB_COMMAND, signed with the station's key (bus/command_auth.h;
+// the key file of --config's [bus] key_file, else bus::DefaultBusKeyPath(); an e-stop goes out
+// unsigned when there is no key), and waits for the command_result with its request_id on
+// CIB_COMMAND_RESULT. Output: the daemon's one-line message. Exit codes: 0 accepted; 1 refused by
 // the daemon's state or the firmware, or no answer (is cibd running?); 2 invalid input (a field out
-// of range, named in the message).
+// of range, named in the message; no usable key; refused for want of the key).
 #include <lcm/lcm-cpp.hpp>
 
 #include <chrono>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <random>
 
+#include "bus/bus_key.h"
+#include "bus/bus_socket.h"
 #include "bus/channels.h"
+#include "bus/command_auth.h"
 #include "cib/command_result.hpp"
 #include "cib/station_command.hpp"
 #include "commands.h"
+#include "station/station_config.h"
 extern "C" {
 #include "cib/codes.h"
 }
@@ -22,23 +30,48 @@ extern "C" {
 namespace {
 
 struct ClientOptions {
-  std::string url = cib::bus::kDefaultUrl;
+  std::string url;         // "" = the config's [bus] url, else bus::kDefaultUrl
+  std::string config;      // station.toml: its [bus] url and key_file
   double timeout_s = 5.0;  // wait for the answer (s)
 };
 
+// The station's key and URL from the options; false (message printed) if the key cannot be used.
+// An e-stop needs no key: a missing one leaves it unsigned.
+bool Credentials(const std::string& name, const ClientOptions& o, bool estop, std::string* url,
+                 std::optional<cib::bus::BusKey>* key) {
+  cib::station::StationConfig config;
+  try {
+    if (!o.config.empty()) config = cib::station::LoadStationConfig(o.config);
+    *url = !o.url.empty() ? o.url : !o.config.empty() ? config.lcm_url : cib::bus::kDefaultUrl;
+    *key = cib::bus::LoadBusKey(config.bus_key_file);
+    return true;
+  } catch (const cib::station::ConfigError& e) {
+    std::cerr << "cib " << name << ": " << e.what() << "\n";
+  } catch (const cib::bus::BusKeyError& e) {
+    if (estop) return true;  // the one command a local process may always send
+    std::cerr << "cib " << name << ": " << e.what() << "\n";
+  }
+  return false;
+}
+
 // Sends c and waits for its answer; returns the exit code and prints the message.
 int Ask(const std::string& name, const ClientOptions& o, cib::station_command c) {
-  lcm::LCM lcm(o.url);
-  if (!lcm.good()) {
-    std::cerr << "cib " << name << ": cannot open the LCM bus " << o.url
-              << " (no multicast route? try: ip route add 224.0.0.0/4 dev lo)\n";
+  std::string url;
+  std::optional<cib::bus::BusKey> key;
+  if (!Credentials(name, o, c.action == cib::station_command::ESTOP, &url, &key)) return cib::cli::kExitInvalidInput;
+  std::unique_ptr<lcm::LCM> bus;
+  try {
+    bus = cib::bus::OpenBus(url);
+  } catch (const std::exception& e) {
+    std::cerr << "cib " << name << ": " << e.what() << "\n";
     return cib::cli::kExitNotConverged;
   }
+  lcm::LCM& lcm = *bus;
   std::random_device rd;
   c.request_id = static_cast<int64_t>((static_cast<uint64_t>(rd()) << 31) ^ rd()) & 0x7fffffffffffLL;
-  c.utime = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-                .count();
+  c.utime = cib::bus::EpochNowUs();
   c.client = "cib " + name;
+  if (key) cib::bus::SignCommand(&c, *key);
   // While a session started by cibd runs, the session's own bus bridge answers every command too
   // ("a session is running: commands go to cibd"). Such an answer is kept only if cibd's does not
   // follow within a second.
@@ -63,7 +96,7 @@ int Ask(const std::string& name, const ClientOptions& o, cib::station_command c)
   } handler{c.request_id, &answered, &stand_in, &result};
   lcm.subscribe(cib::bus::kCommandResultChannel, &Handler::On, &handler);
   if (lcm.publish(cib::bus::kCommandChannel, &c) != 0) {
-    std::cerr << "cib " << name << ": cannot publish on " << o.url << "\n";
+    std::cerr << "cib " << name << ": cannot publish on " << url << "\n";
     return cib::cli::kExitNotConverged;
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(o.timeout_s * 1000));
@@ -81,7 +114,7 @@ int Ask(const std::string& name, const ClientOptions& o, cib::station_command c)
   }
   if (!answered && stand_in) answered = true;
   if (!answered) {
-    std::cerr << "cib " << name << ": no answer from cibd on " << o.url << " within " << o.timeout_s
+    std::cerr << "cib " << name << ": no answer from cibd on " << url << " within " << o.timeout_s
               << " s (is cibd running?)\n";
     return cib::cli::kExitNotConverged;
   }
@@ -92,12 +125,15 @@ int Ask(const std::string& name, const ClientOptions& o, cib::station_command c)
   std::cerr << "cib " << name << ": " << (result.field.empty() ? "" : result.field + ": ") << result.message << " ("
             << cib_code_name(result.status) << ")\n";
   // A field out of range (the bus's range checks name it) is invalid input; a refusal by state is not.
-  const bool bad_input = result.status == CIB_ERR_BAD_ARGUMENT || result.status == CIB_ERR_UNKNOWN_TYPE;
+  const bool bad_input = result.status == CIB_ERR_BAD_ARGUMENT || result.status == CIB_ERR_UNKNOWN_TYPE ||
+                         result.status == CIB_ERR_NOT_AUTHORIZED;
   return bad_input ? cib::cli::kExitInvalidInput : cib::cli::kExitNotConverged;
 }
 
 void AddCommon(CLI::App* cmd, ClientOptions* o) {
-  cmd->add_option("--url", o->url, "LCM URL of cibd's bus");
+  cmd->add_option("--url", o->url, "LCM URL of cibd's bus (default: --config's [bus] url, else " +
+                                       std::string(cib::bus::kDefaultUrl) + ")");
+  cmd->add_option("--config", o->config, "the station's station.toml: its [bus] url and key_file");
   cmd->add_option("--timeout", o->timeout_s, "seconds to wait for cibd's answer")->check(CLI::PositiveNumber);
 }
 

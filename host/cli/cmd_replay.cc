@@ -22,6 +22,7 @@
 #include <memory>
 #include <sstream>
 
+#include "bus/bus_socket.h"
 #include "bus/channels.h"
 #include "cib/ack.hpp"
 #include "cib/block_event.hpp"
@@ -173,11 +174,14 @@ cib::cli::CommandRegistrar reg("replay", [](CLI::App& app) {
       std::cout << count << " messages\n";
       return cib::cli::kExitOk;
     }
-    lcm::LCM lcm(*url);
-    if (!lcm.good()) {
-      std::cerr << "cib replay: --url: cannot open " << *url << " (no multicast route? ip route add 224.0.0.0/4 dev lo)\n";
+    std::unique_ptr<lcm::LCM> bus;
+    try {
+      bus = cib::bus::OpenBus(*url);
+    } catch (const std::exception& e) {
+      std::cerr << "cib replay: --url: " << e.what() << "\n";
       return cib::cli::kExitInvalidInput;
     }
+    lcm::LCM& lcm = *bus;
     std::unique_ptr<lcm::LogFile> out;
     if (!record->empty()) {
       out = std::make_unique<lcm::LogFile>(*record, "w");

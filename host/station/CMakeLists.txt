@@ -15,7 +15,8 @@ else()
 endif()
 target_compile_definitions(cib_station PRIVATE CIB_QEMU_IMAGE_PATH="${cib_qemu_image}")
 target_include_directories(cib_station PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
-target_link_libraries(cib_station PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PRIVATE PkgConfig::GPIOD)
+# cib_bus for the station's bus key ([bus] key_file, station_config.h).
+target_link_libraries(cib_station PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json cib_bus PRIVATE PkgConfig::GPIOD)
 
 # The acquisition flow and the online adjustment need every part of the station.
 if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_measure AND TARGET cib_adjust AND TARGET cib_render)

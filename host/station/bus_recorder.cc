@@ -1,52 +1,37 @@
 #include "bus_recorder.h"
 
-#include "child_process.h"
-
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <chrono>
-#include <cstring>
 #include <stdexcept>
-#include <thread>
+
+#include "bus/bus_socket.h"
 
 namespace cib::station {
 
-BusRecorder::BusRecorder(const std::string& url, const std::string& path) {
-  const std::string url_arg = "--lcm-url=" + url;
-  pid_ = ::fork();
-  if (pid_ < 0) throw std::runtime_error(std::string("lcm-logger: fork: ") + std::strerror(errno));
-  if (pid_ == 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGINT);  // a killed station process leaves no logger behind
-    UnblockSignalsInChild();
-    const int null_fd = ::open("/dev/null", O_WRONLY);  // its "Logger exiting" is not the session's output
-    if (null_fd >= 0) ::dup2(null_fd, STDOUT_FILENO);
-    ::execlp("lcm-logger", "lcm-logger", "--quiet", "-f", url_arg.c_str(), path.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  // A logger that cannot start (not installed, bad URL) exits at once: say so.
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  int status = 0;
-  if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-    pid_ = -1;
-    throw std::runtime_error("lcm-logger could not record " + url + " (exit status " +
-                             std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
-  }
+BusRecorder::BusRecorder(const std::string& url, const std::string& path) : lcm_(bus::OpenBus(url)) {
+  log_ = std::make_unique<lcm::LogFile>(path, "w");
+  if (!log_->good()) throw std::runtime_error("cannot write the bus log " + path);
+  lcm_->subscribe(".*", &BusRecorder::On, this);
+  thread_ = std::thread([this] {
+    while (!stop_) lcm_->handleTimeout(50);
+  });
 }
 
 BusRecorder::~BusRecorder() {
-  if (pid_ <= 0) return;
-  ::kill(pid_, SIGINT);
-  for (int i = 0; i < 100; ++i) {
-    if (::waitpid(pid_, nullptr, WNOHANG) == pid_) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+  // Messages already queued in LCM are handled before the log closes.
+  while (lcm_->handleTimeout(0) > 0) {
   }
-  ::kill(pid_, SIGKILL);
-  ::waitpid(pid_, nullptr, 0);
+}
+
+void BusRecorder::On(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  lcm::LogEvent e;
+  e.eventnum = events_;
+  e.timestamp = rbuf->recv_utime;
+  e.channel = channel;
+  e.datalen = static_cast<int32_t>(rbuf->data_size);
+  e.data = rbuf->data;
+  std::lock_guard<std::mutex> l(mu_);
+  if (log_->writeEvent(&e) == 0) events_++;
 }
 
 }  // namespace cib::station

@@ -1,4 +1,4 @@
-// What every child the station starts (the emulator, QEMU, lcm-logger) does between fork and exec.
+// What every child the station starts (the emulator, QEMU) does between fork and exec.
 #ifndef CIB_STATION_CHILD_PROCESS_H
 #define CIB_STATION_CHILD_PROCESS_H
 

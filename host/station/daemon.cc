@@ -72,9 +72,11 @@ void Daemon::Start() {
     emulator_->Start();
     config_.port = emulator_->link_path();
   }
+  bus::BridgeOptions bo;
+  bo.key = LoadStationKey(config_);
   bridge_ = std::make_unique<bus::Bridge>(
       url_, [this](const cib::station_command& c, bus::Bridge::Reply reply) { OnCommand(c, std::move(reply)); },
-      [](const std::string& e) { std::fprintf(stderr, "cibd: bus: %s\n", e.c_str()); });
+      [](const std::string& e) { std::fprintf(stderr, "cibd: bus: %s\n", e.c_str()); }, bo);
   StartLink();
   bridge_->Start();
 }
@@ -359,6 +361,8 @@ std::string Daemon::StatusLine() const {
   } else {
     o << ", no firmware status yet";
   }
+  if (bridge_ && bridge_->stats().unauthorized > 0)
+    o << ", " << bridge_->stats().unauthorized << " bus command(s) refused without the station's key";
   const bool paused = s.session_running && session_control_ && session_control_->holding();
   o << (paused ? ", session paused" : s.session_running ? ", session running" : ", no session");
   if (!s.last_session.empty()) o << ", last session " << s.last_session;

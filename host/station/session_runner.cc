@@ -165,6 +165,8 @@ RunResult RunSession(const RunOptions& o) {
     std::unique_ptr<bus::Bridge> bridge;
     std::unique_ptr<BusRecorder> recorder;
     if (o.bus) {
+      bus::BridgeOptions bo;
+      bo.key = LoadStationKey(config);  // a key that cannot be used is a configuration error
       try {
         bridge = std::make_unique<bus::Bridge>(
             config.lcm_url,
@@ -173,7 +175,7 @@ RunResult RunSession(const RunOptions& o) {
               if (AnswerSessionCommand(*control, c, reply)) return;
               reply(CIB_ERR_BUSY, "", "a session is running: commands go to cibd");
             },
-            [&](const std::string& e) { progress.Line("bus: " + e); });
+            [&](const std::string& e) { progress.Line("bus: " + e); }, bo);
         bridge->Start();
         // The session's bus recorded beside its frames, for lcm-logplayer and `cib replay`.
         try {

@@ -186,9 +186,21 @@ StationConfig ParseStationConfig(const std::string& toml_text, const std::string
   r.String("output", "folder", &c.output_folder);
   if (c.output_folder.empty()) r.Fail("output.folder", "must not be empty");
   r.String("bus", "url", &c.lcm_url);
+  r.String("bus", "key_file", &c.bus_key_file);
+  if (!c.bus_key_file.empty() && c.bus_key_file[0] != '/' && c.bus_key_file.rfind("~/", 0) != 0)
+    r.Fail("bus.key_file", "must be an absolute path or start with ~/ (a session's copy of station.toml lives "
+                           "elsewhere; got \"" + c.bus_key_file + "\")");
 
   r.RejectUnknown();
   return c;
+}
+
+bus::BusKey LoadStationKey(const StationConfig& config) {
+  try {
+    return bus::LoadOrCreateBusKey(config.bus_key_file);
+  } catch (const bus::BusKeyError& e) {
+    throw ConfigError("bus.key_file", e.what());
+  }
 }
 
 StationConfig LoadStationConfig(const std::string& path) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "bus/bus_key.h"
 #include "units.h"
 
 namespace cib::station {
@@ -75,7 +76,12 @@ struct StationConfig {
 
   // [bus]
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string bus_key_file;  // the station's key (bus/bus_key.h); "" = bus::DefaultBusKeyPath()
 };
+
+// The station's bus key ([bus] key_file or the default), made on first use. Throws ConfigError
+// (key bus.key_file) naming the file and the fix when it cannot be used (e.g. readable by others).
+bus::BusKey LoadStationKey(const StationConfig& config);
 
 // Parse and validate a TOML document; `origin` names it in error messages (a file name).
 StationConfig ParseStationConfig(const std::string& toml_text, const std::string& origin);

@@ -5,7 +5,7 @@ target_link_libraries(bus_command_check_test PRIVATE cib_bus GTest::gtest_main)
 gtest_discover_tests(bus_command_check_test)
 
 add_executable(bus_bridge_test bridge_test.cc)
-target_link_libraries(bus_bridge_test PRIVATE cib_bus GTest::gtest_main)
+target_link_libraries(bus_bridge_test PRIVATE cib_bus cib_test_support GTest::gtest_main)
 gtest_discover_tests(bus_bridge_test PROPERTIES TIMEOUT 60)
 
 add_executable(bus_link_status_test link_status_test.cc)
@@ -14,3 +14,7 @@ target_link_libraries(bus_link_status_test PRIVATE cib_bus cib_fake_firmware GTe
 # into the test (-Wmaybe-uninitialized, reported here despite -isystem): not our code to fix.
 target_compile_options(bus_link_status_test PRIVATE -Wno-maybe-uninitialized)
 gtest_discover_tests(bus_link_status_test)
+
+add_executable(bus_command_auth_test command_auth_test.cc)
+target_link_libraries(bus_command_auth_test PRIVATE cib_bus GTest::gtest_main)
+gtest_discover_tests(bus_command_auth_test)

@@ -20,7 +20,7 @@ endif()
 if(TARGET cibd AND TARGET cib AND TARGET cibfw-sim)
   add_executable(daemon_test daemon_test.cc)
   find_package(nlohmann_json CONFIG REQUIRED)
-  target_link_libraries(daemon_test PRIVATE GTest::gtest_main cib_bus nlohmann_json::nlohmann_json)
+  target_link_libraries(daemon_test PRIVATE GTest::gtest_main cib_bus cib_test_support nlohmann_json::nlohmann_json)
   target_compile_definitions(daemon_test PRIVATE CIBD_PATH="$<TARGET_FILE:cibd>" CIB_CLI_PATH="$<TARGET_FILE:cib>"
                                                  CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>"
                                                  CIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

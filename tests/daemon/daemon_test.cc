@@ -8,6 +8,10 @@
 #include "cib/command_result.hpp"
 #include "cib/session_state.hpp"
 #include "cib/station_command.hpp"
+#include "bus/bus_key.h"
+#include "bus/bus_socket.h"
+#include "bus/command_auth.h"
+#include "support/bus_support.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -43,35 +47,14 @@ Out Shell(const std::string& cmd) {
   return o;
 }
 
-std::string UniqueUrl(int salt) {
-  // Tests run in parallel processes: spread them over 20000 ports so that two never share a bus.
-  const int port = 40000 + static_cast<int>((static_cast<long>(::getpid()) * 131 + salt * 7919L) % 20000);
-  return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
-}
-
-// True if a message published on url comes back to this process (multicast loops back).
-bool MulticastLoopsBack(const std::string& url) {
-  lcm::LCM lcm(url);
-  if (!lcm.good()) return false;
-  bool got = false;
-  struct H {
-    bool* got;
-    void On(const lcm::ReceiveBuffer*, const std::string&) { *got = true; }
-  } h{&got};
-  lcm.subscribe("CIB_LOOPBACK_PROBE", &H::On, &h);
-  const char byte = 1;
-  for (int i = 0; i < 5 && !got; ++i) {
-    lcm.publish("CIB_LOOPBACK_PROBE", &byte, 1);
-    lcm.handleTimeout(200);
-  }
-  return got;
-}
+using cib::test::UniqueBusUrl;
 
 class DaemonTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    url_ = UniqueUrl(::testing::UnitTest::GetInstance()->random_seed() + salt_++);
-    if (!MulticastLoopsBack(url_))
+    cib::test::TestBusKey();  // CIB_BUS_KEY_FILE for cibd and the clients started below
+    url_ = UniqueBusUrl(::testing::UnitTest::GetInstance()->random_seed() + salt_++);
+    if (!cib::test::MulticastLoopsBack(url_))
       GTEST_SKIP() << "LCM multicast does not loop back on this machine: run `ip route add 224.0.0.0/4 dev lo`";
   }
   void TearDown() override {
@@ -271,20 +254,60 @@ TEST_F(DaemonTest, ReplayRecordsDecodesAndListensToLogplayer) {
   EXPECT_NE(dec.text.find("CIB_COMMAND_RESULT command_result:"), std::string::npos) << dec.text;
   EXPECT_NE(dec.text.find("not homed"), std::string::npos) << dec.text;  // the refusal, decoded
 
-  // lcm-logplayer into a listener on a second URL (cibd does not hear it).
-  const std::string url2 = UniqueUrl(991);
-  if (std::system("command -v lcm-logplayer > /dev/null 2>&1") == 0) {
+  // lcm-logplayer into a listening `cib replay`. Stock LCM tools send on the default route's
+  // interface while our sockets stay on loopback (bus/bus_socket.h): as docs/daemon.md says, give
+  // them the loopback route. Done here in a network namespace of its own (only `lo`, the route to
+  // it), so the machine's routes stay as they are; skipped where namespaces cannot be made.
+  const std::string url2 = UniqueBusUrl(991);
+  if (std::system("command -v lcm-logplayer > /dev/null 2>&1") == 0 &&
+      Shell("unshare -n true").rc == 0) {
+    const std::string out = log + ".played";
     // Listens longer than the log lasts (6 s), so a slow start of lcm-logplayer loses nothing.
-    FILE* lis = ::popen((cib + " replay --listen --url '" + url2 + "' --seconds 12 2>&1").c_str(), "r");
-    std::string played;
-    ASSERT_TRUE(wait_listening(lis, &played)) << played;
-    Shell("lcm-logplayer --lcm-url='" + url2 + "' " + log);
-    while (std::fgets(buf, sizeof buf, lis)) played += buf;
-    ::pclose(lis);
-    EXPECT_NE(played.find("command_result:"), std::string::npos) << played;
+    const Out played = Shell("unshare -n sh -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && "
+                             "(" + cib + " replay --listen --url \"" + url2 + "\" --seconds 12 > " + out +
+                             " 2>&1 &) && for i in $(seq 100); do grep -q listening " + out +
+                             " && break; sleep 0.1; done; lcm-logplayer --lcm-url=\"" + url2 + "\" " + log +
+                             "; sleep 12'; cat " + out);
+    EXPECT_NE(played.text.find("command_result:"), std::string::npos) << played.text;
+    std::remove(out.c_str());
+  } else {
+    std::fprintf(stderr, "lcm-logplayer part skipped: no lcm-logplayer or no network namespaces (unshare -n)\n");
   }
   EXPECT_EQ(Shell(cib + " replay /nonexistent.lcm").rc, 2);
   std::remove(log.c_str());
+}
+
+// Who may command cibd: a client holding another key is refused (exit 2, "mac does not match",
+// nothing moves) and `cib status` counts it; a client with no key at all may still e-stop; an
+// unsigned command published by hand is refused too.
+TEST_F(DaemonTest, OnlyHoldersOfTheStationsKeyMayCommandButAnyoneMayEstop) {
+  StartDaemon();
+  ASSERT_EQ(StatusUntil("firmware idle", 10).rc, 0);
+  const std::string other = "/tmp/cib_other_key_" + std::to_string(::getpid());
+  std::remove(other.c_str());
+  cib::bus::LoadOrCreateBusKey(other);
+  const Out wrong = Shell("CIB_BUS_KEY_FILE=" + other + " " + CIB_CLI_PATH + " home --url '" + url_ + "'");
+  EXPECT_EQ(wrong.rc, 2) << wrong.text;
+  EXPECT_NE(wrong.text.find("mac does not match"), std::string::npos) << wrong.text;
+  EXPECT_NE(wrong.text.find("ERR_NOT_AUTHORIZED"), std::string::npos) << wrong.text;
+  const Out none = Shell("CIB_BUS_KEY_FILE=/nonexistent/bus.key " + std::string(CIB_CLI_PATH) + " home --url '" + url_ + "'");
+  EXPECT_EQ(none.rc, 2) << none.text;
+  EXPECT_NE(none.text.find("/nonexistent/bus.key"), std::string::npos) << none.text;
+  {
+    const std::unique_ptr<lcm::LCM> bus = cib::bus::OpenBus(url_);
+    cib::station_command c{};
+    c.request_id = 5151;
+    c.action = cib::station_command::HOME;
+    c.utime = cib::bus::EpochNowUs();
+    bus->publish("CIB_COMMAND", &c);
+  }
+  const Out st = StatusUntil("2 bus command(s) refused", 5);
+  EXPECT_NE(st.text.find("2 bus command(s) refused without the station's key"), std::string::npos) << st.text;
+  EXPECT_NE(st.text.find("not homed"), std::string::npos) << "nothing homed: " << st.text;
+  const Out estop = Shell("CIB_BUS_KEY_FILE=/nonexistent/bus.key " + std::string(CIB_CLI_PATH) + " stop --estop --url '" + url_ + "'");
+  EXPECT_EQ(estop.rc, 0) << estop.text;
+  EXPECT_NE(StatusUntil("faults 0x2", 5).text.find("faults 0x2"), std::string::npos) << "FAULT_ESTOP_COMMAND latched";
+  std::remove(other.c_str());
 }
 
 // tools/scripts/acquire.py runs a whole (short) acquisition through cibd: status, home, run-block,
@@ -340,8 +363,8 @@ void DaemonTest::RunBlock(bool leave_early) {
     std::fclose(f);
   }
   StartDaemon(dir + "/station.toml");
-  lcm::LCM lcm(url_);
-  ASSERT_TRUE(lcm.good());
+  const std::unique_ptr<lcm::LCM> bus = cib::bus::OpenBus(url_);
+  lcm::LCM& lcm = *bus;
   struct Sink {
     std::vector<cib::command_result> results;
     std::vector<cib::session_state> states;
@@ -357,7 +380,8 @@ void DaemonTest::RunBlock(bool leave_early) {
     c.action = cib::station_command::RUN_BLOCK;
     c.n_stops = static_cast<int16_t>(n_stops);
     c.mask = -1;
-    lcm.publish("CIB_COMMAND", &c);
+    const cib::station_command signed_c = cib::test::Signed(c);
+    lcm.publish("CIB_COMMAND", &signed_c);
     for (int i = 0; i < 50; ++i) {
       lcm.handleTimeout(100);
       for (const auto& r : sink.results)
@@ -445,8 +469,7 @@ class SessionControlTest : public DaemonTest {
       std::fclose(f);
     }
     ASSERT_NO_FATAL_FAILURE(StartDaemon(dir_ + "/station.toml"));
-    lcm_ = std::make_unique<lcm::LCM>(url_);
-    ASSERT_TRUE(lcm_->good());
+    lcm_ = cib::bus::OpenBus(url_);
     lcm_->subscribe("CIB_SESSION", &SessionControlTest::OnState, this);
     cib::station_command c{};
     c.request_id = 77;
@@ -454,7 +477,8 @@ class SessionControlTest : public DaemonTest {
     c.action = cib::station_command::RUN_BLOCK;
     c.n_stops = 8;
     c.mask = -1;
-    lcm_->publish("CIB_COMMAND", &c);
+    const cib::station_command signed_c = cib::test::Signed(c);
+    lcm_->publish("CIB_COMMAND", &signed_c);
     // The session's directory comes with its first state.
     ASSERT_TRUE(WaitState([](const cib::session_state&) { return true; }, 30)) << "no session_state: " << output_;
     session_ = states_.front().session;

@@ -29,10 +29,14 @@
 #include "station/session_plan.h"
 #include "station/session_runner.h"
 #include "station/session_store.h"
+#include "support/bus_support.h"
 
 namespace cib::station {
 namespace {
 namespace fs = std::filesystem;
+
+// The sessions' bus key in the temporary folder of this process, not in ~/.config.
+const bool kTestKey = (cib::test::TestBusKey(), true);
 
 class StationSession : public ::testing::Test {
  protected:
@@ -144,6 +148,11 @@ TEST_F(StationSession, CompleteSessionPairsEveryFrameWithItsStopAndAdjusts) {
   EXPECT_TRUE(fs::exists(r.report_path));
   EXPECT_TRUE(fs::exists(fs::path(r.session_dir) / "results" / "I+II.json"));
   EXPECT_TRUE(fs::exists(fs::path(r.session_dir) / "project.json"));
+  // Every block solution has its plots in the session folder.
+  for (const char* blocks : {"I", "I+II"})
+    for (const char* f : {"summary.txt", "residuals.png", "residuals.svg", "point_sigma.png", "plan.svg"})
+      EXPECT_TRUE(fs::exists(fs::path(r.session_dir) / "plots" / blocks / f)) << blocks << "/" << f;
+  EXPECT_TRUE(r.summary.solutions[1].report_error.empty()) << r.summary.solutions[1].report_error;
   // The LCM log of the session holds the firmware's trigger events, republished unchanged.
   const fs::path log = fs::path(r.session_dir) / "bus.lcmlog";
   if (!fs::exists(log) || fs::file_size(log) == 0) {

@@ -9,6 +9,10 @@ session with RUN_BLOCK, follow its progress on CIB_SESSION and its block solutio
 until cibd says the session "ended", then print the outcome. Exit status 0 when the session
 completed, 1 when it stopped (fault, not converged) or cibd refused, 2 for bad arguments or no cibd.
 
+Every command is signed with the station's key (tools/scripts/cib_bus.py, as `cib home` does:
+--key-file, else $CIB_BUS_KEY_FILE, else ~/.config/cib/bus.key) and the bus is opened with its
+sockets on loopback (ttl=0), where cibd listens.
+
 Needs the PyPI package `lcm` (tools/requirements.txt). The Python message types are generated at
 start with `lcm-gen -p` from the repository's proto/*.lcm into a temporary folder (or --gen-dir),
 never into the source tree.
@@ -20,6 +24,9 @@ import subprocess
 import sys
 import tempfile
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cib_bus  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TYPES = ["station_command", "command_result", "session_state", "block_solution", "status"]
@@ -33,11 +40,11 @@ def generate_types(gen_dir):
 
 
 class Bus:
-    def __init__(self, url):
-        import lcm
+    def __init__(self, url, key):
         from cib import command_result, session_state, block_solution, status
 
-        self.lc = lcm.LCM(url)
+        self.key = key
+        self.lc = cib_bus.open_bus(url)
         self.results = {}
         self.sessions = []
         self.solutions = []
@@ -76,6 +83,7 @@ class Bus:
         c.mask = -1
         for k, v in fields.items():
             setattr(c, k, v)
+        cib_bus.sign(c, self.key)
         self.lc.publish("CIB_COMMAND", c.encode())
         end = time.monotonic() + timeout_s
         stand_in_until = None
@@ -98,7 +106,14 @@ def main():
     ap.add_argument("--session-timeout", type=float, default=600.0, help="seconds to wait for the session")
     ap.add_argument("--stops", type=int, default=30, help="stops per block (must match cibd's station.toml)")
     ap.add_argument("--no-home", action="store_true", help="skip the explicit homing (the session homes anyway)")
+    ap.add_argument("--key-file", default=None, help="the station's bus key (default: $CIB_BUS_KEY_FILE, "
+                    "else ~/.config/cib/bus.key)")
     args = ap.parse_args()
+    try:
+        key = cib_bus.load_key(args.key_file)
+    except cib_bus.KeyError_ as e:
+        print(f"acquire.py: {e}", file=sys.stderr)
+        return 2
 
     gen_dir = args.gen_dir or tempfile.mkdtemp(prefix="cib-lcm-py-")
     try:
@@ -112,7 +127,7 @@ def main():
         return 2
     from cib import station_command as sc
 
-    bus = Bus(args.url)
+    bus = Bus(args.url, key)
     r = bus.ask(sc.STATUS)
     if r is None:
         print(f"acquire.py: no answer from cibd on {args.url} (is cibd running?)", file=sys.stderr)
