@@ -14,8 +14,8 @@
 #include <thread>
 
 #include "cib/codes.h"
-#include "fake_camera.h"
-#include "fake_station_link.h"
+#include "support/fake_camera.h"
+#include "support/fake_station_link.h"
 #include "render/default_scene.h"
 #include "station/acquisition.h"
 

@@ -1,4 +1,4 @@
-#include "fake_camera.h"
+#include "support/fake_camera.h"
 
 #include <chrono>
 #include <thread>

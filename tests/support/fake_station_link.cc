@@ -1,4 +1,4 @@
-#include "fake_station_link.h"
+#include "support/fake_station_link.h"
 
 #include <chrono>
 
