@@ -106,6 +106,14 @@ AcquisitionStatus Acquisition::status() const {
   return status_;
 }
 
+AcquisitionSummary Acquisition::SoFar() const {
+  AcquisitionSummary s = summary_;
+  s.good_stops = 0;
+  for (const auto& block : stops_)
+    for (const Stop& stop : block) s.good_stops += stop.state == StopState::kGood;
+  return s;
+}
+
 // ---- The pump --------------------------------------------------------------------------------------
 
 void Acquisition::Pump(Clock::time_point deadline) {
