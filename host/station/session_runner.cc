@@ -153,6 +153,8 @@ RunResult RunSession(const RunOptions& o) {
     std::unique_ptr<bus::Bridge> bridge;
     std::unique_ptr<BusRecorder> recorder;
     if (o.bus) {
+      bus::BridgeOptions bo;
+      bo.key = LoadStationKey(config);  // a key that cannot be used is a configuration error
       try {
         bridge = std::make_unique<bus::Bridge>(
             config.lcm_url,
@@ -161,7 +163,7 @@ RunResult RunSession(const RunOptions& o) {
               if (AnswerSessionCommand(*control, c, reply)) return;
               reply(CIB_ERR_BUSY, "", "a session is running: commands go to cibd");
             },
-            [&](const std::string& e) { progress.Line("bus: " + e); });
+            [&](const std::string& e) { progress.Line("bus: " + e); }, bo);
         bridge->Start();
         // The session's bus recorded beside its frames, for lcm-logplayer and `cib replay`.
         try {
@@ -270,7 +272,8 @@ RunResult RunSession(const RunOptions& o) {
       return answer != "q";
     };
 
-    Acquisition acq(config, lnk, inbox, *camera, *store, description, cb);
+    LinkAdapter station_link(lnk, inbox);
+    Acquisition acq(config, station_link, *camera, *store, description, cb);
     acq.SetControl(control);
     std::string outcome = "complete";
     try {
