@@ -23,7 +23,7 @@ step() { printf '\n=== %s ===\n' "$*"; }
 ASAN_TARGETS="fw_unit_tests fw_scenario_tests frame_test link_stack_test roundtrip_test fuzz_link fuzz_documents
   json_fields_test scene_io_test frame_renderer_test session_meta_test circle_fit_test lsq_match_test
   session_measurer_test link_port_test link_clock_sync_test link_test link_sim_test bus_command_check_test
-  bus_bridge_test bus_link_status_test"
+  bus_bridge_test bus_link_status_test bus_command_auth_test"
 TSAN_TARGETS="link_test link_sim_test bus_bridge_test bus_link_status_test"
 # The clock-sync accuracy tests bound a fit on a loaded machine: not a thread test, and TSan's pace
 # is not theirs. One at a time: TSan slows the link's threads several times over.

@@ -21,7 +21,7 @@ if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_meas
 
   # The acquisition flow against the fakes of tests/support.
   add_executable(acquisition_test acquisition_test.cc)
-  target_link_libraries(acquisition_test PRIVATE cib_test_support GTest::gtest_main)
+  target_link_libraries(acquisition_test PRIVATE cib_test_support_station GTest::gtest_main)
   gtest_discover_tests(acquisition_test PROPERTIES TIMEOUT 120)
 endif()
 
