@@ -95,8 +95,9 @@ BusKey LoadOrCreateBusKey(const std::string& path_in) {
   rnd.read(reinterpret_cast<char*>(key.bytes.data()), key.bytes.size());
   if (!rnd) throw BusKeyError("bus key " + path + ": cannot read /dev/urandom");
   // Written beside it, then linked into place: a racing process either wins or reads the winner's.
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+  // mkstemp's unique name (mode 0600): two makers in one process (threads) do not collide.
+  std::string tmp = path + ".tmpXXXXXX";
+  const int fd = ::mkstemp(tmp.data());
   if (fd < 0) throw BusKeyError("bus key " + path + ": cannot write " + tmp + ": " + std::strerror(errno));
   const std::string line = Hex(key.bytes) + "\n";
   const bool wrote = ::write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size());
