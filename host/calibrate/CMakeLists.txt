@@ -8,6 +8,7 @@ find_package(nlohmann_json REQUIRED)
 add_library(cib_calibrate
   calibration_folder.cc
   board_detection.cc
+  charuco_detection.cc
   field_detection.cc
   opencv_model.cc
   data_check.cc

@@ -1,18 +1,34 @@
-// ChArUco corners in one photograph (OpenCV 4.6 contrib, old aruco API): markers by
-// cv::aruco::detectMarkers (refined against the board), chessboard corners by
-// interpolateCornersCharuco, then cornerSubPix with a tight criterion. Point ids "B017"
-// (render/calibration_scenes.h).
+// The points of a calibration board (render/calibration_board.h) in one photograph, one detector
+// per pattern behind one interface. A detector returns the points it found with their board ids
+// ("B017") and pixel coordinates; a view where the board is not found has no points (the caller
+// names it and skips it: data_check.h).
+//   charuco  markers by cv::aruco::detectMarkers (refined against the board), chessboard corners by
+//            interpolateCornersCharuco (a corner needs both neighbouring markers), then cornerSubPix
+//            with a tight criterion (charuco_detection.cc)
 #ifndef CIB_CALIBRATE_BOARD_DETECTION_H
 #define CIB_CALIBRATE_BOARD_DETECTION_H
 
-#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/core.hpp>
+
+#include <memory>
+#include <string>
 
 #include "calibrate/calibration_folder.h"
+#include "render/calibration_board.h"
 
 namespace cib::calibrate {
 
-ImagePoints DetectBoardCorners(const cv::Mat& grey, const cv::Ptr<cv::aruco::CharucoBoard>& board,
-                               const std::string& image_id);
+class BoardDetector {
+ public:
+  virtual ~BoardDetector() = default;
+  virtual ImagePoints Detect(const cv::Mat& grey, const std::string& image_id) const = 0;
+};
+
+// The detector of the board's pattern (the board must outlive it).
+std::unique_ptr<BoardDetector> MakeBoardDetector(const render::CalibrationBoard& board);
+
+// The detectors of the patterns (board_detection.cc dispatches to them).
+std::unique_ptr<BoardDetector> MakeCharucoDetector(const render::CharucoBoard& board);
 
 }  // namespace cib::calibrate
 

@@ -8,7 +8,7 @@
 
 #include "calibrate/board_detection.h"
 #include "calibrate/field_detection.h"
-#include "render/calibration_scenes.h"
+#include "render/calibration_board.h"
 
 namespace cib::calibrate {
 
@@ -18,15 +18,18 @@ using nlohmann::json;
 
 namespace {
 
+std::unique_ptr<render::CalibrationBoard> FolderBoard(const CalibrationFolder& f) {
+  return render::CalibrationBoardFromJson(f.doc.value("board", json::object()));
+}
+
 // Known coordinates of the points: the board's corners (fixed) or the field's targets and control.
 std::map<std::string, KnownPoint> KnownPoints(const CalibrationFolder& f, const CalibrateOptions& o) {
   std::map<std::string, KnownPoint> out;
   if (f.kind == "board") {
-    const auto board = render::MakeCharucoBoard(render::BoardDesignFromJson(f.doc.value("board", json::object())));
-    for (size_t i = 0; i < board->chessboardCorners.size(); ++i) {
+    for (const render::BoardPoint& p : FolderBoard(f)->Points()) {
       KnownPoint k;
-      k.id = render::BoardCornerId(static_cast<int>(i));
-      render::BoardCornerObject(*board, static_cast<int>(i), k.xyz);
+      k.id = p.id;
+      p.Object(k.xyz);
       k.sigma_m = 0.0;
       out[k.id] = k;
     }
@@ -71,8 +74,9 @@ Pose<double> PnpPose(const ImagePoints& v, const std::map<std::string, KnownPoin
 std::vector<ImagePoints> DetectViews(const CalibrationFolder& f) {
   std::vector<ImagePoints> views;
   if (f.kind == "board") {
-    const auto board = render::MakeCharucoBoard(render::BoardDesignFromJson(f.doc.value("board", json::object())));
-    for (size_t i = 0; i < f.images.size(); ++i) views.push_back(DetectBoardCorners(ReadFrame(f, i), board, f.images[i]));
+    const std::unique_ptr<render::CalibrationBoard> board = FolderBoard(f);
+    const std::unique_ptr<BoardDetector> detector = MakeBoardDetector(*board);
+    for (size_t i = 0; i < f.images.size(); ++i) views.push_back(detector->Detect(ReadFrame(f, i), f.images[i]));
   } else {
     std::map<int, std::string> codes;
     if (!f.doc.contains("targets") || !f.doc["targets"].is_array())

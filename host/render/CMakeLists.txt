@@ -11,7 +11,8 @@ add_library(cib_render
   target_pattern.cc
   frame_renderer.cc
   session_writer.cc
-  calibration_scenes.cc)  # calibration sessions: ChArUco board, 3D test field (issue 8)
+  calibration_board.cc   # the printed calibration boards (ChArUco, ...)
+  calibration_scenes.cc)  # calibration sessions: a board, 3D test field (issue 8)
 # camera_model.h is header-only and lives in host/adjust/: include it as "adjust/camera_model.h".
 target_include_directories(cib_render PUBLIC ${PROJECT_SOURCE_DIR}/host)
 target_link_libraries(cib_render PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_json)

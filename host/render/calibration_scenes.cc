@@ -8,6 +8,7 @@
 #include <fstream>
 #include <random>
 
+#include "render/calibration_board.h"
 #include "render/coded_marker.h"
 #include "render/frame_renderer.h"
 #include "render/scene_io.h"
@@ -32,48 +33,6 @@ void Cross(const double a[3], const double b[3], double c[3]) {
   c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-// The reflectance of the printed ChArUco board at board coordinates (x, y) (m): black squares,
-// markers (black border, data bits) in the white squares, a white margin of one square around.
-class BoardPattern {
- public:
-  explicit BoardPattern(const BoardDesign& d) : d_(d), board_(MakeCharucoBoard(d)) {
-    marker_of_square_.assign(d.squares_x * d.squares_y, -1);
-    const auto& dict = board_->dictionary;
-    for (size_t m = 0; m < board_->objPoints.size(); ++m) {
-      const cv::Point3f c0 = board_->objPoints[m][0];
-      const int sx = static_cast<int>(c0.x / d.square_m), sy = static_cast<int>(c0.y / d.square_m);
-      marker_of_square_[sy * d.squares_x + sx] = static_cast<int>(m);
-      bits_.push_back(cv::aruco::Dictionary::getBitsFromByteList(dict->bytesList.rowRange(board_->ids[m], board_->ids[m] + 1),
-                                                                 dict->markerSize));
-    }
-    cells_ = dict->markerSize + 2;
-  }
-  double width() const { return d_.squares_x * d_.square_m; }
-  double height() const { return d_.squares_y * d_.square_m; }
-  float Reflectance(double x, double y) const {
-    const double margin = d_.square_m;
-    if (x < -margin || y < -margin || x > width() + margin || y > height() + margin) return -1.0f;
-    if (x < 0 || y < 0 || x >= width() || y >= height()) return kWhite;
-    const int sx = static_cast<int>(x / d_.square_m), sy = static_cast<int>(y / d_.square_m);
-    const int m = marker_of_square_[sy * d_.squares_x + sx];
-    if (m < 0) return kBlack;
-    const cv::Point3f c0 = board_->objPoints[m][0];
-    const double side = d_.marker_m;
-    const double mx = (x - c0.x) / side, my = (y - c0.y) / side;  // 0..1 across the marker
-    if (mx < 0 || my < 0 || mx >= 1 || my >= 1) return kWhite;
-    const int col = static_cast<int>(mx * cells_), row = static_cast<int>(my * cells_);
-    if (col == 0 || row == 0 || col == cells_ - 1 || row == cells_ - 1) return kBlack;  // marker border
-    return bits_[m].at<unsigned char>(row - 1, col - 1) ? kWhite : kBlack;
-  }
-
- private:
-  BoardDesign d_;
-  cv::Ptr<cv::aruco::CharucoBoard> board_;
-  std::vector<int> marker_of_square_;
-  std::vector<cv::Mat> bits_;
-  int cells_ = 6;
-};
-
 json CameraPoseJson(const std::string& id, const Pose<double>& pose) {
   double o, p, k;
   adjust::OpkFromRotation(pose.cam_from_object, &o, &p, &k);
@@ -89,7 +48,9 @@ std::string ViewId(int k) {
 // Views of the board: the camera on a sphere cap around the board normal (tilt up to max_tilt,
 // azimuth by the golden angle so that tilts go every way), at a distance where the board fills most
 // of the frame, aimed at points spread over the board so its corners reach the frame's edges.
-std::vector<Pose<double>> BoardViews(const CalibrationPlan& plan, double board_w, double board_h, std::mt19937_64& rng) {
+std::vector<Pose<double>> BoardViews(const CalibrationPlan& plan, const BoardRect& printed, std::mt19937_64& rng) {
+  const double board_w = printed.width(), board_h = printed.height();
+  const double mid_x = 0.5 * (printed.x0 + printed.x1), mid_y = 0.5 * (printed.y0 + printed.y1);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   const CameraIntrinsics& cam = plan.camera;
   // Distance at which the board's larger side spans ~85 % of the frame's smaller side.
@@ -100,7 +61,7 @@ std::vector<Pose<double>> BoardViews(const CalibrationPlan& plan, double board_w
     const double az = adjust::DegToRad(137.508 * k);
     const double t = adjust::DegToRad(k == 0 && plan.max_tilt_deg > 0 ? 0.3 * plan.max_tilt_deg : tilt);
     const double dist = base * (1.0 + 0.08 * uni(rng));
-    const double aim[3] = {0.5 * board_w + 0.12 * board_w * uni(rng), -0.5 * board_h + 0.12 * board_h * uni(rng), 0};
+    const double aim[3] = {mid_x + 0.12 * board_w * uni(rng), -mid_y + 0.12 * board_h * uni(rng), 0};
     const double dir[3] = {std::sin(t) * std::cos(az), std::sin(t) * std::sin(az), std::cos(t)};
     const double center[3] = {aim[0] + dist * dir[0], aim[1] + dist * dir[1], aim[2] + dist * dir[2]};
     const double roll = (plan.rolls ? 90.0 * (k % 4) : 0.0) + 4.0 * uni(rng);
@@ -131,43 +92,6 @@ std::vector<Pose<double>> FieldViews(const CalibrationPlan& plan, std::mt19937_6
 }
 
 }  // namespace
-
-json BoardDesignToJson(const BoardDesign& d) {
-  return {{"squares_x", d.squares_x}, {"squares_y", d.squares_y}, {"square", d.square_m}, {"marker", d.marker_m},
-          {"dictionary", d.dictionary}};
-}
-
-BoardDesign BoardDesignFromJson(const json& j) {
-  BoardDesign d;
-  if (!j.is_object()) throw SceneError("board", "must be an object");
-  d.squares_x = j.value("squares_x", d.squares_x);
-  d.squares_y = j.value("squares_y", d.squares_y);
-  d.square_m = j.value("square", d.square_m);
-  d.marker_m = j.value("marker", d.marker_m);
-  d.dictionary = j.value("dictionary", d.dictionary);
-  if (d.squares_x < 3 || d.squares_y < 3) throw SceneError("board.squares_x", "a ChArUco board needs at least 3 x 3 squares");
-  if (!(d.square_m > 0) || !(d.marker_m > 0) || d.marker_m >= d.square_m)
-    throw SceneError("board.marker", "need 0 < marker < square");
-  return d;
-}
-
-cv::Ptr<cv::aruco::CharucoBoard> MakeCharucoBoard(const BoardDesign& d) {
-  return cv::aruco::CharucoBoard::create(d.squares_x, d.squares_y, static_cast<float>(d.square_m),
-                                         static_cast<float>(d.marker_m), cv::aruco::getPredefinedDictionary(d.dictionary));
-}
-
-void BoardCornerObject(const cv::aruco::CharucoBoard& board, int id, double xyz[3]) {
-  const cv::Point3f& p = board.chessboardCorners.at(id);
-  xyz[0] = p.x;
-  xyz[1] = -p.y;
-  xyz[2] = 0.0;
-}
-
-std::string BoardCornerId(int id) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "B%03d", id);
-  return buf;
-}
 
 CameraIntrinsics DefaultCalibrationCamera(bool barrel) {
   CameraIntrinsics cam;
@@ -273,33 +197,34 @@ int WriteCalibrationSession(const CalibrationPlan& plan, const std::string& dir)
   };
 
   if (plan.kind == CalibrationPlan::Kind::kBoard) {
-    const BoardPattern pattern(plan.board);
-    const auto board = MakeCharucoBoard(plan.board);
-    meta["board"] = BoardDesignToJson(plan.board);
-    for (size_t i = 0; i < board->chessboardCorners.size(); ++i) {
+    const std::unique_ptr<CalibrationBoard> board = CalibrationBoardFromJson(plan.board);
+    const std::vector<BoardPoint> points = board->Points();
+    meta["board"] = board->ToJson();
+    for (const BoardPoint& p : points) {
       double xyz[3];
-      BoardCornerObject(*board, static_cast<int>(i), xyz);
-      truth["points"].push_back({{"id", BoardCornerId(static_cast<int>(i))}, {"X", xyz[0]}, {"Y", xyz[1]}, {"Z", xyz[2]}});
+      p.Object(xyz);
+      truth["points"].push_back({{"id", p.id}, {"X", xyz[0]}, {"Y", xyz[1]}, {"Z", xyz[2]}});
     }
     FrameRenderer::Patch patch;
-    const double w = pattern.width(), h = pattern.height(), margin = plan.board.square_m;
-    const double origin[3] = {0.5 * w, -0.5 * h, 0}, e1[3] = {1, 0, 0}, e2[3] = {0, 1, 0}, n[3] = {0, 0, 1};
+    const BoardRect printed = board->printed();
+    const double mid_x = 0.5 * (printed.x0 + printed.x1), mid_y = 0.5 * (printed.y0 + printed.y1);
+    const double origin[3] = {mid_x, -mid_y, 0}, e1[3] = {1, 0, 0}, e2[3] = {0, 1, 0}, n[3] = {0, 0, 1};
     for (int k = 0; k < 3; ++k) patch.origin[k] = origin[k], patch.e1[k] = e1[k], patch.e2[k] = e2[k], patch.normal[k] = n[k];
-    patch.half_w = 0.5 * w + margin;
-    patch.half_h = 0.5 * h + margin;
-    const std::vector<Pose<double>> views = BoardViews(plan, w, h, rng);
+    patch.half_w = 0.5 * printed.width() + board->margin();
+    patch.half_h = 0.5 * printed.height() + board->margin();
+    const std::vector<Pose<double>> views = BoardViews(plan, printed, rng);
     for (int k = 0; k < plan.images; ++k) {
       cv::Mat refl(cam.height, cam.width, CV_32F, cv::Scalar(Imaging{}.background));
       PaintPlanarPatch(cam, views[k], patch,
-                       [&](double s, double t) { return pattern.Reflectance(0.5 * w + s, 0.5 * h - t); }, refl);
+                       [&](double s, double t) { return board->Reflectance(mid_x + s, mid_y - t); }, refl);
       cond.seed = rng();
       write_frame(k, views[k], FinishFrame(refl, Imaging{}.white_grey, cond));
-      for (size_t i = 0; i < board->chessboardCorners.size(); ++i) {
+      for (const BoardPoint& p : points) {
         double xyz[3], u, v;
-        BoardCornerObject(*board, static_cast<int>(i), xyz);
+        p.Object(xyz);
         if (!adjust::ProjectToPixel(cam, views[k], xyz, &u, &v)) continue;
         if (u < 0 || v < 0 || u > cam.width - 1 || v > cam.height - 1) continue;
-        truth["observations"].push_back({{"image", ViewId(k)}, {"point", BoardCornerId(static_cast<int>(i))}, {"u", u}, {"v", v}});
+        truth["observations"].push_back({{"image", ViewId(k)}, {"point", p.id}, {"u", u}, {"v", v}});
       }
     }
   } else {

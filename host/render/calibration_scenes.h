@@ -1,25 +1,21 @@
-// Calibration sessions of the synthetic camera (issue 8): a planar ChArUco board photographed from
-// N poses, and a 3D test field of coded targets photographed from a few stations with 90° rolls
-// (thesis 5.4). Every frame is rendered with the full camera model of the spec (c, cx, cy, a, b,
-// k1, k2, k3, p1, p2: the observation correction of eq. 17/20, inverted per pixel by the renderer),
-// and the exact truth is written beside the frames.
+// Calibration sessions of the synthetic camera (issue 8): a planar calibration board
+// (render/calibration_board.h) photographed from N poses, and a 3D test field of coded targets
+// photographed from a few stations with 90° rolls (thesis 5.4). Every frame is rendered with the
+// full camera model of the spec (c, cx, cy, a, b, k1, k2, k3, p1, p2: the observation correction of
+// eq. 17/20, inverted per pixel by the renderer), and the exact truth is written beside the frames.
 //
 // Folder layout (read by `cib calibrate`, docs/calibration.md):
 //   DIR/calibration.json  "cib-calibration/1": kind ("board" or "field"), the nominal camera
 //                         (size and a nominal c only: what a user knows before calibrating), the
-//                         image list, and the board design or the field's targets (code, nominal
+//                         image list, and the board's design or the field's targets (code, nominal
 //                         coordinates to 2 cm) and control points (true coordinates, sigma)
 //   DIR/<image>.png       8-bit grey frames, <image> = "V00", "V01", ...
 //   DIR/truth.json        "cib-project/1": the true camera, one free block with the true poses,
 //                         the true points and, as observations, the exact noise-free image points
 //
-// Board coordinates: OpenCV's (origin at the outer corner of square (0, 0), x along the rows, y down
-// the columns, metres); object coordinates X = x, Y = -y, Z = 0, so the board faces +Z and a camera
-// on +Z with R = I sees it upright.
+// Board coordinates: render/calibration_board.h.
 #ifndef CIB_RENDER_CALIBRATION_SCENES_H
 #define CIB_RENDER_CALIBRATION_SCENES_H
-
-#include <opencv2/aruco/charuco.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -32,21 +28,6 @@
 
 namespace cib::render {
 
-// ChArUco board design (OpenCV 4.6, old aruco API).
-struct BoardDesign {
-  int squares_x = 9, squares_y = 7;  // squares per row and per column
-  double square_m = 0.03;            // chessboard square side (m)
-  double marker_m = 0.022;           // marker side (m)
-  int dictionary = cv::aruco::DICT_4X4_50;
-};
-nlohmann::json BoardDesignToJson(const BoardDesign& design);
-BoardDesign BoardDesignFromJson(const nlohmann::json& j);  // throws SceneError naming the field
-cv::Ptr<cv::aruco::CharucoBoard> MakeCharucoBoard(const BoardDesign& design);
-// Object coordinates (m) of chessboard corner `id` of the board.
-void BoardCornerObject(const cv::aruco::CharucoBoard& board, int id, double xyz[3]);
-// Point id of a board corner in the projects ("B017").
-std::string BoardCornerId(int id);
-
 // What a calibration session looks like.
 struct CalibrationPlan {
   enum class Kind { kBoard, kField } kind = Kind::kBoard;
@@ -57,7 +38,8 @@ struct CalibrationPlan {
   double noise_grey = 1.0;          // sensor noise sigma (grey levels)
   double blur_px = 0.5;             // Gaussian defocus (px)
   uint64_t seed = 1;
-  BoardDesign board;
+  // The board's design as in calibration.json (render/calibration_board.h); empty: the default ChArUco.
+  nlohmann::json board = nlohmann::json::object();
 };
 
 // The default camera of calibration sessions: 800 x 600 px with every parameter of the model present
