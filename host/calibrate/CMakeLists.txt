@@ -9,6 +9,9 @@ add_library(cib_calibrate
   calibration_folder.cc
   board_detection.cc
   charuco_detection.cc
+  chessboard_detection.cc
+  circle_grid_detection.cc
+  corner_fit.cc
   field_detection.cc
   opencv_model.cc
   data_check.cc

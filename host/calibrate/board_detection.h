@@ -4,7 +4,14 @@
 // names it and skips it: data_check.h).
 //   charuco  markers by cv::aruco::detectMarkers (refined against the board), chessboard corners by
 //            interpolateCornersCharuco (a corner needs both neighbouring markers), then cornerSubPix
-//            with a tight criterion (charuco_detection.cc)
+//            with a tight criterion (charuco_detection.cc); no sigma of its own
+//   chessboard  the whole grid by findChessboardCornersSB (findChessboardCorners as the fallback),
+//            put into the board's order, every corner measured by the least-squares corner fit with
+//            its sigma (corner_fit.h; chessboard_detection.cc)
+//   circles, asymmetric_circles  the grid by findCirclesGrid, put into the board's order, every
+//            centre measured by the ellipse fit of measure/circle_fit.h with its sigma
+//            (circle_grid_detection.cc)
+// Where the points are measured with a sigma, `cib calibrate` weights them by it (calibrate.h).
 #ifndef CIB_CALIBRATE_BOARD_DETECTION_H
 #define CIB_CALIBRATE_BOARD_DETECTION_H
 
@@ -29,6 +36,8 @@ std::unique_ptr<BoardDetector> MakeBoardDetector(const render::CalibrationBoard&
 
 // The detectors of the patterns (board_detection.cc dispatches to them).
 std::unique_ptr<BoardDetector> MakeCharucoDetector(const render::CharucoBoard& board);
+std::unique_ptr<BoardDetector> MakeChessboardDetector(const render::Chessboard& board);
+std::unique_ptr<BoardDetector> MakeCircleGridDetector(const render::CircleGrid& board);
 
 }  // namespace cib::calibrate
 

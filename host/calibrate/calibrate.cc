@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
+#include <set>
 
 #include "calibrate/board_detection.h"
 #include "calibrate/field_detection.h"
@@ -67,6 +69,60 @@ Pose<double> PnpPose(const ImagePoints& v, const std::map<std::string, KnownPoin
   cv::Mat rvec, tvec;
   cv::solvePnP(obj, img, k, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_SQPNP);
   return PoseFromOpenCv(rvec, tvec);
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// A view whose points are much less precise than the others' (motion blur, defocus) is named: its
+// points are weighted by their sigma, not averaged in as if they were as good.
+void WarnBlurredViews(const std::vector<ImagePoints>& views, const CalibrateOptions& o, std::vector<std::string>* warnings) {
+  std::vector<double> medians;
+  for (const ImagePoints& v : views) medians.push_back(Median(v.sigma));
+  const double typical = Median(medians);
+  for (size_t k = 0; k < views.size(); ++k) {
+    if (!(medians[k] > o.blurred_view_factor * typical)) continue;
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "%s: its points are %.1f x less precise than the median view's (median sigma %.3f px against %.3f px): "
+                  "blurred (motion, focus)? They are weighted by their sigma; re-take it if you can",
+                  views[k].image.c_str(), medians[k] / typical, medians[k], typical);
+    warnings->push_back(buf);
+  }
+}
+
+// Data snooping (adjust::Adjustment::Snoop): the image observations it rejected, by (image, point).
+std::set<std::pair<std::string, std::string>> SnoopedObservations(adjust::Adjustment& adj) {
+  adj.Snoop();
+  std::set<std::pair<std::string, std::string>> out;
+  for (const adjust::Term& t : adj.terms())
+    if (t.kind == adjust::TermKind::kImage && !t.active) {
+      const adjust::ObservationSpec& ob = adj.project().observations[static_cast<size_t>(t.index)];
+      out.insert({ob.image, ob.point});
+    }
+  return out;
+}
+
+// One warning per rejected point, and per view with many of them: the view is wrong.
+void WarnRejections(const CalibrationRun& run, const CalibrateOptions& o, std::vector<std::string>* warnings) {
+  std::map<std::string, int> per_view;
+  for (const RejectedPoint& r : run.rejected) {
+    ++per_view[r.image];
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%s %s: rejected by data snooping (residual %.3f px = %.1f sigma)", r.image.c_str(),
+                  r.point.c_str(), r.residual_px, r.residual_px / r.sigma_px);
+    warnings->push_back(buf);
+  }
+  for (size_t v = 0; v < run.views.size(); ++v) {
+    const int n = static_cast<int>(run.views[v].points.size()), bad = per_view[run.views[v].image];
+    if (bad >= 3 && bad > o.wrong_view_fraction * n)
+      warnings->push_back(run.views[v].image + ": " + std::to_string(bad) + " of its " + std::to_string(n) +
+                          " points rejected by data snooping: the view is wrong (mis-ordered points, a moving or bent "
+                          "board?); check it, or leave it out");
+  }
 }
 
 }  // namespace
@@ -189,17 +245,25 @@ CalibrationRun CalibrateViews(const CalibrationFolder& f, const std::vector<Imag
     point_index[id] = static_cast<int>(p.points.size());
     p.points.push_back(ps);
   }
+  std::vector<double> sigmas;
   for (ImagePoints& v : views) {
     ImagePoints kept;
     kept.image = v.image;
+    const bool own = o.detector_sigma && v.sigma.size() == v.points.size();
+    run.detector_sigma = run.detector_sigma || own;
     for (size_t i = 0; i < v.points.size(); ++i) {
       if (!point_index.count(v.points[i])) continue;
+      const double sigma = own ? std::max(v.sigma[i], o.min_sigma_px) : o.sigma_px;
       kept.points.push_back(v.points[i]);
       kept.uv.push_back(v.uv[i]);
-      p.observations.push_back({v.image, v.points[i], v.uv[i].x, v.uv[i].y, o.sigma_px});
+      kept.sigma.push_back(sigma);
+      sigmas.push_back(sigma);
+      p.observations.push_back({v.image, v.points[i], v.uv[i].x, v.uv[i].y, sigma});
     }
     v = kept;
   }
+  run.median_point_sigma_px = Median(sigmas);
+  if (run.detector_sigma) WarnBlurredViews(views, o, &run.warnings);
 
   // Scale bars of the field ("distances": from, to, d (m), sigma (m, 0 = exact)).
   if (f.kind == "field" && f.doc.contains("distances")) {
@@ -224,6 +288,7 @@ CalibrationRun CalibrateViews(const CalibrationFolder& f, const std::vector<Imag
 
   adjust::AdjustOptions ao;
   ao.max_iterations = 200;
+  ao.snoop_alpha = o.snoop_alpha;
   if (run.datum.rfind("inner", 0) == 0) {
     ao.datum = adjust::AdjustOptions::Datum::kInnerConstraints;
     ao.inner_constraint_sigma_m = o.inner_constraint_sigma_m;
@@ -231,26 +296,38 @@ CalibrationRun CalibrateViews(const CalibrationFolder& f, const std::vector<Imag
   adjust::Adjustment adj(p, ao);
   run.solve = adj.Solve();
   if (!run.solve.converged) throw NotConvergedError("the adjustment did not converge: " + run.solve.message);
+  std::set<std::pair<std::string, std::string>> rejected;
+  if (f.kind == "board" && o.snooping) rejected = SnoopedObservations(adj);
   run.solution = ExtractCameraSolution(adj, o.max_abs_rho);
 
   // Reprojection residuals in pixels with the adjusted camera, poses and points.
   double ss = 0;
+  int kept = 0;
   for (size_t v = 0; v < views.size(); ++v) {
     const Pose<double> pose = adj.ImagePose(0, static_cast<int>(v));
     run.poses.push_back(pose);
     run.image_ids.push_back(views[v].image);
     std::vector<cv::Point2d> res;
+    std::vector<bool> mask;
     for (size_t i = 0; i < views[v].points.size(); ++i) {
       double u = 0, w = 0;
       adjust::ProjectToPixel(run.solution.camera, pose, adj.point_params(point_index.at(views[v].points[i])), &u, &w);
       res.emplace_back(views[v].uv[i].x - u, views[v].uv[i].y - w);
-      ss += res.back().dot(res.back());
+      mask.push_back(rejected.count({views[v].image, views[v].points[i]}) > 0);
+      if (mask.back()) {
+        run.rejected.push_back({views[v].image, views[v].points[i], std::hypot(res.back().x, res.back().y), views[v].sigma[i]});
+      } else {
+        ss += res.back().dot(res.back());
+        ++kept;
+      }
       ++run.observations;
     }
     run.residuals.push_back(res);
+    run.rejected_mask.push_back(mask);
   }
-  run.rms_px = run.observations ? std::sqrt(ss / run.observations) : 0.0;
+  run.rms_px = kept ? std::sqrt(ss / kept) : 0.0;
   run.views = views;
+  WarnRejections(run, o, &run.warnings);
   return run;
 }
 
@@ -265,6 +342,11 @@ json CalibrationRun::ToJson() const {
   j["observations"] = observations;
   j["rms_px"] = rms_px;
   j["sigma_px"] = sigma_px;
+  j["weights"] = detector_sigma ? "detector" : "a-priori";
+  j["median_point_sigma_px"] = median_point_sigma_px;
+  j["rejected"] = json::array();
+  for (const RejectedPoint& r : rejected)
+    j["rejected"].push_back({{"image", r.image}, {"point", r.point}, {"residual_px", r.residual_px}, {"sigma_px", r.sigma_px}});
   j["iterations"] = solve.iterations;
   for (const std::string& w : warnings) j["warnings"].push_back(w);
   if (opencv) {

@@ -34,9 +34,27 @@ struct CalibrateOptions {
   // held at its values: the plumb-line alternation holds the distortion so).
   std::optional<adjust::CameraIntrinsics> initial_camera;
   std::string control_path;      // field: control points replacing / adding to the folder's
+  // Weights: each image point's own sigma where its detector measures one (chessboard, circle
+  // grids: board_detection.h), floored at min_sigma_px; sigma_px for the others (ChArUco, the
+  // field) and for all when detector_sigma is false (`--sigma-px`).
   double sigma_px = 0.05;        // a-priori sigma of an image point (px)
+  bool detector_sigma = true;
+  double min_sigma_px = 0.005;
+  // Board: data snooping (adjust, thesis 6.4.2) rejects image points with gross errors by name;
+  // a view with many of them is reported as wrong.
+  bool snooping = true;
+  double snoop_alpha = 1e-5;         // of the w-test: only gross errors (|w| > 4.4), a detector's tail is not one
+  double wrong_view_fraction = 0.2;  // a view is wrong when more than this fraction (and 3) is rejected
+  double blurred_view_factor = 2.5;  // a view whose median point sigma exceeds this x the median view's
   double max_abs_rho = 0.9;      // correlations above this are reported
   DataLimits limits;
+};
+
+// An image point rejected by data snooping: its residual with the final camera and pose.
+struct RejectedPoint {
+  std::string image, point;
+  double residual_px = 0;  // |measured - reprojected|
+  double sigma_px = 0;     // its a-priori sigma
 };
 
 struct CalibrationRun {
@@ -53,11 +71,15 @@ struct CalibrationRun {
   CameraSolution solution;
   std::vector<std::string> warnings;          // data warnings (dropped images, unsupported parameters)
   adjust::SolveReport solve;
-  std::vector<ImagePoints> views;             // the image points used
+  std::vector<ImagePoints> views;             // the image points used (sigma: the weights' sigma, px)
   std::vector<std::vector<cv::Point2d>> residuals;  // per view and point: measured minus reprojected (px)
-  double rms_px = 0;                          // reprojection RMS (px, over the points: sqrt(sum |v|^2 / n))
-  int observations = 0;
-  double sigma_px = 0;                        // the a-priori sigma used
+  std::vector<std::vector<bool>> rejected_mask;     // per view and point: rejected by data snooping
+  std::vector<RejectedPoint> rejected;              // the same as a list
+  double rms_px = 0;                          // reprojection RMS (px, over the points kept: sqrt(sum |v|^2 / n))
+  int observations = 0;                       // image points in the adjustment (rejected ones included)
+  double sigma_px = 0;                        // the a-priori sigma of points without their own
+  bool detector_sigma = false;                // some points weighted by the detector's own sigma
+  double median_point_sigma_px = 0;           // median sigma of the points' weights
   adjust::CameraIntrinsics initial;           // the initial camera
   std::optional<OpenCvCalibration> opencv;    // board: cv::calibrateCamera on the same points
   std::vector<std::string> image_ids;         // views' image ids

@@ -33,6 +33,9 @@ struct ImagePoints {
   std::string image;                // image id
   std::vector<std::string> points;  // point ids (board corners "B017", field targets "T05")
   std::vector<cv::Point2d> uv;      // pixel coordinates
+  std::vector<double> sigma;        // the detector's own sigma of each point (px); empty if it gives none
+  std::string failure;              // why the detector found nothing ("the 9 x 6 chessboard was not found ...")
+  std::vector<std::string> notes;   // points found but not measured, with the reason ("B017: too little contrast")
 };
 
 // Approximate or control coordinates of a point (m).

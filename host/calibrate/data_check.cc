@@ -19,8 +19,16 @@ std::vector<ImagePoints> UsableViews(const std::string& kind, const std::vector<
   std::vector<int> counts;
   for (const ImagePoints& v : views) {
     counts.push_back(static_cast<int>(v.points.size()));
+    if (warnings && !v.notes.empty()) {
+      std::string list;
+      for (size_t i = 0; i < v.notes.size() && i < 4; ++i) list += (i ? "; " : "") + v.notes[i];
+      if (v.notes.size() > 4) list += "; ...";
+      warnings->push_back(v.image + ": " + std::to_string(v.notes.size()) + " " + what + " found but not measured (" + list + ")");
+    }
     if (static_cast<int>(v.points.size()) >= min_points) {
       out.push_back(v);
+    } else if (warnings && !v.failure.empty()) {
+      warnings->push_back(v.image + ": " + v.failure + ": not used");
     } else if (warnings) {
       warnings->push_back(v.image + ": only " + std::to_string(v.points.size()) + " " + what + " found (need " +
                           std::to_string(min_points) + "): not used");

@@ -27,6 +27,7 @@ struct CalibrateArgs {
   std::string method, dir, out, fix, control;
   std::string datum = "auto", plumb_dir;  // field only
   double sigma_px = 0.05;
+  bool sigma_given = false;
   bool quiet = false;
   // plumb only
   std::string camera_path, estimate;
@@ -53,6 +54,7 @@ int RunBoardOrField(const CalibrateArgs& args) {
   opt.fix = SplitList(args.fix);
   opt.control_path = args.control;
   opt.sigma_px = args.sigma_px;
+  opt.detector_sigma = !args.sigma_given;  // --sigma-px: one sigma for every point
   opt.datum = ParseFieldDatum(args.datum);
   if (!(opt.sigma_px > 0)) throw CalibrationError("--sigma-px: must be positive");
   if (folder.kind != "field" && (args.datum != "auto" || !args.plumb_dir.empty()))
@@ -113,7 +115,10 @@ cib::cli::CommandRegistrar reg("calibrate", [](CLI::App& app) -> cib::cli::RunFn
   cmd->add_option("--out", args->out, "output folder (default DIR/calibration)");
   cmd->add_option("--fix", args->fix, "camera parameters to hold at their initial values, e.g. k3,p1");
   cmd->add_option("--control", args->control, "field: control points (JSON list of id, X, Y, Z, sigma)");
-  cmd->add_option("--sigma-px", args->sigma_px, "a-priori sigma of an image point (px, default 0.05)");
+  cmd->add_option("--sigma-px", args->sigma_px,
+                  "a-priori sigma of every image point (px); default: the detector's own sigma of each point "
+                  "(chessboard, circle grids), 0.05 for the others")
+      ->each([args](const std::string&) { args->sigma_given = true; });
   cmd->add_option("--datum", args->datum,
                   "field: control (>= 3 control points), inner (free network, inner constraints) or auto (default: "
                   "inner with fewer than 3 control points)");

@@ -2,7 +2,8 @@
 // Renders the two-block session of a scene file into DIR (frames, session.json, truth.json; see
 // host/render/session_writer.h). `--emit-default-scene FILE` writes the built-in default scene.
 // `cib render --calibration board|field --out DIR [--camera JSON] [--poses N] [--tilt DEG] [--no-rolls]
-// [--pincushion] [--noise G] [--blur PX] [--seed S]`: a calibration session with a known camera
+// [--pincushion] [--noise G] [--blur PX] [--seed S] [--board DESIGN]`: a calibration
+// session with a known camera
 // (host/render/calibration_scenes.h, docs/calibration.md). `--calibration plumb` renders straight
 // lines instead ([--lines N] [--rolls 0,90,180] [--bright] [--bend I --sag PX] [--one-direction]:
 // host/calibrate/plumb/plumb_render.h).
@@ -13,6 +14,7 @@
 
 #include "calibrate/plumb/plumb_command.h"
 #include "commands.h"
+#include "render/calibration_board.h"
 #include "render/calibration_scenes.h"
 #include "render/default_scene.h"
 #include "render/scene_io.h"
@@ -22,6 +24,7 @@ namespace {
 
 struct RenderArgs {
   std::string scene_path, out_dir, emit_default;
+  std::string board;  // calibration: JSON text or a file holding it
   double noise = -1, blur = -1;
   uint64_t seed = 1;
   std::string calibration, camera_path;
@@ -31,6 +34,21 @@ struct RenderArgs {
   cib::calibrate::plumb::PlumbRenderOptions plumb;  // --calibration plumb
   bool bright = false;
 };
+
+// A JSON object given inline ('{"pattern": ...}') or as a file holding one; throws SceneError naming the option.
+nlohmann::json JsonArgument(const std::string& option, const std::string& text) {
+  std::string body = text;
+  if (!text.empty() && text.front() != '{') {
+    std::ifstream in(text);
+    if (!in) throw cib::render::SceneError(option, "cannot read " + text + " (give a JSON object or a file holding one)");
+    body.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  try {
+    return nlohmann::json::parse(body);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw cib::render::SceneError(option, std::string("not valid JSON: ") + e.what());
+  }
+}
 
 // `--calibration board|field`: the calibration session of host/render/calibration_scenes.h.
 int RenderCalibration(const RenderArgs& args) {
@@ -74,6 +92,11 @@ int RenderCalibration(const RenderArgs& args) {
   if (args.noise >= 0) plan.noise_grey = args.noise;
   if (args.blur >= 0) plan.blur_px = args.blur;
   plan.seed = args.seed;
+  if (!args.board.empty()) {
+    if (plan.kind != CalibrationPlan::Kind::kBoard) throw cib::render::SceneError("--board", "only with --calibration board");
+    plan.board = JsonArgument("--board", args.board);
+    cib::render::CalibrationBoardFromJson(plan.board);  // checked before anything is written
+  }
   const int n = cib::render::WriteCalibrationSession(plan, args.out_dir);
   std::cout << "rendered " << n << " " << args.calibration << " calibration frames into " << args.out_dir << "\n";
   return cib::cli::kExitOk;
@@ -94,6 +117,9 @@ cib::cli::CommandRegistrar reg("render", [](CLI::App& app) -> cib::cli::RunFn {
   cmd->add_option("--tilt", args->tilt, "calibration: largest tilt of the views (deg, 0 = all parallel to the board)");
   cmd->add_flag("--no-rolls", args->no_rolls, "calibration: no 90 deg rolls of the camera between views");
   cmd->add_flag("--pincushion", args->pincushion, "calibration: default camera with pincushion instead of barrel distortion");
+  cmd->add_option("--board", args->board,
+                  "calibration board: its design (JSON or a file), e.g. '{\"pattern\": \"chessboard\", \"inner_corners\": [9, 6], "
+                  "\"square\": 0.025}' (default: a 9 x 7 ChArUco)");
   cmd->add_option("--rolls", args->plumb.rolls_deg, "plumb: camera roll of each image (deg)")->delimiter(',');
   cmd->add_option("--lines", args->plumb.lines_per_image, "plumb: lines per image");
   cmd->add_option("--width", args->plumb.width_px, "plumb: line width (px)");

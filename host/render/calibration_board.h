@@ -8,6 +8,13 @@
 //   "charuco"  ChArUco (OpenCV 4.6 contrib, old aruco API): chessboard corners between ArUco
 //              markers; {"squares_x", "squares_y", "square", "marker", "dictionary"}; the default
 //              when "pattern" is absent.
+//   "chessboard"  a plain chessboard; {"inner_corners": [nx, ny], "square"}: nx x ny inner corners
+//              ((nx + 1) x (ny + 1) squares), the square enclosed by points 0, 1, nx, nx + 1 black,
+//              origin at point 0 (OpenCV's object points for findChessboardCorners).
+//   "circles", "asymmetric_circles"  black circles on white; {"grid": [cols, rows], "spacing",
+//              "diameter"}: symmetric points (j s, i s), asymmetric ((2 j + i % 2) s, i s) (OpenCV's
+//              object points for findCirclesGrid); the diameter (default half the spacing) is only
+//              what is printed: the detector measures the circles' size itself.
 //
 // Board coordinates: OpenCV's (origin at the outer corner of the first square or the first point,
 // x along the rows, y down the columns, metres); object coordinates X = x, Y = -y, Z = 0, so the
@@ -57,6 +64,9 @@ class CalibrationBoard {
   virtual double margin() const = 0;
   // Reflectance (0..1) at board coordinates (m); -1 outside the board and its margin.
   virtual float Reflectance(double x, double y) const = 0;
+  // Whether the detector finds the board when only part of it is in the frame (ChArUco: its
+  // markers say where each corner is) or needs all of it (chessboard, circle grids).
+  virtual bool detectable_in_part() const { return false; }
 };
 
 // ChArUco board design.
@@ -76,6 +86,7 @@ class CharucoBoard : public CalibrationBoard {
   BoardRect printed() const override { return {0, 0, d_.squares_x * d_.square_m, d_.squares_y * d_.square_m}; }
   double margin() const override { return d_.square_m; }
   float Reflectance(double x, double y) const override;
+  bool detectable_in_part() const override { return true; }
   const CharucoDesign& design() const { return d_; }
   const cv::Ptr<cv::aruco::CharucoBoard>& opencv() const { return board_; }
 
@@ -85,6 +96,50 @@ class CharucoBoard : public CalibrationBoard {
   std::vector<int> marker_of_square_;
   std::vector<cv::Mat> bits_;
   int cells_ = 6;
+};
+
+// Plain chessboard.
+struct ChessboardDesign {
+  int corners_x = 9, corners_y = 6;  // inner corners per row and per column
+  double square_m = 0.025;
+};
+
+class Chessboard : public CalibrationBoard {
+ public:
+  explicit Chessboard(const ChessboardDesign& design) : d_(design) {}
+  std::string pattern() const override { return "chessboard"; }
+  nlohmann::json ToJson() const override;
+  std::vector<BoardPoint> Points() const override;
+  BoardRect printed() const override;
+  double margin() const override { return d_.square_m; }
+  float Reflectance(double x, double y) const override;
+  const ChessboardDesign& design() const { return d_; }
+
+ private:
+  ChessboardDesign d_;
+};
+
+// Grid of circles (symmetric or asymmetric, OpenCV's layouts).
+struct CircleGridDesign {
+  bool asymmetric = false;
+  int cols = 7, rows = 5;     // circles per row, rows
+  double spacing_m = 0.03;    // s
+  double diameter_m = 0.015;  // printed circle diameter (< s)
+};
+
+class CircleGrid : public CalibrationBoard {
+ public:
+  explicit CircleGrid(const CircleGridDesign& design) : d_(design) {}
+  std::string pattern() const override { return d_.asymmetric ? "asymmetric_circles" : "circles"; }
+  nlohmann::json ToJson() const override;
+  std::vector<BoardPoint> Points() const override;
+  BoardRect printed() const override;
+  double margin() const override { return d_.spacing_m; }
+  float Reflectance(double x, double y) const override;
+  const CircleGridDesign& design() const { return d_; }
+
+ private:
+  CircleGridDesign d_;
 };
 
 // The board of a calibration.json "board" object (an absent "pattern" is "charuco"). Throws

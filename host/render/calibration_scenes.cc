@@ -47,14 +47,17 @@ std::string ViewId(int k) {
 
 // Views of the board: the camera on a sphere cap around the board normal (tilt up to max_tilt,
 // azimuth by the golden angle so that tilts go every way), at a distance where the board fills most
-// of the frame, aimed at points spread over the board so its corners reach the frame's edges.
-std::vector<Pose<double>> BoardViews(const CalibrationPlan& plan, const BoardRect& printed, std::mt19937_64& rng) {
+// of the frame, aimed at points spread over the board so its corners reach the frame's edges (a
+// board that must be seen whole fills less of it, so that it stays inside).
+std::vector<Pose<double>> BoardViews(const CalibrationPlan& plan, const CalibrationBoard& board, std::mt19937_64& rng) {
+  const BoardRect printed = board.printed();
+  const double fill = board.detectable_in_part() ? 0.85 : 0.62;
   const double board_w = printed.width(), board_h = printed.height();
   const double mid_x = 0.5 * (printed.x0 + printed.x1), mid_y = 0.5 * (printed.y0 + printed.y1);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   const CameraIntrinsics& cam = plan.camera;
-  // Distance at which the board's larger side spans ~85 % of the frame's smaller side.
-  const double base = cam.c * std::max(board_w, board_h) / (0.85 * std::min(cam.width, cam.height));
+  // Distance at which the board's larger side spans `fill` of the frame's smaller side.
+  const double base = cam.c * std::max(board_w, board_h) / (fill * std::min(cam.width, cam.height));
   std::vector<Pose<double>> views;
   for (int k = 0; k < plan.images; ++k) {
     const double tilt = plan.max_tilt_deg <= 0 ? 0.0 : plan.max_tilt_deg * (0.5 + 0.5 * ((k % 3) + 1) / 3.0);
@@ -212,7 +215,7 @@ int WriteCalibrationSession(const CalibrationPlan& plan, const std::string& dir)
     for (int k = 0; k < 3; ++k) patch.origin[k] = origin[k], patch.e1[k] = e1[k], patch.e2[k] = e2[k], patch.normal[k] = n[k];
     patch.half_w = 0.5 * printed.width() + board->margin();
     patch.half_h = 0.5 * printed.height() + board->margin();
-    const std::vector<Pose<double>> views = BoardViews(plan, printed, rng);
+    const std::vector<Pose<double>> views = BoardViews(plan, *board, rng);
     for (int k = 0; k < plan.images; ++k) {
       cv::Mat refl(cam.height, cam.width, CV_32F, cv::Scalar(Imaging{}.background));
       PaintPlanarPatch(cam, views[k], patch,
