@@ -21,10 +21,7 @@ void SyntheticCamera::OnShutter(const Shot& shot) {
   // The bar is where the firmware says it is: alpha from the microsteps since homing (the same bar
   // angle for both blocks; block II differs by its own R0, the camera turned on the bar).
   const double alpha_deg = drive_.Degrees(shot.position);
-  render::FrameConditions conditions;
-  conditions.noise_grey = scene_.imaging.noise_grey;
-  conditions.blur_px = scene_.imaging.blur_px;
-  conditions.motion_blur_px = scene_.imaging.motion_blur_px;
+  render::FrameConditions conditions = render::BlockFrameConditions(scene_, block, alpha_deg);
   std::normal_distribution<double> gain(1.0, scene_.imaging.exposure_sigma);
   conditions.gain = gain(rng_);
   conditions.seed = rng_();

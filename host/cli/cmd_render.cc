@@ -2,8 +2,8 @@
 // Renders the two-block session of a scene file into DIR (frames, session.json, truth.json; see
 // host/render/session_writer.h). `--emit-default-scene FILE` writes the built-in default scene.
 // `cib render --calibration board|field --out DIR [--camera JSON] [--poses N] [--tilt DEG] [--no-rolls]
-// [--pincushion] [--noise G] [--blur PX] [--seed S] [--board DESIGN]`: a calibration
-// session with a known camera
+// [--pincushion] [--noise G] [--blur PX] [--seed S] [--board DESIGN] [--imaging EFFECTS]`: a
+// calibration session with a known camera
 // (host/render/calibration_scenes.h, docs/calibration.md). `--calibration plumb` renders straight
 // lines instead ([--lines N] [--rolls 0,90,180] [--bright] [--bend I --sag PX] [--one-direction]:
 // host/calibrate/plumb/plumb_render.h).
@@ -24,7 +24,7 @@ namespace {
 
 struct RenderArgs {
   std::string scene_path, out_dir, emit_default;
-  std::string board;  // calibration: JSON text or a file holding it
+  std::string board, imaging;  // calibration: JSON text or a file holding it
   double noise = -1, blur = -1;
   uint64_t seed = 1;
   std::string calibration, camera_path;
@@ -97,6 +97,7 @@ int RenderCalibration(const RenderArgs& args) {
     plan.board = JsonArgument("--board", args.board);
     cib::render::CalibrationBoardFromJson(plan.board);  // checked before anything is written
   }
+  if (!args.imaging.empty()) cib::render::ReadImagingEffects(JsonArgument("--imaging", args.imaging), "imaging", &plan.effects);
   const int n = cib::render::WriteCalibrationSession(plan, args.out_dir);
   std::cout << "rendered " << n << " " << args.calibration << " calibration frames into " << args.out_dir << "\n";
   return cib::cli::kExitOk;
@@ -120,6 +121,8 @@ cib::cli::CommandRegistrar reg("render", [](CLI::App& app) -> cib::cli::RunFn {
   cmd->add_option("--board", args->board,
                   "calibration board: its design (JSON or a file), e.g. '{\"pattern\": \"chessboard\", \"inner_corners\": [9, 6], "
                   "\"square\": 0.025}' (default: a 9 x 7 ChArUco)");
+  cmd->add_option("--imaging", args->imaging,
+                  "calibration: what the camera does (JSON or a file): exposure, vignetting, shot_noise, jpeg_quality");
   cmd->add_option("--rolls", args->plumb.rolls_deg, "plumb: camera roll of each image (deg)")->delimiter(',');
   cmd->add_option("--lines", args->plumb.lines_per_image, "plumb: lines per image");
   cmd->add_option("--width", args->plumb.width_px, "plumb: line width (px)");

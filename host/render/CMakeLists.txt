@@ -9,6 +9,7 @@ add_library(cib_render
   default_scene.cc
   coded_marker.cc
   target_pattern.cc
+  imaging_effects.cc     # what real cameras do to a frame (issue 12)
   frame_renderer.cc
   session_writer.cc
   calibration_board.cc   # the printed calibration boards (ChArUco, ...)

@@ -187,9 +187,13 @@ int WriteCalibrationSession(const CalibrationPlan& plan, const std::string& dir)
                 {"blocks", json::array({{{"id", "F"}, {"type", "free"}, {"images", json::array()}}})},
                 {"points", json::array()},
                 {"observations", json::array()}};
+  CheckImagingEffects(plan.effects, "imaging");
+  if (plan.effects.motion_blur_deg > 0)
+    throw SceneError("imaging.motion_blur_deg", "a calibration session has no bar: only station sessions take it");
   FrameConditions cond;
   cond.noise_grey = plan.noise_grey;
   cond.blur_px = plan.blur_px;
+  cond.effects = plan.effects;
 
   auto write_frame = [&](int k, const Pose<double>& pose, const cv::Mat& img) {
     const std::string id = ViewId(k);

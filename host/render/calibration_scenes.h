@@ -37,6 +37,7 @@ struct CalibrationPlan {
   bool rolls = true;                // turn the camera by 0, 90, 180, 270 deg about its axis between views
   double noise_grey = 1.0;          // sensor noise sigma (grey levels)
   double blur_px = 0.5;             // Gaussian defocus (px)
+  ImagingEffects effects;           // exposure, vignetting, photon noise, JPEG (no bar: no motion_blur_deg)
   uint64_t seed = 1;
   // The board's design as in calibration.json (render/calibration_board.h); empty: the default ChArUco.
   nlohmann::json board = nlohmann::json::object();

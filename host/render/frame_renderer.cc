@@ -8,6 +8,7 @@
 #include <functional>
 
 #include "render/coded_marker.h"
+#include "render/imaging_effects.h"
 
 namespace cib::render {
 namespace {
@@ -303,28 +304,42 @@ std::vector<TargetTruth> FrameRenderer::Truth(const Pose<double>& pose) const {
 }
 
 cv::Mat FinishFrame(cv::Mat img, double white_grey, const FrameConditions& cond) {
-  img *= white_grey * cond.gain;
+  ApplyVignetting(cond.effects.vignetting, img);
+  img *= white_grey * cond.gain * cond.effects.exposure;
   if (cond.blur_px > 0.05) cv::GaussianBlur(img, img, cv::Size(0, 0), cond.blur_px, cond.blur_px, cv::BORDER_REPLICATE);
-  if (cond.motion_blur_px > 0.5) {
-    // Box of the given length along the rows, with fractional end taps.
-    const double len = cond.motion_blur_px;
-    const int half = static_cast<int>(std::ceil(0.5 * len));
-    cv::Mat k(1, 2 * half + 1, CV_32F, cv::Scalar(0));
-    for (int j = -half; j <= half; ++j) {
-      const double lo = std::max(j - 0.5, -0.5 * len), hi = std::min(j + 0.5, 0.5 * len);
-      k.at<float>(0, j + half) = static_cast<float>(std::max(0.0, hi - lo) / len);
-    }
-    cv::filter2D(img, img, -1, k, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
-  }
-  if (cond.noise_grey > 0) {
-    cv::Mat noise(img.size(), CV_32F);
-    cv::RNG rng(cond.seed);
-    rng.fill(noise, cv::RNG::NORMAL, 0.0, cond.noise_grey);
-    img += noise;
-  }
+  ApplyMotionBlur(cond.motion_blur_px, cond.motion_blur_angle_deg, img);
+  AddSensorNoise(cond.noise_grey, cond.effects.shot_noise, cond.seed, img);
   cv::Mat out;
-  img.convertTo(out, CV_8U);  // rounds and saturates to 0..255
-  return out;
+  img.convertTo(out, CV_8U);  // rounds and saturates to 0..255 (over-exposed whites clip here)
+  return JpegRoundTrip(out, cond.effects.jpeg_quality);
+}
+
+FrameConditions BlockFrameConditions(const Scene& scene, const BlockPlan& block, double alpha_deg) {
+  FrameConditions c;
+  c.noise_grey = scene.imaging.noise_grey;
+  c.blur_px = scene.imaging.blur_px;
+  c.motion_blur_px = scene.imaging.motion_blur_px;
+  c.effects = scene.imaging.effects;
+  const double sweep = scene.imaging.effects.motion_blur_deg;
+  if (sweep <= 0) return c;
+  const Pose<double> from = BlockPose(block, alpha_deg - 0.5 * sweep), to = BlockPose(block, alpha_deg + 0.5 * sweep);
+  const CameraIntrinsics& cam = scene.camera;
+  std::vector<double> du, dv;
+  for (const Target& t : scene.targets) {
+    double u0, v0, u1, v1;
+    if (!adjust::ProjectToPixel(cam, from, t.center, &u0, &v0) || !adjust::ProjectToPixel(cam, to, t.center, &u1, &v1)) continue;
+    if (u0 < 0 || v0 < 0 || u0 > cam.width - 1 || v0 > cam.height - 1) continue;
+    du.push_back(u1 - u0), dv.push_back(v1 - v0);
+  }
+  if (du.empty()) return c;
+  auto median = [](std::vector<double> x) {
+    std::nth_element(x.begin(), x.begin() + static_cast<long>(x.size() / 2), x.end());
+    return x[x.size() / 2];
+  };
+  const double mu = median(du), mv = median(dv);
+  c.motion_blur_px = std::hypot(mu, mv);
+  c.motion_blur_angle_deg = adjust::RadToDeg(std::atan2(mv, mu));
+  return c;
 }
 
 RenderedFrame FrameRenderer::Render(const Pose<double>& pose, const FrameConditions& cond) const {

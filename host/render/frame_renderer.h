@@ -9,8 +9,8 @@
 // over the pixel square: a 5x5 sample grid over the pixel square (boundary included) decides whether the pixel is uniform; if not, 16x16
 // samples (the plane mapping linearised across the pixel) give the coverage to 1/256 of a pixel,
 // which keeps the centre of a 15 px circle unbiased to well below 0.01 px (tests/render).
-// Then: exposure gain, defocus (Gaussian) and motion (horizontal box) blur, Gaussian sensor noise,
-// 8-bit quantisation.
+// Then the camera (imaging_effects.h): vignetting, exposure gain, defocus (Gaussian) and motion
+// (box along a direction) blur, read and photon noise, clipping and 8-bit quantisation, JPEG.
 #ifndef CIB_RENDER_FRAME_RENDERER_H
 #define CIB_RENDER_FRAME_RENDERER_H
 
@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "render/imaging_effects.h"
 #include "render/scene.h"
 #include "render/target_pattern.h"
 
@@ -31,7 +32,9 @@ struct FrameConditions {
   double gain = 1.0;            // exposure relative to nominal
   double noise_grey = 2.0;      // sensor noise sigma (grey levels)
   double blur_px = 0.5;         // Gaussian defocus sigma (px)
-  double motion_blur_px = 0.0;  // horizontal motion blur length (px)
+  double motion_blur_px = 0.0;  // motion blur length (px)
+  double motion_blur_angle_deg = 0.0;  // its direction in the image (0: along the rows, 90: down)
+  ImagingEffects effects;       // exposure, vignetting, photon noise, JPEG (imaging_effects.h)
   uint64_t seed = 1;            // noise seed
 };
 
@@ -80,8 +83,14 @@ void PaintPlanarPatch(const adjust::CameraIntrinsics& cam, const adjust::Pose<do
                       const FrameRenderer::Patch& patch, const std::function<float(double, double)>& value,
                       cv::Mat& reflectance);
 
-// Reflectance image -> 8-bit frame: exposure gain (white_grey at reflectance 1), defocus and motion
-// blur, sensor noise, quantisation.
+// The conditions of a block image at the bar's angle alpha (deg) from the scene's imaging: noise,
+// blur, the effects, and the motion blur (the scene's motion_blur_px along the rows, or with
+// effects.motion_blur_deg the median image motion of the targets in the frame while the bar turns
+// by that much about alpha). The caller sets the gain and the seed.
+FrameConditions BlockFrameConditions(const Scene& scene, const BlockPlan& block, double alpha_deg);
+
+// Reflectance image -> 8-bit frame: vignetting, exposure gain (white_grey at reflectance 1), defocus
+// and motion blur, sensor noise, quantisation, JPEG (imaging_effects.h).
 cv::Mat FinishFrame(cv::Mat reflectance, double white_grey, const FrameConditions& conditions);
 
 }  // namespace cib::render

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "adjust/camera_model.h"
+#include "render/imaging_effects.h"
 
 namespace cib::render {
 
@@ -71,6 +72,7 @@ struct Imaging {
   double exposure_sigma = 0.05;    // relative sigma of the exposure (gain) between frames
   double background = 0.42;        // reflectance of the background (0..1)
   double white_grey = 235.0;       // grey level of reflectance 1 at gain 1
+  ImagingEffects effects;          // what real cameras do: exposure, vignetting, photon noise, bar motion, JPEG
 };
 
 struct Distance {

@@ -76,6 +76,7 @@ Scene SceneFromJson(const json& doc) {
     s.imaging.exposure_sigma = Num(im, "exposure_sigma", f, s.imaging.exposure_sigma);
     s.imaging.background = Num(im, "background", f, s.imaging.background);
     s.imaging.white_grey = Num(im, "white_grey", f, s.imaging.white_grey);
+    ReadImagingEffects(im, f, &s.imaging.effects);
   }
   if (!doc.contains("blocks")) {
     // No block plan: the thesis's two blocks of 30 stops of 12 deg, block II turned 180 deg.
@@ -185,6 +186,7 @@ json SceneToJson(const Scene& s) {
   doc["imaging"] = {{"noise_grey", s.imaging.noise_grey}, {"blur_px", s.imaging.blur_px},
                     {"motion_blur_px", s.imaging.motion_blur_px}, {"exposure_sigma", s.imaging.exposure_sigma},
                     {"background", s.imaging.background}, {"white_grey", s.imaging.white_grey}};
+  WriteImagingEffects(s.imaging.effects, &doc["imaging"]);
   doc["blocks"] = json::array();
   for (const auto& b : s.blocks)
     doc["blocks"].push_back({{"id", b.id}, {"omega", b.omega_deg}, {"phi", b.phi_deg}, {"kappa", b.kappa_deg},

@@ -56,11 +56,10 @@ nlohmann::json RenderSession(const Scene& scene, const SessionOptions& options,
       const double jitter = (bi == 0 && k == 0) ? 0.0 : block.alpha_jitter_deg * normal(rng);
       f.true_alpha_deg = f.nominal_alpha_deg + jitter;
       f.gain = std::clamp(1.0 + scene.imaging.exposure_sigma * normal(rng), 0.5, 1.5);
-      FrameConditions cond;
+      FrameConditions cond = BlockFrameConditions(scene, block, f.true_alpha_deg);
       cond.gain = f.gain;
       cond.noise_grey = options.noise_grey.value_or(scene.imaging.noise_grey);
       cond.blur_px = options.blur_px.value_or(scene.imaging.blur_px);
-      cond.motion_blur_px = scene.imaging.motion_blur_px;
       cond.seed = rng();
       f.frame = renderer.Render(BlockPose(block, f.true_alpha_deg), cond);
       tb["images"].push_back({{"id", f.image_id}, {"alpha", f.true_alpha_deg}});
@@ -79,7 +78,8 @@ nlohmann::json RenderSession(const Scene& scene, const SessionOptions& options,
         }
       }
       truth["frames"].push_back({{"image", f.image_id}, {"gain", f.gain}, {"noise_grey", cond.noise_grey},
-                                 {"blur_px", cond.blur_px}, {"not_visible", hidden}});
+                                 {"blur_px", cond.blur_px}, {"motion_blur_px", cond.motion_blur_px},
+                                 {"motion_blur_angle_deg", cond.motion_blur_angle_deg}, {"not_visible", hidden}});
       sink(f);
     }
     truth["blocks"].push_back(tb);

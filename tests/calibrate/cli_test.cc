@@ -66,6 +66,38 @@ TEST(CalibrateCli, BadDataIsOneLineWithExitTwo) {
   EXPECT_EQ(Cib("render --calibration disc --out " + d).code, 2);
 }
 
+TEST(CalibrateCli, ChessboardWithCameraEffectsAndBadDesignsOrEffectsNamed) {
+  const std::string d = Dir("chess");
+  const std::string board = "--board '{\"pattern\": \"chessboard\", \"inner_corners\": [9, 6], \"square\": 0.03}'";
+  ASSERT_EQ(Cib("render --calibration board --poses 6 --seed 5 " + board +
+                " --imaging '{\"jpeg_quality\": 90, \"vignetting\": 0.3, \"shot_noise\": 0.3}' --out " + d).code, 0);
+  const CmdResult r = Cib("calibrate board " + d + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(d + "/calibration/camera.json");
+  const nlohmann::json cam = nlohmann::json::parse(in);
+  EXPECT_EQ(cam["weights"], "detector");
+  EXPECT_GT(cam["median_point_sigma_px"].get<double>(), 0.0);
+  // --sigma-px: one a-priori sigma for every point instead.
+  ASSERT_EQ(Cib("calibrate board " + d + " --quiet --sigma-px 0.02 --out " + d + "/apriori").code, 0);
+  std::ifstream in2(d + "/apriori/camera.json");
+  EXPECT_EQ(nlohmann::json::parse(in2)["weights"], "a-priori");
+  // Each bad design or effect: exit 2, one line naming the field.
+  const std::pair<std::string, std::string> bad[] = {
+      {"--board '{\"pattern\": \"hexagons\"}'", "board.pattern"},
+      {"--board '{\"pattern\": \"chessboard\", \"inner_corners\": [9], \"square\": 0.03}'", "board.inner_corners"},
+      {"--board '{\"pattern\": \"circles\", \"grid\": [7, 5], \"spacing\": 0.02, \"diameter\": 0.03}'", "board.diameter"},
+      {"--imaging '{\"jpeg_quality\": 101}'", "imaging.jpeg_quality"},
+      {"--imaging '{\"exposure\": 0}'", "imaging.exposure"},
+      {"--imaging '{\"motion_blur_deg\": 1}'", "imaging.motion_blur_deg"},
+      {"--imaging '{\"vignetting\": 1.5'", "--imaging"}};
+  for (const auto& [option, field] : bad) {
+    const CmdResult e = Cib("render --calibration board --poses 4 " + option + " --out " + Dir("chess_bad"));
+    EXPECT_EQ(e.code, 2) << option;
+    EXPECT_NE(e.err.find(field), std::string::npos) << option << ": " << e.err;
+    EXPECT_EQ(std::count(e.err.begin(), e.err.end(), '\n'), 1) << e.err;
+  }
+}
+
 TEST(CalibrateCli, PlumbLinesRenderedAndCalibrated) {
   const std::string d = Dir("plumb");
   ASSERT_EQ(Cib("render --calibration plumb --lines 10 --seed 2 --out " + d).code, 0);
