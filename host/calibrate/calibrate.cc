@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <set>
 
 #include "calibrate/board_detection.h"
@@ -92,6 +93,67 @@ void WarnBlurredViews(const std::vector<ImagePoints>& views, const CalibrateOpti
                   views[k].image.c_str(), medians[k] / typical, medians[k], typical);
     warnings->push_back(buf);
   }
+}
+
+std::unique_ptr<adjust::Adjustment> Solved(const adjust::Project& p, const adjust::AdjustOptions& ao, adjust::SolveReport* report) {
+  auto adj = std::make_unique<adjust::Adjustment>(p, ao);
+  *report = adj->Solve();
+  if (!report->converged) throw NotConvergedError("the adjustment did not converge: " + report->message);
+  return adj;
+}
+
+// The extra sigma s (px) that, added in quadrature to every point's own, makes the weighted
+// residuals match the redundancy: sum v^2 / (b^2 + s^2) = sum r (the residuals v and redundancy
+// numbers r of the last solution, b the detector's sigmas). Bisection; 0 if none is needed.
+double ExtraSigma(const adjust::Adjustment& adj, const std::vector<double>& base, double current) {
+  const adjust::Statistics& st = adj.statistics();
+  std::vector<double> v2, b2;
+  double redundancy = 0;
+  for (size_t t = 0; t < adj.terms().size(); ++t) {
+    const adjust::Term& term = adj.terms()[t];
+    if (term.kind != adjust::TermKind::kImage || !term.active) continue;
+    const double b = base[static_cast<size_t>(term.index)], sigma = std::hypot(b, current);
+    for (int r = 0; r < term.rows; ++r) {
+      v2.push_back(st.e[t][r] * st.e[t][r] * sigma * sigma);
+      b2.push_back(b * b);
+      redundancy += st.r[t][r];
+    }
+  }
+  auto excess = [&](double s) {
+    double sum = 0;
+    for (size_t i = 0; i < v2.size(); ++i) sum += v2[i] / (b2[i] + s * s);
+    return sum - redundancy;
+  };
+  if (excess(0) <= 0) return 0;
+  double lo = 0, hi = 1;
+  while (excess(hi) > 0 && hi < 1e3) hi *= 2;
+  for (int it = 0; it < 60; ++it) (excess(0.5 * (lo + hi)) > 0 ? lo : hi) = 0.5 * (lo + hi);
+  return 0.5 * (lo + hi);
+}
+
+// Solves. With the detector's own sigmas, sigma0 says how the actual image error compares with
+// what the pixels promise; above 1 the rest (a board that is not flat, a lens beyond the model, a
+// camera's JPEG and sharpening) is estimated as one extra sigma added in quadrature to every
+// point's (a variance component), and the adjustment solved again with it: its covariance, the
+// data snooping and the report then rest on the error the points really have.
+std::unique_ptr<adjust::Adjustment> SolveWeighted(adjust::Project* p, const adjust::AdjustOptions& ao,
+                                                  const CalibrateOptions& o, CalibrationRun* run) {
+  std::unique_ptr<adjust::Adjustment> adj = Solved(*p, ao, &run->solve);
+  run->sigma0_detector = adj->statistics().sigma0;
+  if (!run->detector_sigma || !o.extra_sigma || run->sigma0_detector <= 1.05) return adj;
+  std::vector<double> base;
+  for (const adjust::ObservationSpec& ob : p->observations) base.push_back(ob.sigma_px);
+  double extra = 0;
+  for (int round = 0; round < 4; ++round) {
+    const double next = ExtraSigma(*adj, base, extra);
+    const bool settled = std::abs(next - extra) < 0.02 * next;
+    extra = next;
+    for (size_t i = 0; i < base.size(); ++i) p->observations[i].sigma_px = std::hypot(base[i], extra);
+    adj = Solved(*p, ao, &run->solve);
+    if (settled) break;
+  }
+  run->extra_sigma_px = extra;
+  return adj;
 }
 
 // Data snooping (adjust::Adjustment::Snoop): the image observations it rejected, by (image, point).
@@ -293,12 +355,13 @@ CalibrationRun CalibrateViews(const CalibrationFolder& f, const std::vector<Imag
     ao.datum = adjust::AdjustOptions::Datum::kInnerConstraints;
     ao.inner_constraint_sigma_m = o.inner_constraint_sigma_m;
   }
-  adjust::Adjustment adj(p, ao);
-  run.solve = adj.Solve();
-  if (!run.solve.converged) throw NotConvergedError("the adjustment did not converge: " + run.solve.message);
+  std::unique_ptr<adjust::Adjustment> solved = SolveWeighted(&p, ao, o, &run);
+  adjust::Adjustment& adj = *solved;
   std::set<std::pair<std::string, std::string>> rejected;
   if (f.kind == "board" && o.snooping) rejected = SnoopedObservations(adj);
   run.solution = ExtractCameraSolution(adj, o.max_abs_rho);
+  for (ImagePoints& v : views)  // the weights' sigmas, extra error included
+    for (double& sigma : v.sigma) sigma = std::hypot(sigma, run.extra_sigma_px);
 
   // Reprojection residuals in pixels with the adjusted camera, poses and points.
   double ss = 0;
@@ -344,6 +407,10 @@ json CalibrationRun::ToJson() const {
   j["sigma_px"] = sigma_px;
   j["weights"] = detector_sigma ? "detector" : "a-priori";
   j["median_point_sigma_px"] = median_point_sigma_px;
+  if (detector_sigma) {
+    j["sigma0_detector"] = sigma0_detector;
+    j["extra_sigma_px"] = extra_sigma_px;
+  }
   j["rejected"] = json::array();
   for (const RejectedPoint& r : rejected)
     j["rejected"].push_back({{"image", r.image}, {"point", r.point}, {"residual_px", r.residual_px}, {"sigma_px", r.sigma_px}});

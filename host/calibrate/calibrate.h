@@ -40,6 +40,9 @@ struct CalibrateOptions {
   double sigma_px = 0.05;        // a-priori sigma of an image point (px)
   bool detector_sigma = true;
   double min_sigma_px = 0.005;
+  // With the detector's sigmas: estimate the image error they do not show (sigma0 > 1) as one
+  // extra sigma added to every point's, and solve again with it (calibrate.cc SolveWeighted).
+  bool extra_sigma = true;
   // Board: data snooping (adjust, thesis 6.4.2) rejects image points with gross errors by name;
   // a view with many of them is reported as wrong.
   bool snooping = true;
@@ -79,7 +82,9 @@ struct CalibrationRun {
   int observations = 0;                       // image points in the adjustment (rejected ones included)
   double sigma_px = 0;                        // the a-priori sigma of points without their own
   bool detector_sigma = false;                // some points weighted by the detector's own sigma
-  double median_point_sigma_px = 0;           // median sigma of the points' weights
+  double median_point_sigma_px = 0;           // median of the detector's sigmas of the points
+  double sigma0_detector = 0;                 // sigma0 with the detector's sigmas alone
+  double extra_sigma_px = 0;                  // the extra image error added to them (0: none needed)
   adjust::CameraIntrinsics initial;           // the initial camera
   std::optional<OpenCvCalibration> opencv;    // board: cv::calibrateCamera on the same points
   std::vector<std::string> image_ids;         // views' image ids

@@ -104,9 +104,29 @@ std::string CalibrationReportText(const CalibrationRun& run) {
   else if (run.datum == "control")
     o << "datum: control points\n";
   for (const std::string& a : run.alternation) o << "plumb-line alternation: " << a << "\n";
-  std::snprintf(line, sizeof line, "sigma0 %.4f (a-priori image sigma %.4f px), redundancy %d, reprojection RMS %.4f px\n",
-                s.sigma0, run.sigma_px, s.redundancy, run.rms_px);
-  o << line;
+  if (run.detector_sigma) {
+    std::snprintf(line, sizeof line,
+                  "sigma0 %.4f (every point weighted by its own sigma from the detector, median %.4f px), redundancy %d, "
+                  "reprojection RMS %.4f px\n",
+                  s.sigma0, run.median_point_sigma_px, s.redundancy, run.rms_px);
+    o << line;
+    if (run.extra_sigma_px > 0) {
+      std::snprintf(line, sizeof line,
+                    "  with the detector's sigmas alone sigma0 was %.2f: the image error they do not show (a board not "
+                    "flat, the lens beyond the model, JPEG) is %.4f px, added to every point's sigma\n",
+                    run.sigma0_detector, run.extra_sigma_px);
+      o << line;
+    }
+  } else {
+    std::snprintf(line, sizeof line, "sigma0 %.4f (a-priori image sigma %.4f px), redundancy %d, reprojection RMS %.4f px\n",
+                  s.sigma0, run.sigma_px, s.redundancy, run.rms_px);
+    o << line;
+  }
+  if (!run.rejected.empty()) {
+    std::snprintf(line, sizeof line, "data snooping: %zu of %d image points rejected (listed under warnings)\n",
+                  run.rejected.size(), run.observations);
+    o << line;
+  }
   if (run.opencv) {
     std::snprintf(line, sizeof line, "OpenCV calibrateCamera (5 parameters) on the same points: RMS %.4f px\n", run.opencv->rms_px);
     o << line;

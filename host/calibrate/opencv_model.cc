@@ -1,6 +1,7 @@
 #include "calibrate/opencv_model.h"
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <Eigen/Dense>
 
@@ -103,6 +104,36 @@ OpenCvCalibration CalibrateWithOpenCv(const std::vector<ImagePoints>& views, con
   for (size_t v = 0; v < views.size(); ++v) out.poses.push_back(PoseFromOpenCv(rvecs[v], tvecs[v]));
   out.rvecs = rvecs;
   out.tvecs = tvecs;
+  return out;
+}
+
+OpenCvChessboardRun CalibrateChessboardWithOpenCv(const CalibrationFolder& folder, int nx, int ny, double square_m) {
+  OpenCvChessboardRun out;
+  std::vector<std::vector<cv::Point3f>> obj;
+  std::vector<std::vector<cv::Point2f>> img;
+  std::vector<cv::Point3f> board;
+  for (int i = 0; i < ny; ++i)
+    for (int j = 0; j < nx; ++j) board.emplace_back(static_cast<float>(j * square_m), static_cast<float>(i * square_m), 0.0f);
+  for (size_t k = 0; k < folder.images.size(); ++k) {
+    const cv::Mat grey = ReadFrame(folder, k);
+    std::vector<cv::Point2f> c;
+    if (!cv::findChessboardCorners(grey, cv::Size(nx, ny), c,
+                                   cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK))
+      continue;
+    cv::cornerSubPix(grey, c, cv::Size(11, 11), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.0001));
+    obj.push_back(board);
+    img.push_back(c);
+    out.images.push_back(folder.images[k]);
+    out.points += static_cast<int>(c.size());
+  }
+  if (obj.size() < 3) throw CalibrationError("OpenCV found the chessboard in fewer than 3 photographs");
+  OpenCvCalibration& cal = out.calibration;
+  cv::Mat sigma_ext, per_view;
+  cal.rms_px = cv::calibrateCamera(obj, img, cv::Size(folder.nominal.width, folder.nominal.height), cal.camera_matrix,
+                                   cal.dist_coeffs, cal.rvecs, cal.tvecs, out.sigma_intrinsics, sigma_ext, per_view, 0,
+                                   cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
+  for (size_t v = 0; v < cal.rvecs.size(); ++v) cal.poses.push_back(PoseFromOpenCv(cal.rvecs[v], cal.tvecs[v]));
   return out;
 }
 

@@ -37,6 +37,19 @@ struct OpenCvCalibration {
 OpenCvCalibration CalibrateWithOpenCv(const std::vector<ImagePoints>& views,
                                       const std::map<std::string, cv::Point3d>& object, int width, int height);
 
+// OpenCV's own chessboard calibration of a folder's photographs, as its sample does it
+// (samples/cpp/calibration.cpp): findChessboardCorners (adaptive threshold, normalised image),
+// cornerSubPix in an 11 x 11 window, calibrateCamera with the standard model; the photographs where
+// it finds no board are skipped. The comparison of docs/benchmarks.md, on the same photographs.
+struct OpenCvChessboardRun {
+  OpenCvCalibration calibration;
+  std::vector<std::string> images;         // the photographs it used
+  cv::Mat sigma_intrinsics;                // its own sigmas of fx, fy, cx, cy, k1, k2, p1, p2, k3, ...
+  int points = 0;
+};
+OpenCvChessboardRun CalibrateChessboardWithOpenCv(const CalibrationFolder& folder, int corners_x, int corners_y,
+                                                  double square_m);
+
 // Where OpenCV's model puts a point (pixel coordinates).
 cv::Point2d ProjectOpenCv(const OpenCvCalibration& cal, size_t view, const cv::Point3d& object);
 

@@ -4,3 +4,6 @@ target_link_libraries(cib_calibrate_bench PRIVATE cib_calibrate)
 # Field calibration: control datum against the free network, and the plumb-line alternation.
 add_executable(free_network_bench free_network_bench.cc)
 target_link_libraries(free_network_bench PRIVATE cib_calibrate)
+# Real photographs: ours against OpenCV's own calibration (opencv_samples.sh, docs/benchmarks.md).
+add_executable(opencv_compare opencv_compare.cc)
+target_link_libraries(opencv_compare PRIVATE cib_calibrate)
