@@ -12,13 +12,15 @@
 
 #include <stdint.h> /* int16_t, int32_t */
 
-#include "config.h" /* struct fw_config */
+#include "cib_run_block.h" /* cib_run_block: the length of its positions list */
+#include "config.h"        /* fw_config */
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define BLOCK_MAX_POSITIONS 64 /* explicit list length (run_block.positions) */
+/* Length of an explicit list of stops: that of run_block.positions (proto/run_block.lcm). */
+#define BLOCK_MAX_POSITIONS ((int)(sizeof((cib_run_block *)0)->positions / sizeof((cib_run_block *)0)->positions[0]))
 #define BLOCK_MAX_STOPS 10000
 
 /* A block as requested by run_block (or shoot, as a one-stop program). */
@@ -38,7 +40,7 @@ struct block_request {
 /* Reset (boot). */
 void block_init(void);
 /* Take revolution length and settle time from a configuration. */
-void block_configure(const struct fw_config *c);
+void block_configure(const fw_config *c);
 /* Start a block; returns CIB_OK, CIB_ERR_BLOCK_PLAN (detail: offending value) or CIB_ERR_BUSY. */
 int block_start(const struct block_request *r, int32_t *detail);
 /* Host-paced single stop: move (if move) to position, settle, trigger. */

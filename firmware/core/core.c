@@ -4,14 +4,16 @@
 #include "block.h"       /* block_poll */
 #include "board/gpio.h"  /* gpio_edge_event */
 #include "board/irq.h"   /* irq_wait, board_entropy */
-#include "board/timer.h" /* timer_dispatch */
+#include "board/timer.h" /* timer_read_time */
 #include "cib/codes.h"   /* CIB_OK */
+#include "cib_status.h"  /* CIB_STATUS_STATE_* */
 #include "clock.h"       /* clock_init */
 #include "events.h"      /* events_init */
 #include "homing.h"      /* homing_poll */
 #include "link.h"        /* link_init, link_poll */
 #include "motion.h"      /* motion_poll */
 #include "safety.h"      /* safety_poll */
+#include "scheduler.h"   /* sched_init, sched_arm, core_channel_event */
 #include "stepper.h"     /* stepper_event */
 #include "trigger.h"     /* trigger_poll */
 
@@ -22,12 +24,13 @@
 #endif
 
 static struct {
-  struct fw_config cfg;
+  fw_config cfg;
   uint8_t configured;
   int64_t boot_id;
 } core;
 
 void core_init(void) {
+  sched_init();
   clock_init();
   events_init();
   motion_init();
@@ -41,10 +44,10 @@ void core_init(void) {
   link_init();
   /* The main loop sleeps in irq_wait(): this tick bounds how long, so timeouts, settling and
    * status reports never wait for an unrelated interrupt. */
-  timer_arm(CIB_TIMER_TICK, timer_read_time() + timer_from_us(CORE_TICK_US));
+  sched_arm(CIB_TIMER_TICK, timer_read_time() + timer_from_us(CORE_TICK_US));
 }
 
-int core_configure(const struct fw_config *c, int32_t *detail) {
+int core_configure(const fw_config *c, int32_t *detail) {
   int r = config_validate(c, SCURVE_OK, detail);
   if (r != CIB_OK) return r;
   core.cfg = *c;
@@ -58,16 +61,16 @@ int core_configure(const struct fw_config *c, int32_t *detail) {
 }
 
 int core_configured(void) { return core.configured; }
-const struct fw_config *core_config(void) { return &core.cfg; }
+const fw_config *core_config(void) { return &core.cfg; }
 int64_t core_boot_id(void) { return core.boot_id; }
 
 int core_state(void) {
   int paused;
-  if (safety_faulted() && !motion_busy()) return CORE_FAULT;
-  if (homing_active()) return CORE_HOMING;
-  if (block_active(&paused)) return paused ? CORE_PAUSED : CORE_BLOCK;
-  if (motion_busy()) return safety_faulted() ? CORE_STOPPING : CORE_MOVING;
-  return CORE_IDLE;
+  if (safety_faulted() && !motion_busy()) return CIB_STATUS_STATE_FAULT;
+  if (homing_active()) return CIB_STATUS_STATE_HOMING;
+  if (block_active(&paused)) return paused ? CIB_STATUS_STATE_PAUSED : CIB_STATUS_STATE_BLOCK;
+  if (motion_busy()) return safety_faulted() ? CIB_STATUS_STATE_STOPPING : CIB_STATUS_STATE_MOVING;
+  return CIB_STATUS_STATE_IDLE;
 }
 
 void core_poll(void) {
@@ -89,9 +92,9 @@ void core_run(void) {
   }
 }
 
-/* ---- interrupt glue: the port calls these ---- */
+/* ---- interrupt glue: the scheduler and the port call these ---- */
 
-int timer_dispatch(uint8_t ch, uint32_t *next) {
+int core_channel_event(uint8_t ch, uint32_t *next) {
   switch (ch) {
   case CIB_TIMER_STEP: return stepper_event(next);
   case CIB_TIMER_TRIGGER: return trigger_event(next);

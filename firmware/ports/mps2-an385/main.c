@@ -17,6 +17,7 @@
 #include "homing.h"
 #include "motion.h"
 #include "safety.h"
+#include "scheduler.h"
 #include "semihost.h"
 #include "stepper.h"
 #include "settings.h"
@@ -45,7 +46,7 @@ static uint64_t elapsed_instr(uint32_t t0, uint32_t t1) { return (uint64_t)(uint
 /* Instructions per step of the core step interrupt (stepper_event) for a STEP pulse of pulse_ns:
  * 2000 ns takes two interrupts (step, unstep), 200 ns one (the pulse is timed inside). */
 static uint64_t bench_core(int32_t pulse_ns, uint32_t interval, uint64_t *base_out) {
-  struct fw_config c;
+  fw_config c;
   config_defaults(&c);
   c.step_pulse_ns = pulse_ns;
   int32_t detail;
@@ -65,7 +66,7 @@ static uint64_t bench_core(int32_t pulse_ns, uint32_t interval, uint64_t *base_o
   stepper_resume();
   for (i = 0; i < STEPPER_RING; i++) stepper_push(interval);
   stepper_kick();
-  timer_disarm(CIB_TIMER_STEP);
+  sched_disarm(CIB_TIMER_STEP);
   uint32_t c0 = stepper_step_count();
   t0 = timer_read_time();
   for (i = 0; i < BENCH_N; i++) {
@@ -95,14 +96,14 @@ static void bench_isr(void) {
   t0 = timer_read_time();
   for (i = 0; i < BENCH_N; i++) {
     if (stepper_space() > 0) stepper_push(1u);
-    timer_arm(CIB_TIMER_STEP, timer_read_time() - 10);
+    sched_arm(CIB_TIMER_STEP, timer_read_time() - 10);
     IRQ9_Handler();
   }
   t1 = timer_read_time();
   uint64_t port_one = elapsed_instr(t0, t1) - base;
   stepper_halt();
   stepper_resume();
-  timer_disarm(CIB_TIMER_STEP);
+  sched_disarm(CIB_TIMER_STEP);
   /* Planner: motion_poll() filling the ring from a long trapezoid, per generated step (cruise). */
   motion_move_to(2000000, 0, 0);
   uint32_t steps = 0;
@@ -113,7 +114,7 @@ static void bench_isr(void) {
     t0 = timer_read_time();
     motion_poll();
     t1 = timer_read_time();
-    timer_disarm(CIB_TIMER_STEP);
+    sched_disarm(CIB_TIMER_STEP);
     plan += elapsed_instr(t0, t1);
     steps += STEPPER_RING;
   }
@@ -159,7 +160,7 @@ int main(void) {
   if (bench) bench_isr();
   if (selftest) {
     /* Home and run a 30-stop block through the core's own API; exit with the result. */
-    struct fw_config c;
+    fw_config c;
     config_defaults(&c);
     c.gear_ratio = s.plant.gear_ratio;
     c.microsteps_per_rev = s.plant.microsteps_per_rev;
