@@ -9,8 +9,10 @@ DEBIAN_PACKAGES=(
   cmake ninja-build g++ pkg-config git
   # adjustment and geometry
   libceres-dev libeigen3-dev
-  # image capture, rendering and measurement (aruco lives in contrib)
-  libopencv-dev libopencv-contrib-dev
+  # image capture, rendering and measurement (aruco lives in contrib); opencv-doc ships OpenCV's
+  # real chessboard photographs (examples/data/left01..14.jpg), used in place by the calibration
+  # test and benchmark against OpenCV (tools/bench/calibrate/opencv_samples.sh)
+  libopencv-dev libopencv-contrib-dev opencv-doc
   # serial ports and host GPIO lines
   libserialport-dev libgpiod-dev
   # the protocol and the bus (lcm.pc needs glib's pkg-config file)
