@@ -1,7 +1,7 @@
 # Tests of camera calibration (host/calibrate) on sessions rendered by host/render/calibration_scenes.
 foreach(t calibration_render_test opencv_model_test calibrate_board_test calibrate_field_test bad_data_test
           calibrate_free_network_test field_with_plumb_test
-          corner_fit_test board_patterns_test)
+          corner_fit_test board_patterns_test real_photographs_test)
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE cib_calibrate cib_test_support GTest::gtest_main)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

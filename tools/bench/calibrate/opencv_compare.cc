@@ -45,23 +45,47 @@ int main(int argc, char** argv) {
                   cv.calibration.rms_px);
       std::printf("| OpenCV on our points | %zu | %d | %.4f | | |\n\n", ours.views.size(), ours.observations,
                   ours.opencv ? ours.opencv->rms_px : 0.0);
-      std::printf("| parameter | ours | sigma (ours) | OpenCV in our model | difference / sigma |\n|---|---:|---:|---:|---:|\n");
+      // OpenCV's calibrateCamera on our points, converted too: what differs then is the model alone.
+      const adjust::CameraIntrinsics same_points = calibrate::FitOurModelToOpenCv(
+          ours.opencv->camera_matrix, ours.opencv->dist_coeffs, folder.nominal.width, folder.nominal.height);
+      std::printf("| parameter | ours | sigma (ours) | OpenCV in our model | difference / sigma | OpenCV on our points, in our model | difference / sigma |\n"
+                  "|---|---:|---:|---:|---:|---:|---:|\n");
       const calibrate::CameraSolution& s = ours.solution;
-      int within = 0;
+      int within = 0, within_same = 0;
       for (size_t i = 0; i < s.estimated.size(); ++i) {
         const std::string& n = s.estimated[i];
-        const double d = (calibrate::CameraParameter(converted, n) - calibrate::CameraParameter(s.camera, n)) / s.sigma[i];
+        const double mine = calibrate::CameraParameter(s.camera, n);
+        const double d = (calibrate::CameraParameter(converted, n) - mine) / s.sigma[i];
+        const double d_same = (calibrate::CameraParameter(same_points, n) - mine) / s.sigma[i];
         within += std::abs(d) <= 3.0;
-        std::printf("| %s | %.6g | %.3g | %.6g | %+.2f |\n", n.c_str(), calibrate::CameraParameter(s.camera, n), s.sigma[i],
-                    calibrate::CameraParameter(converted, n), d);
+        within_same += std::abs(d_same) <= 3.0;
+        std::printf("| %s | %.6g | %.3g | %.6g | %+.2f | %.6g | %+.2f |\n", n.c_str(), mine, s.sigma[i],
+                    calibrate::CameraParameter(converted, n), d, calibrate::CameraParameter(same_points, n), d_same);
+      }
+      std::printf("\nWithin 3 sigma (ours): %d of %zu against OpenCV's pipeline, %d of %zu against OpenCV on our points.\n",
+                  within, s.estimated.size(), within_same, s.estimated.size());
+      // The distortion as a function (the coefficients of two different models are not comparable
+      // one by one): the radial + decentring correction of ours and of OpenCV's (converted) at radii
+      // towards the corner, along the diagonal.
+      std::printf("\n| radius (px) | our correction (px) | OpenCV's (its pipeline) | OpenCV's (our points) |\n|---:|---:|---:|---:|\n");
+      const double corner = std::hypot(0.5 * folder.nominal.width, 0.5 * folder.nominal.height);
+      for (const double f : {0.25, 0.5, 0.75, 1.0}) {
+        auto correction = [&](const adjust::CameraIntrinsics& c) {
+          double d[7], xc, yc;
+          adjust::DistortionArray(c, d);
+          const double x = f * corner / std::sqrt(2.0), y = x;
+          adjust::CorrectObservation(d, x, y, &xc, &yc);
+          return std::hypot(xc - x, yc - y);
+        };
+        std::printf("| %.0f | %.3f | %.3f | %.3f |\n", f * corner, correction(s.camera), correction(converted), correction(same_points));
       }
       const cv::Mat& k = cv.calibration.camera_matrix;
       const cv::Mat& dist = cv.calibration.dist_coeffs;
       const cv::Mat& sd = cv.sigma_intrinsics;
-      std::printf("\n%d of %zu parameters within 3 sigma. OpenCV's own: fx %.3f +- %.3f, fy %.3f +- %.3f, cx %.3f +- %.3f, "
+      std::printf("\nOpenCV's own: fx %.3f +- %.3f, fy %.3f +- %.3f, cx %.3f +- %.3f, "
                   "cy %.3f +- %.3f, k1 %.5f +- %.5f, k2 %.5f +- %.5f, p1 %.6f +- %.6f, p2 %.6f +- %.6f, k3 %.5f +- %.5f; "
                   "its model converted into ours with a fit RMS of %.4f px over the frame.\n\n",
-                  within, s.estimated.size(), k.at<double>(0, 0), sd.at<double>(0), k.at<double>(1, 1), sd.at<double>(1),
+                  k.at<double>(0, 0), sd.at<double>(0), k.at<double>(1, 1), sd.at<double>(1),
                   k.at<double>(0, 2), sd.at<double>(2), k.at<double>(1, 2), sd.at<double>(3), dist.at<double>(0), sd.at<double>(4),
                   dist.at<double>(1), sd.at<double>(5), dist.at<double>(2), sd.at<double>(6), dist.at<double>(3), sd.at<double>(7),
                   dist.at<double>(4), sd.at<double>(8), fit_rms);
