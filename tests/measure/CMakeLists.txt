@@ -1,5 +1,5 @@
 # Tests of the image measurement (host/measure), on frames from the synthetic camera.
-foreach(t circle_fit_test lsq_match_test session_measurer_test)
+foreach(t circle_fit_test lsq_match_test session_measurer_test realistic_frames_test)
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE cib_measure cib_render GTest::gtest_main)
   target_compile_definitions(${t} PRIVATE CIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
