@@ -131,31 +131,6 @@ double ExtraSigma(const adjust::Adjustment& adj, const std::vector<double>& base
   return 0.5 * (lo + hi);
 }
 
-// Solves. With the detector's own sigmas, sigma0 says how the actual image error compares with
-// what the pixels promise; above 1 the rest (a board that is not flat, a lens beyond the model, a
-// camera's JPEG and sharpening) is estimated as one extra sigma added in quadrature to every
-// point's (a variance component), and the adjustment solved again with it: its covariance, the
-// data snooping and the report then rest on the error the points really have.
-std::unique_ptr<adjust::Adjustment> SolveWeighted(adjust::Project* p, const adjust::AdjustOptions& ao,
-                                                  const CalibrateOptions& o, CalibrationRun* run) {
-  std::unique_ptr<adjust::Adjustment> adj = Solved(*p, ao, &run->solve);
-  run->sigma0_detector = adj->statistics().sigma0;
-  if (!run->detector_sigma || !o.extra_sigma || run->sigma0_detector <= 1.05) return adj;
-  std::vector<double> base;
-  for (const adjust::ObservationSpec& ob : p->observations) base.push_back(ob.sigma_px);
-  double extra = 0;
-  for (int round = 0; round < 4; ++round) {
-    const double next = ExtraSigma(*adj, base, extra);
-    const bool settled = std::abs(next - extra) < 0.02 * next;
-    extra = next;
-    for (size_t i = 0; i < base.size(); ++i) p->observations[i].sigma_px = std::hypot(base[i], extra);
-    adj = Solved(*p, ao, &run->solve);
-    if (settled) break;
-  }
-  run->extra_sigma_px = extra;
-  return adj;
-}
-
 // Data snooping (adjust::Adjustment::Snoop): the image observations it rejected, by (image, point).
 std::set<std::pair<std::string, std::string>> SnoopedObservations(adjust::Adjustment& adj) {
   adj.Snoop();
@@ -166,6 +141,50 @@ std::set<std::pair<std::string, std::string>> SnoopedObservations(adjust::Adjust
       out.insert({ob.image, ob.point});
     }
   return out;
+}
+
+// Solves. With the detector's own sigmas, sigma0 says how the actual image error compares with
+// what the pixels promise; above 1 the rest (a board that is not flat, a lens beyond the model, a
+// camera's JPEG and sharpening) is estimated as one extra sigma added in quadrature to every
+// point's (a variance component), and the adjustment solved again with it: its covariance, the
+// data snooping and the report then rest on the error the points really have. With `snoop`, the
+// points data snooping rejects are taken out and the extra sigma estimated again without them (a
+// gross error must not pass for image noise), until no more are rejected. *rejected: those points.
+std::unique_ptr<adjust::Adjustment> SolveWeighted(adjust::Project* p, const adjust::AdjustOptions& ao,
+                                                  const CalibrateOptions& o, bool snoop, CalibrationRun* run,
+                                                  std::set<std::pair<std::string, std::string>>* rejected) {
+  std::unique_ptr<adjust::Adjustment> adj = Solved(*p, ao, &run->solve);
+  run->sigma0_detector = adj->statistics().sigma0;
+  std::vector<double> base;
+  for (const adjust::ObservationSpec& ob : p->observations) base.push_back(ob.sigma_px);
+  const bool extra = run->detector_sigma && o.extra_sigma;
+  for (int round = 0; round < 8; ++round) {
+    if (extra && adj->statistics().sigma0 > 1.05) {
+      for (int step = 0; step < 4; ++step) {
+        const double next = ExtraSigma(*adj, base, run->extra_sigma_px);
+        const bool settled = std::abs(next - run->extra_sigma_px) < 0.02 * next;
+        run->extra_sigma_px = next;
+        for (size_t i = 0; i < base.size(); ++i) p->observations[i].sigma_px = std::hypot(base[i], next);
+        adj = Solved(*p, ao, &run->solve);
+        if (settled) break;
+      }
+    }
+    if (!snoop) break;
+    const std::set<std::pair<std::string, std::string>> now = SnoopedObservations(*adj);
+    if (now.empty()) break;
+    // Take them out of the project for good and start the weights again from the detector's.
+    for (size_t i = base.size(); i-- > 0;)
+      if (now.count({p->observations[i].image, p->observations[i].point})) {
+        p->observations.erase(p->observations.begin() + static_cast<long>(i));
+        base.erase(base.begin() + static_cast<long>(i));
+      }
+    rejected->insert(now.begin(), now.end());
+    for (size_t i = 0; i < base.size(); ++i) p->observations[i].sigma_px = base[i];
+    run->extra_sigma_px = 0;
+    adj = Solved(*p, ao, &run->solve);
+    run->sigma0_detector = adj->statistics().sigma0;
+  }
+  return adj;
 }
 
 // One warning per rejected point, and per view with many of them: the view is wrong.
@@ -355,10 +374,9 @@ CalibrationRun CalibrateViews(const CalibrationFolder& f, const std::vector<Imag
     ao.datum = adjust::AdjustOptions::Datum::kInnerConstraints;
     ao.inner_constraint_sigma_m = o.inner_constraint_sigma_m;
   }
-  std::unique_ptr<adjust::Adjustment> solved = SolveWeighted(&p, ao, o, &run);
-  adjust::Adjustment& adj = *solved;
   std::set<std::pair<std::string, std::string>> rejected;
-  if (f.kind == "board" && o.snooping) rejected = SnoopedObservations(adj);
+  std::unique_ptr<adjust::Adjustment> solved = SolveWeighted(&p, ao, o, f.kind == "board" && o.snooping, &run, &rejected);
+  adjust::Adjustment& adj = *solved;
   run.solution = ExtractCameraSolution(adj, o.max_abs_rho);
   for (ImagePoints& v : views)  // the weights' sigmas, extra error included
     for (double& sigma : v.sigma) sigma = std::hypot(sigma, run.extra_sigma_px);
