@@ -73,7 +73,7 @@ TEST(RealisticFrames, MeasuredWithinTheAcceptanceLimits) {
 
 TEST(RealisticFrames, FramesSmearedByTheBarsMotionAreFlaggedNotMeasured) {
   render::ImagingEffects e;
-  e.motion_blur_deg = 0.4;  // ~7 px along the rows
+  e.motion_blur_deg = 0.4;  // ~10 px along the rows (c = 1400 px)
   const Measured r = RenderAndMeasure(e);
   EXPECT_EQ(r.unusable, 60);
   EXPECT_EQ(r.observations, 0u);
