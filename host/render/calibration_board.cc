@@ -137,15 +137,21 @@ float CircleGrid::Reflectance(double x, double y) const {
 
 namespace {
 
+std::string Text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 // A number of the design (the default when absent); throws SceneError naming "board.KEY".
 double Number(const json& j, const char* key, double fallback) {
   if (!j.contains(key)) return fallback;
-  if (!j[key].is_number()) throw SceneError(std::string("board.") + key, "must be a number");
+  if (!j[key].is_number()) throw SceneError(std::string("board.") + key, "must be a number, got " + j[key].dump());
   return j[key].get<double>();
 }
 int Integer(const json& j, const char* key, int fallback) {
   const double v = Number(j, key, fallback);
-  if (v != std::floor(v)) throw SceneError(std::string("board.") + key, "must be a whole number");
+  if (v != std::floor(v)) throw SceneError(std::string("board.") + key, "must be a whole number, got " + Text(v));
   return static_cast<int>(v);
 }
 // A pair of whole numbers ("inner_corners": [9, 6]); throws SceneError naming "board.KEY".
@@ -153,7 +159,7 @@ void Pair(const json& j, const char* key, int* a, int* b) {
   if (!j.contains(key)) return;
   const json& p = j[key];
   if (!p.is_array() || p.size() != 2 || !p[0].is_number_integer() || !p[1].is_number_integer())
-    throw SceneError(std::string("board.") + key, "must be two whole numbers [columns, rows]");
+    throw SceneError(std::string("board.") + key, "must be two whole numbers [columns, rows], got " + p.dump());
   *a = p[0].get<int>(), *b = p[1].get<int>();
 }
 
@@ -164,11 +170,12 @@ CharucoDesign CharucoDesignFromJson(const json& j) {
   d.square_m = Number(j, "square", d.square_m);
   d.marker_m = Number(j, "marker", d.marker_m);
   d.dictionary = Integer(j, "dictionary", d.dictionary);
-  if (d.squares_x < 3 || d.squares_y < 3) throw SceneError("board.squares_x", "a ChArUco board needs at least 3 x 3 squares");
+  if (d.squares_x < 3 || d.squares_y < 3)
+    throw SceneError("board.squares_x", "a ChArUco board needs at least 3 x 3 squares, got " + Text(d.squares_x) + " x " + Text(d.squares_y));
   if (!(d.square_m > 0) || !(d.marker_m > 0) || d.marker_m >= d.square_m)
-    throw SceneError("board.marker", "need 0 < marker < square");
+    throw SceneError("board.marker", "need 0 < marker < square, got marker " + Text(d.marker_m) + ", square " + Text(d.square_m));
   if (d.dictionary < 0 || d.dictionary > cv::aruco::DICT_ARUCO_ORIGINAL)
-    throw SceneError("board.dictionary", "must be one of OpenCV's predefined dictionaries (0..16)");
+    throw SceneError("board.dictionary", "must be one of OpenCV's predefined dictionaries (0..16), got " + Text(d.dictionary));
   return d;
 }
 
@@ -178,8 +185,9 @@ ChessboardDesign ChessboardDesignFromJson(const json& j) {
   Pair(j, "inner_corners", &d.corners_x, &d.corners_y);
   if (!j.contains("square")) throw SceneError("board.square", "missing: the side of a square (m)");
   d.square_m = Number(j, "square", d.square_m);
-  if (d.corners_x < 3 || d.corners_y < 3) throw SceneError("board.inner_corners", "a chessboard needs at least 3 x 3 inner corners");
-  if (!(d.square_m > 0)) throw SceneError("board.square", "must be positive (m)");
+  if (d.corners_x < 3 || d.corners_y < 3)
+    throw SceneError("board.inner_corners", "a chessboard needs at least 3 x 3 inner corners, got " + Text(d.corners_x) + " x " + Text(d.corners_y));
+  if (!(d.square_m > 0)) throw SceneError("board.square", "must be positive (m), got " + Text(d.square_m));
   return d;
 }
 
@@ -191,10 +199,11 @@ CircleGridDesign CircleGridDesignFromJson(const json& j, bool asymmetric) {
   if (!j.contains("spacing")) throw SceneError("board.spacing", "missing: the distance of neighbouring circles (m)");
   d.spacing_m = Number(j, "spacing", d.spacing_m);
   d.diameter_m = Number(j, "diameter", 0.5 * d.spacing_m);
-  if (d.cols < 3 || d.rows < 3) throw SceneError("board.grid", "a circle grid needs at least 3 x 3 circles");
-  if (!(d.spacing_m > 0)) throw SceneError("board.spacing", "must be positive (m)");
+  if (d.cols < 3 || d.rows < 3)
+    throw SceneError("board.grid", "a circle grid needs at least 3 x 3 circles, got " + Text(d.cols) + " x " + Text(d.rows));
+  if (!(d.spacing_m > 0)) throw SceneError("board.spacing", "must be positive (m), got " + Text(d.spacing_m));
   if (!(d.diameter_m > 0) || d.diameter_m >= d.spacing_m)
-    throw SceneError("board.diameter", "need 0 < diameter < spacing");
+    throw SceneError("board.diameter", "need 0 < diameter < spacing, got diameter " + Text(d.diameter_m) + ", spacing " + Text(d.spacing_m));
   return d;
 }
 

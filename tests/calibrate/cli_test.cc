@@ -85,8 +85,8 @@ TEST(CalibrateCli, ChessboardWithCameraEffectsAndBadDesignsOrEffectsNamed) {
   const std::pair<std::string, std::string> bad[] = {
       {"--board '{\"pattern\": \"hexagons\"}'", "board.pattern"},
       {"--board '{\"pattern\": \"chessboard\", \"inner_corners\": [9], \"square\": 0.03}'", "board.inner_corners"},
-      {"--board '{\"pattern\": \"circles\", \"grid\": [7, 5], \"spacing\": 0.02, \"diameter\": 0.03}'", "board.diameter"},
-      {"--imaging '{\"jpeg_quality\": 101}'", "imaging.jpeg_quality"},
+      {"--board '{\"pattern\": \"circles\", \"grid\": [7, 5], \"spacing\": 0.02, \"diameter\": 0.03}'", "board.diameter: need 0 < diameter < spacing, got diameter 0.03"},
+      {"--imaging '{\"jpeg_quality\": 101}'", "imaging.jpeg_quality: 101 is out of range"},
       {"--imaging '{\"exposure\": 0}'", "imaging.exposure"},
       {"--imaging '{\"motion_blur_deg\": 1}'", "imaging.motion_blur_deg"},
       {"--imaging '{\"vignetting\": 1.5'", "--imaging"}};
