@@ -8,6 +8,7 @@ endfunction()
 
 cib_add_part(plot)          # report figures (PLplot): PNG, SVG, PDF
 if(CIB_WITH_ADJUST OR CIB_WITH_MEASURE OR CIB_WITH_STATION)
+  cib_add_part(common)      # document readers: refusals that name the field and the value
   cib_add_part(adjust/refraction)  # ray models through a water surface (flat, wave, flat port)
   cib_add_part(adjust)      # circular/free blocks, Ceres solver, statistics, project I/O
 endif()

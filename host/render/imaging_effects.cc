@@ -15,69 +15,54 @@ using nlohmann::json;
 
 namespace {
 
-struct Range {
+using Fields = json_fields::Reader<SceneError>;
+
+// One table for the readers and the check: the field, its bounds, what it means.
+struct Option {
   const char* key;
-  double lo, hi;
-  bool lo_open;  // lo itself not allowed
+  json_fields::Bounds bounds;
   const char* meaning;
+  double ImagingEffects::*slot;  // nullptr: jpeg_quality (a whole number)
 };
-// One table for the reader and the check: field, range, what it means.
-const Range kRanges[] = {
-    {"exposure", 0.0, 10.0, true, "relative exposure (1 = nominal, above 1 the whites clip)"},
-    {"vignetting", 0.0, 0.95, false, "light lost at the frame's corner (0..0.95)"},
-    {"shot_noise", 0.0, 10.0, false, "grey levels per photo-electron (0..10)"},
-    {"motion_blur_deg", 0.0, 10.0, false, "the bar's turn during the exposure (0..10 deg)"},
-    {"jpeg_quality", 0.0, 100.0, false, "JPEG quality 1..100 (0: none)"},
+const Option kOptions[] = {
+    {"exposure", {0.0, 10.0, true, false}, "relative exposure (1 = nominal, above 1 the whites clip)", &ImagingEffects::exposure},
+    {"vignetting", json_fields::Within(0.0, 0.95), "light lost at the frame's corner", &ImagingEffects::vignetting},
+    {"shot_noise", json_fields::Within(0.0, 10.0), "grey levels per photo-electron", &ImagingEffects::shot_noise},
+    {"motion_blur_deg", json_fields::Within(0.0, 10.0), "the bar's turn during the exposure (deg)", &ImagingEffects::motion_blur_deg},
+    {"jpeg_quality", json_fields::Within(0, 100), "JPEG quality 1..100, 0: none", nullptr},
 };
-
-double* Slot(ImagingEffects* e, const std::string& key) {
-  if (key == "exposure") return &e->exposure;
-  if (key == "vignetting") return &e->vignetting;
-  if (key == "shot_noise") return &e->shot_noise;
-  if (key == "motion_blur_deg") return &e->motion_blur_deg;
-  return nullptr;
-}
-
-void CheckValue(const Range& r, double v, const std::string& field) {
-  const bool ok = std::isfinite(v) && (r.lo_open ? v > r.lo : v >= r.lo) && v <= r.hi;
-  if (ok) return;
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  throw SceneError(field + "." + r.key, std::string(buf) + " is out of range: " + r.meaning);
-}
 
 }  // namespace
 
-void ReadImagingEffects(const json& im, const std::string& field, ImagingEffects* e) {
-  if (!im.is_object()) throw SceneError(field, "must be an object");
-  for (const Range& r : kRanges) {
-    if (!im.contains(r.key)) continue;
-    const json& v = im[r.key];
-    if (!v.is_number()) throw SceneError(field + "." + r.key, std::string("must be a number: ") + r.meaning);
-    const double x = v.get<double>();
-    CheckValue(r, x, field);
-    if (std::string(r.key) == "jpeg_quality") {
-      if (x != std::floor(x)) throw SceneError(field + ".jpeg_quality", "must be a whole number 1..100 (0: none)");
-      e->jpeg_quality = static_cast<int>(x);
-    } else {
-      *Slot(e, r.key) = x;
-    }
+void ReadImagingEffects(Fields& r, ImagingEffects* e) {
+  for (const Option& o : kOptions) {
+    if (!r.Has(o.key)) continue;
+    if (o.slot) e->*o.slot = r.Number(o.key, o.bounds);
+    else e->jpeg_quality = r.Integer(o.key, 0, 100);
+  }
+}
+
+void ReadImagingEffects(const json& im, const std::string& path, ImagingEffects* e) {
+  Fields r(im, path);
+  ReadImagingEffects(r, e);
+  for (const auto& [key, value] : im.items()) {
+    bool known = false;
+    for (const Option& o : kOptions) known = known || key == o.key;
+    if (!known) r.Fail(key, "unknown: one of exposure, vignetting, shot_noise, motion_blur_deg, jpeg_quality (got " +
+                                json_fields::Describe(value) + ")");
   }
 }
 
 void WriteImagingEffects(const ImagingEffects& e, json* im) {
-  (*im)["exposure"] = e.exposure;
-  (*im)["vignetting"] = e.vignetting;
-  (*im)["shot_noise"] = e.shot_noise;
-  (*im)["motion_blur_deg"] = e.motion_blur_deg;
+  for (const Option& o : kOptions) (*im)[o.key] = o.slot ? e.*o.slot : static_cast<double>(e.jpeg_quality);
   (*im)["jpeg_quality"] = e.jpeg_quality;
 }
 
-void CheckImagingEffects(const ImagingEffects& e, const std::string& field) {
-  ImagingEffects copy = e;
-  for (const Range& r : kRanges) {
-    const double* slot = Slot(&copy, r.key);
-    CheckValue(r, slot ? *slot : static_cast<double>(e.jpeg_quality), field);
+void CheckImagingEffects(const ImagingEffects& e, const std::string& path) {
+  for (const Option& o : kOptions) {
+    const double v = o.slot ? e.*o.slot : static_cast<double>(e.jpeg_quality);
+    if (!o.bounds.Contains(v))
+      throw SceneError(path + "." + o.key, o.bounds.Text() + ": " + o.meaning + " (got " + json_fields::Describe(v) + ")");
   }
 }
 

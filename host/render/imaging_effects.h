@@ -25,7 +25,11 @@
 
 #include <string>
 
+#include "common/json_fields.h"
+
 namespace cib::render {
+
+class SceneError;  // scene.h
 
 struct ImagingEffects {
   double exposure = 1.0;
@@ -35,13 +39,17 @@ struct ImagingEffects {
   int jpeg_quality = 0;
 };
 
-// Reads the options present in an "imaging" object into *effects (the others keep their values).
-// Throws SceneError naming the field ("imaging.jpeg_quality") and the allowed range.
-void ReadImagingEffects(const nlohmann::json& imaging, const std::string& field, ImagingEffects* effects);
+// Reads the options present in an "imaging" object into *effects (the others keep their values),
+// through the reader of that object (so that they count as known fields). Throws SceneError
+// naming the field and the value (docs/errors.md: "imaging.jpeg_quality: must be a whole number
+// in 0 .. 100 (got 101)").
+void ReadImagingEffects(json_fields::Reader<SceneError>& imaging, ImagingEffects* effects);
+// The same on a JSON object of its own (`cib render --imaging`), unknown fields refused.
+void ReadImagingEffects(const nlohmann::json& imaging, const std::string& path, ImagingEffects* effects);
 // Writes the options into an "imaging" object.
 void WriteImagingEffects(const ImagingEffects& effects, nlohmann::json* imaging);
-// Throws SceneError for a value out of range (the same checks as ReadImagingEffects).
-void CheckImagingEffects(const ImagingEffects& effects, const std::string& field);
+// Throws SceneError for a value out of range (the same bounds as ReadImagingEffects).
+void CheckImagingEffects(const ImagingEffects& effects, const std::string& path);
 
 // The steps of the pipeline, each on a CV_32F image of grey levels.
 void ApplyVignetting(double vignetting, cv::Mat& img);

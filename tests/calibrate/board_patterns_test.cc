@@ -10,7 +10,7 @@
 
 #include <cmath>
 
-#include "board_truth.h"
+#include "support/board_truth.h"
 #include "calibrate/calibrate.h"
 #include "render/calibration_board.h"
 #include "test_session.h"

@@ -86,10 +86,11 @@ TEST(CalibrateCli, ChessboardWithCameraEffectsAndBadDesignsOrEffectsNamed) {
       {"--board '{\"pattern\": \"hexagons\"}'", "board.pattern"},
       {"--board '{\"pattern\": \"chessboard\", \"inner_corners\": [9], \"square\": 0.03}'", "board.inner_corners"},
       {"--board '{\"pattern\": \"circles\", \"grid\": [7, 5], \"spacing\": 0.02, \"diameter\": 0.03}'", "board.diameter: need 0 < diameter < spacing, got diameter 0.03"},
-      {"--imaging '{\"jpeg_quality\": 101}'", "imaging.jpeg_quality: 101 is out of range"},
+      {"--imaging '{\"jpeg_quality\": 101}'", "imaging.jpeg_quality: must be a whole number in 0 .. 100 (got 101)"},
       {"--imaging '{\"exposure\": 0}'", "imaging.exposure"},
       {"--imaging '{\"motion_blur_deg\": 1}'", "imaging.motion_blur_deg"},
-      {"--imaging '{\"vignetting\": 1.5'", "--imaging"}};
+      {"--imaging '{\"vignetting\": 1.5'", "--imaging"},
+      {"--imaging '{\"sharpness\": 2}'", "imaging.sharpness: unknown"}};
   for (const auto& [option, field] : bad) {
     const CmdResult e = Cib("render --calibration board --poses 4 " + option + " --out " + Dir("chess_bad"));
     EXPECT_EQ(e.code, 2) << option;

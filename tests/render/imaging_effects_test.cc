@@ -30,7 +30,7 @@ TEST(ImagingEffects, EachOptionIsCheckedWithItsFieldNamed) {
   const std::pair<const char*, nlohmann::json> bad[] = {
       {"exposure", 0.0},        {"exposure", -1},         {"vignetting", 0.99},   {"vignetting", -0.1},
       {"shot_noise", -2},       {"motion_blur_deg", 30},  {"jpeg_quality", 101},  {"jpeg_quality", 50.5},
-      {"jpeg_quality", "high"}, {"vignetting", nullptr}};
+      {"jpeg_quality", "high"}, {"exposure", 1e300}};
   for (const auto& [key, value] : bad) {
     const std::string e = ErrorOf(key, value);
     EXPECT_NE(e.find(std::string("imaging.") + key), std::string::npos) << key << " = " << value.dump() << ": " << e;

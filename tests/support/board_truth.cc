@@ -1,4 +1,4 @@
-#include "board_truth.h"
+#include "support/board_truth.h"
 
 #include <nlohmann/json.hpp>
 
