@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
+#include <memory>
+#include <set>
 
 #include "calibrate/board_detection.h"
 #include "calibrate/field_detection.h"
-#include "render/calibration_scenes.h"
+#include "render/calibration_board.h"
 
 namespace cib::calibrate {
 
@@ -18,15 +21,18 @@ using nlohmann::json;
 
 namespace {
 
+std::unique_ptr<render::CalibrationBoard> FolderBoard(const CalibrationFolder& f) {
+  return render::CalibrationBoardFromJson(f.doc.value("board", json::object()));
+}
+
 // Known coordinates of the points: the board's corners (fixed) or the field's targets and control.
 std::map<std::string, KnownPoint> KnownPoints(const CalibrationFolder& f, const CalibrateOptions& o) {
   std::map<std::string, KnownPoint> out;
   if (f.kind == "board") {
-    const auto board = render::MakeCharucoBoard(render::BoardDesignFromJson(f.doc.value("board", json::object())));
-    for (size_t i = 0; i < board->chessboardCorners.size(); ++i) {
+    for (const render::BoardPoint& p : FolderBoard(f)->Points()) {
       KnownPoint k;
-      k.id = render::BoardCornerId(static_cast<int>(i));
-      render::BoardCornerObject(*board, static_cast<int>(i), k.xyz);
+      k.id = p.id;
+      p.Object(k.xyz);
       k.sigma_m = 0.0;
       out[k.id] = k;
     }
@@ -66,13 +72,148 @@ Pose<double> PnpPose(const ImagePoints& v, const std::map<std::string, KnownPoin
   return PoseFromOpenCv(rvec, tvec);
 }
 
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// A view whose points are much less precise than the others' (motion blur, defocus) is named: its
+// points are weighted by their sigma, not averaged in as if they were as good.
+void WarnBlurredViews(const std::vector<ImagePoints>& views, const CalibrateOptions& o, std::vector<std::string>* warnings) {
+  std::vector<double> medians;
+  for (const ImagePoints& v : views) medians.push_back(Median(v.sigma));
+  const double typical = Median(medians);
+  for (size_t k = 0; k < views.size(); ++k) {
+    if (!(medians[k] > o.blurred_view_factor * typical)) continue;
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "%s: its points are %.1f x less precise than the median view's (median sigma %.3f px against %.3f px): "
+                  "blurred (motion, focus)? They are weighted by their sigma; re-take it if you can",
+                  views[k].image.c_str(), medians[k] / typical, medians[k], typical);
+    warnings->push_back(buf);
+  }
+}
+
+std::unique_ptr<adjust::Adjustment> Solved(const adjust::Project& p, const adjust::AdjustOptions& ao, adjust::SolveReport* report) {
+  auto adj = std::make_unique<adjust::Adjustment>(p, ao);
+  *report = adj->Solve();
+  if (!report->converged) throw NotConvergedError("the adjustment did not converge: " + report->message);
+  return adj;
+}
+
+// The extra sigma s (px) that, added in quadrature to every point's own, makes the weighted
+// residuals match the redundancy: sum v^2 / (b^2 + s^2) = sum r (the residuals v and redundancy
+// numbers r of the last solution, b the detector's sigmas). Bisection; 0 if none is needed.
+double ExtraSigma(const adjust::Adjustment& adj, const std::vector<double>& base, double current) {
+  const adjust::Statistics& st = adj.statistics();
+  std::vector<double> v2, b2;
+  double redundancy = 0;
+  for (size_t t = 0; t < adj.terms().size(); ++t) {
+    const adjust::Term& term = adj.terms()[t];
+    if (term.kind != adjust::TermKind::kImage || !term.active) continue;
+    const double b = base[static_cast<size_t>(term.index)], sigma = std::hypot(b, current);
+    for (int r = 0; r < term.rows; ++r) {
+      v2.push_back(st.e[t][r] * st.e[t][r] * sigma * sigma);
+      b2.push_back(b * b);
+      redundancy += st.r[t][r];
+    }
+  }
+  auto excess = [&](double s) {
+    double sum = 0;
+    for (size_t i = 0; i < v2.size(); ++i) sum += v2[i] / (b2[i] + s * s);
+    return sum - redundancy;
+  };
+  if (excess(0) <= 0) return 0;
+  double lo = 0, hi = 1;
+  while (excess(hi) > 0 && hi < 1e3) hi *= 2;
+  for (int it = 0; it < 60; ++it) (excess(0.5 * (lo + hi)) > 0 ? lo : hi) = 0.5 * (lo + hi);
+  return 0.5 * (lo + hi);
+}
+
+// Data snooping (adjust::Adjustment::Snoop): the image observations it rejected, by (image, point).
+std::set<std::pair<std::string, std::string>> SnoopedObservations(adjust::Adjustment& adj) {
+  adj.Snoop();
+  std::set<std::pair<std::string, std::string>> out;
+  for (const adjust::Term& t : adj.terms())
+    if (t.kind == adjust::TermKind::kImage && !t.active) {
+      const adjust::ObservationSpec& ob = adj.project().observations[static_cast<size_t>(t.index)];
+      out.insert({ob.image, ob.point});
+    }
+  return out;
+}
+
+// Solves. With the detector's own sigmas, sigma0 says how the actual image error compares with
+// what the pixels promise; above 1 the rest (a board that is not flat, a lens beyond the model, a
+// camera's JPEG and sharpening) is estimated as one extra sigma added in quadrature to every
+// point's (a variance component), and the adjustment solved again with it: its covariance, the
+// data snooping and the report then rest on the error the points really have. With `snoop`, the
+// points data snooping rejects are taken out and the extra sigma estimated again without them (a
+// gross error must not pass for image noise), until no more are rejected. *rejected: those points.
+std::unique_ptr<adjust::Adjustment> SolveWeighted(adjust::Project* p, const adjust::AdjustOptions& ao,
+                                                  const CalibrateOptions& o, bool snoop, CalibrationRun* run,
+                                                  std::set<std::pair<std::string, std::string>>* rejected) {
+  std::unique_ptr<adjust::Adjustment> adj = Solved(*p, ao, &run->solve);
+  run->sigma0_detector = adj->statistics().sigma0;
+  std::vector<double> base;
+  for (const adjust::ObservationSpec& ob : p->observations) base.push_back(ob.sigma_px);
+  const bool extra = run->detector_sigma && o.extra_sigma;
+  for (int round = 0; round < 8; ++round) {
+    if (extra && adj->statistics().sigma0 > 1.05) {
+      for (int step = 0; step < 4; ++step) {
+        const double next = ExtraSigma(*adj, base, run->extra_sigma_px);
+        const bool settled = std::abs(next - run->extra_sigma_px) < 0.02 * next;
+        run->extra_sigma_px = next;
+        for (size_t i = 0; i < base.size(); ++i) p->observations[i].sigma_px = std::hypot(base[i], next);
+        adj = Solved(*p, ao, &run->solve);
+        if (settled) break;
+      }
+    }
+    if (!snoop) break;
+    const std::set<std::pair<std::string, std::string>> now = SnoopedObservations(*adj);
+    if (now.empty()) break;
+    // Take them out of the project for good and start the weights again from the detector's.
+    for (size_t i = base.size(); i-- > 0;)
+      if (now.count({p->observations[i].image, p->observations[i].point})) {
+        p->observations.erase(p->observations.begin() + static_cast<long>(i));
+        base.erase(base.begin() + static_cast<long>(i));
+      }
+    rejected->insert(now.begin(), now.end());
+    for (size_t i = 0; i < base.size(); ++i) p->observations[i].sigma_px = base[i];
+    run->extra_sigma_px = 0;
+    adj = Solved(*p, ao, &run->solve);
+    run->sigma0_detector = adj->statistics().sigma0;
+  }
+  return adj;
+}
+
+// One warning per rejected point, and per view with many of them: the view is wrong.
+void WarnRejections(const CalibrationRun& run, const CalibrateOptions& o, std::vector<std::string>* warnings) {
+  std::map<std::string, int> per_view;
+  for (const RejectedPoint& r : run.rejected) {
+    ++per_view[r.image];
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%s %s: rejected by data snooping (residual %.3f px = %.1f sigma)", r.image.c_str(),
+                  r.point.c_str(), r.residual_px, r.residual_px / r.sigma_px);
+    warnings->push_back(buf);
+  }
+  for (size_t v = 0; v < run.views.size(); ++v) {
+    const int n = static_cast<int>(run.views[v].points.size()), bad = per_view[run.views[v].image];
+    if (bad >= 3 && bad > o.wrong_view_fraction * n)
+      warnings->push_back(run.views[v].image + ": " + std::to_string(bad) + " of its " + std::to_string(n) +
+                          " points rejected by data snooping: the view is wrong (mis-ordered points, a moving or bent "
+                          "board?); check it, or leave it out");
+  }
+}
+
 }  // namespace
 
 std::vector<ImagePoints> DetectViews(const CalibrationFolder& f) {
   std::vector<ImagePoints> views;
   if (f.kind == "board") {
-    const auto board = render::MakeCharucoBoard(render::BoardDesignFromJson(f.doc.value("board", json::object())));
-    for (size_t i = 0; i < f.images.size(); ++i) views.push_back(DetectBoardCorners(ReadFrame(f, i), board, f.images[i]));
+    const std::unique_ptr<render::CalibrationBoard> board = FolderBoard(f);
+    const std::unique_ptr<BoardDetector> detector = MakeBoardDetector(*board);
+    for (size_t i = 0; i < f.images.size(); ++i) views.push_back(detector->Detect(ReadFrame(f, i), f.images[i]));
   } else {
     std::map<int, std::string> codes;
     if (!f.doc.contains("targets") || !f.doc["targets"].is_array())
@@ -185,17 +326,25 @@ CalibrationRun CalibrateViews(const CalibrationFolder& f, const std::vector<Imag
     point_index[id] = static_cast<int>(p.points.size());
     p.points.push_back(ps);
   }
+  std::vector<double> sigmas;
   for (ImagePoints& v : views) {
     ImagePoints kept;
     kept.image = v.image;
+    const bool own = o.detector_sigma && v.sigma.size() == v.points.size();
+    run.detector_sigma = run.detector_sigma || own;
     for (size_t i = 0; i < v.points.size(); ++i) {
       if (!point_index.count(v.points[i])) continue;
+      const double sigma = own ? std::max(v.sigma[i], o.min_sigma_px) : o.sigma_px;
       kept.points.push_back(v.points[i]);
       kept.uv.push_back(v.uv[i]);
-      p.observations.push_back({v.image, v.points[i], v.uv[i].x, v.uv[i].y, o.sigma_px});
+      kept.sigma.push_back(sigma);
+      sigmas.push_back(sigma);
+      p.observations.push_back({v.image, v.points[i], v.uv[i].x, v.uv[i].y, sigma});
     }
     v = kept;
   }
+  run.median_point_sigma_px = Median(sigmas);
+  if (run.detector_sigma) WarnBlurredViews(views, o, &run.warnings);
 
   // Scale bars of the field ("distances": from, to, d (m), sigma (m, 0 = exact)).
   if (f.kind == "field" && f.doc.contains("distances")) {
@@ -220,33 +369,46 @@ CalibrationRun CalibrateViews(const CalibrationFolder& f, const std::vector<Imag
 
   adjust::AdjustOptions ao;
   ao.max_iterations = 200;
+  ao.snoop_alpha = o.snoop_alpha;
   if (run.datum.rfind("inner", 0) == 0) {
     ao.datum = adjust::AdjustOptions::Datum::kInnerConstraints;
     ao.inner_constraint_sigma_m = o.inner_constraint_sigma_m;
   }
-  adjust::Adjustment adj(p, ao);
-  run.solve = adj.Solve();
-  if (!run.solve.converged) throw NotConvergedError("the adjustment did not converge: " + run.solve.message);
+  std::set<std::pair<std::string, std::string>> rejected;
+  std::unique_ptr<adjust::Adjustment> solved = SolveWeighted(&p, ao, o, f.kind == "board" && o.snooping, &run, &rejected);
+  adjust::Adjustment& adj = *solved;
   run.solution = ExtractCameraSolution(adj, o.max_abs_rho);
+  for (ImagePoints& v : views)  // the weights' sigmas, extra error included
+    for (double& sigma : v.sigma) sigma = std::hypot(sigma, run.extra_sigma_px);
 
   // Reprojection residuals in pixels with the adjusted camera, poses and points.
   double ss = 0;
+  int kept = 0;
   for (size_t v = 0; v < views.size(); ++v) {
     const Pose<double> pose = adj.ImagePose(0, static_cast<int>(v));
     run.poses.push_back(pose);
     run.image_ids.push_back(views[v].image);
     std::vector<cv::Point2d> res;
+    std::vector<bool> mask;
     for (size_t i = 0; i < views[v].points.size(); ++i) {
       double u = 0, w = 0;
       adjust::ProjectToPixel(run.solution.camera, pose, adj.point_params(point_index.at(views[v].points[i])), &u, &w);
       res.emplace_back(views[v].uv[i].x - u, views[v].uv[i].y - w);
-      ss += res.back().dot(res.back());
+      mask.push_back(rejected.count({views[v].image, views[v].points[i]}) > 0);
+      if (mask.back()) {
+        run.rejected.push_back({views[v].image, views[v].points[i], std::hypot(res.back().x, res.back().y), views[v].sigma[i]});
+      } else {
+        ss += res.back().dot(res.back());
+        ++kept;
+      }
       ++run.observations;
     }
     run.residuals.push_back(res);
+    run.rejected_mask.push_back(mask);
   }
-  run.rms_px = run.observations ? std::sqrt(ss / run.observations) : 0.0;
+  run.rms_px = kept ? std::sqrt(ss / kept) : 0.0;
   run.views = views;
+  WarnRejections(run, o, &run.warnings);
   return run;
 }
 
@@ -261,6 +423,15 @@ json CalibrationRun::ToJson() const {
   j["observations"] = observations;
   j["rms_px"] = rms_px;
   j["sigma_px"] = sigma_px;
+  j["weights"] = detector_sigma ? "detector" : "a-priori";
+  j["median_point_sigma_px"] = median_point_sigma_px;
+  if (detector_sigma) {
+    j["sigma0_detector"] = sigma0_detector;
+    j["extra_sigma_px"] = extra_sigma_px;
+  }
+  j["rejected"] = json::array();
+  for (const RejectedPoint& r : rejected)
+    j["rejected"].push_back({{"image", r.image}, {"point", r.point}, {"residual_px", r.residual_px}, {"sigma_px", r.sigma_px}});
   j["iterations"] = solve.iterations;
   for (const std::string& w : warnings) j["warnings"].push_back(w);
   if (opencv) {

@@ -29,6 +29,7 @@ void ReadImaging(const json& j, Imaging* im, std::vector<std::string>* warnings)
   im->exposure_sigma = r.Number("exposure_sigma", im->exposure_sigma);
   im->background = r.Number("background", im->background);
   im->white_grey = r.Number("white_grey", im->white_grey);
+  ReadImagingEffects(r, &im->effects);
   r.WarnUnknown();
 }
 
@@ -167,6 +168,7 @@ json SceneToJson(const Scene& s) {
   doc["imaging"] = {{"noise_grey", s.imaging.noise_grey}, {"blur_px", s.imaging.blur_px},
                     {"motion_blur_px", s.imaging.motion_blur_px}, {"exposure_sigma", s.imaging.exposure_sigma},
                     {"background", s.imaging.background}, {"white_grey", s.imaging.white_grey}};
+  WriteImagingEffects(s.imaging.effects, &doc["imaging"]);
   doc["blocks"] = json::array();
   for (const auto& b : s.blocks)
     doc["blocks"].push_back({{"id", b.id}, {"omega", b.omega_deg}, {"phi", b.phi_deg}, {"kappa", b.kappa_deg},
