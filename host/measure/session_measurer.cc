@@ -108,6 +108,7 @@ FrameQuality SessionMeasurer::AddFrame(const std::string& image_id, const cv::Ma
       guided_frames_[image_id] = std::move(gf);
     }
     q.targets_found = static_cast<int>(st.obs.size());
+    q.targets = st.obs;
     q.blur_sigma_px = Median(blur);
     double s = 0;
     for (double x : sigma) s += x;

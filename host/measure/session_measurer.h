@@ -64,6 +64,7 @@ struct FrameQuality {
   double alpha_offset_deg = 0;   // alpha the frame fits best, minus its nominal alpha (if wrong stop)
   std::vector<std::string> flags;  // "black", "saturated", "blurred", "wrong_stop", "no_targets", "wrong_size"
   std::vector<std::string> notes;  // per-target rejections ("P07: ragged edge")
+  std::vector<Observation> targets;  // the targets measured in it (for pictures: thumbnails, the page)
   bool usable() const;
 };
 

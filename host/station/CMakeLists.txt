@@ -20,6 +20,6 @@ target_link_libraries(cib_station PUBLIC tomlplusplus::tomlplusplus nlohmann_jso
 
 # The acquisition flow and the online adjustment need every part of the station.
 if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_measure AND TARGET cib_adjust AND TARGET cib_render)
-  target_sources(cib_station PRIVATE session_plan.cc block_adjuster.cc acquisition.cc session_control.cc session_runner.cc bus_recorder.cc daemon.cc)
+  target_sources(cib_station PRIVATE session_plan.cc block_adjuster.cc acquisition.cc session_control.cc session_model.cc thumbnail.cc session_runner.cc bus_recorder.cc daemon.cc)
   target_link_libraries(cib_station PUBLIC cib_link cib_bus cib_capture cib_measure cib_adjust cib_render cib_codes)
 endif()

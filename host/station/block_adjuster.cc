@@ -1,5 +1,6 @@
 #include "block_adjuster.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <set>
@@ -100,6 +101,7 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
       double q = 0;
       for (const json& v : pt["sigma"]) q += v.get<double>() * v.get<double>();
       sum += std::sqrt(q);
+      s.max_point_sigma_m = std::max(s.max_point_sigma_m, std::sqrt(q));
     }
   }
   if (s.n_points) s.mean_point_sigma_m = sum / s.n_points;

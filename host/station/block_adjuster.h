@@ -20,6 +20,7 @@ struct BlockSolution {
   int redundancy = 0;
   int n_points = 0, n_observations = 0, n_rejected = 0;
   double mean_point_sigma_m = 0.0;  // mean of sqrt(sx^2 + sy^2 + sz^2)
+  double max_point_sigma_m = 0.0;   // the largest of them (the worst point)
   double seconds = 0.0;             // solve and statistics (wall time)
   double latency_s = 0.0;           // from the block's last frame to this solution, written and published (s)
   std::vector<std::string> report_files;  // summary and plots written (AdjustBlocks' report_dir)

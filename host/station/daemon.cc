@@ -257,12 +257,14 @@ void Daemon::OnCommand(const cib::station_command& c, bus::Bridge::Reply reply) 
       return;
     }
     case cib::station_command::RUN_BLOCK:
-      if (refuse_in_session("run-block")) return;
+    case cib::station_command::RESUME_SESSION:
+      if (refuse_in_session(c.action == cib::station_command::RUN_BLOCK ? "run-block" : "resume-session")) return;
       StartSession(c, reply);
       return;
     case cib::station_command::PAUSE:
     case cib::station_command::RESUME:
     case cib::station_command::ABORT:
+    case cib::station_command::TURNED:
       reply(CIB_ERR_NOT_RUNNING, "action", bus::ActionName(c.action) + " refused: no session is running");
       return;
     default:
@@ -273,14 +275,21 @@ void Daemon::OnCommand(const cib::station_command& c, bus::Bridge::Reply reply) 
 }
 
 void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply reply) {
-  if (c.block != 0 || c.stop != 0) {
+  std::string resume_dir;
+  if (c.action == cib::station_command::RESUME_SESSION) {
+    resume_dir = (std::filesystem::path(config_.output_folder) / c.session).string();
+    if (!std::filesystem::is_regular_file(resume_dir + "/session.json")) {
+      reply(CIB_ERR_BAD_ARGUMENT, "session", "resume-session: no session \"" + c.session + "\" in " + config_.output_folder);
+      return;
+    }
+  } else if (c.block != 0 || c.stop != 0) {
     reply(CIB_ERR_BAD_ARGUMENT, c.block != 0 ? "block" : "stop",
           "run-block starts a whole session from block 0, stop 0 (resume with `cib resume`)");
     return;
   }
   // The block plan comes from the station configuration (RunOptions has no field to override it):
   // a different n_stops is refused rather than silently ignored.
-  if (c.n_stops != config_.stops_per_block) {
+  if (resume_dir.empty() && c.n_stops != config_.stops_per_block) {
     reply(CIB_ERR_BAD_ARGUMENT, "n_stops",
           "run-block: n_stops = " + std::to_string(c.n_stops) + " but the station configuration plans " +
               std::to_string(config_.stops_per_block) + " stops per block");
@@ -302,9 +311,16 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
   ro.progress = false;
   ro.bus = true;
   ro.answer_commands = false;  // this daemon answers them
+  ro.resume_dir = resume_dir;
+  ro.turn_by_command = c.operator_turn != 0;  // the operator's page says when the camera is turned
+  ro.on_state = [this](const cib::session_state& st) {
+    std::lock_guard<std::mutex> l(mu_);
+    session_state_ = st;
+  };
   session_control_ = std::make_unique<SessionControl>();
   ro.control = session_control_.get();
-  reply(CIB_OK, "", "session started (its progress is on " + std::string(bus::kSessionChannel) + ")");
+  reply(CIB_OK, "", std::string(resume_dir.empty() ? "session started" : "session resumed") + " (its progress is on " +
+                        std::string(bus::kSessionChannel) + ")");
   session_thread_ = std::thread([this, ro] {
     const RunResult r = RunSession(ro);
     {
@@ -313,18 +329,16 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
                       (r.session_dir.empty() ? "" : " (" + r.session_dir + ")");
     }
     // The end of the session on the bus: "ended", with the outcome, for scripts that started it.
-    if (bridge_) {
-      cib::session_state st{};
-      st.utime = EpochNowUs();
-      st.session = r.session_dir;
-      st.state = "ended";
-      st.block = -1;
-      st.stops_done = static_cast<int16_t>(r.summary.good_stops);
-      st.frames = r.summary.frames_stored;
-      st.reshoots = r.summary.reshoots;
-      st.message = "exit " + std::to_string(r.exit_code) + ": " + r.message;
-      bridge_->Publish(bus::kSessionChannel, st);
+    cib::session_state st = r.state;
+    st.utime = EpochNowUs();
+    if (st.session.empty()) st.session = r.session_dir;
+    st.state = "ended";
+    st.message = "exit " + std::to_string(r.exit_code) + ": " + r.message;
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      session_state_ = st;
     }
+    if (bridge_) bridge_->Publish(bus::kSessionChannel, st);
     if (!stopping_) StartLink();
     session_running_ = false;
   });
@@ -344,6 +358,7 @@ DaemonSnapshot Daemon::Snapshot() const {
   s.session_running = session_running_;
   s.last_session = last_session_;
   s.commands = commands_;
+  s.session = session_state_;
   return s;
 }
 
@@ -365,6 +380,14 @@ std::string Daemon::StatusLine() const {
     o << ", " << bridge_->stats().unauthorized << " bus command(s) refused without the station's key";
   const bool paused = s.session_running && session_control_ && session_control_->holding();
   o << (paused ? ", session paused" : s.session_running ? ", session running" : ", no session");
+  if (s.session_running && !s.session.session.empty()) {
+    const cib::session_state& st = s.session;  // the session's model: the page shows the same
+    o << " (" << st.state;
+    if (st.block >= 0) o << ", block " << (st.block == 0 ? "I" : "II") << " stop " << st.stops_done << "/" << st.stops_total;
+    o << ", " << st.frames << " frames, " << st.reshoots << " re-shot";
+    if (st.eta_s >= 0) o << ", " << static_cast<int>(st.eta_s + 0.5) << " s left";
+    o << ")";
+  }
   if (!s.last_session.empty()) o << ", last session " << s.last_session;
   return o.str();
 }

@@ -9,12 +9,15 @@
 //   * JOG also needs the axis homed (from the last status);
 //   * STOP and ESTOP are always forwarded while the daemon holds the link;
 //   * STATUS is answered by the daemon itself (link state, firmware state, position, faults, session).
-//   * RUN_BLOCK starts a whole session (station/session_runner.h) in a worker thread. RunSession
+//   * RUN_BLOCK starts a whole session (station/session_runner.h) in a worker thread (with
+//     operator_turn it holds before block II until TURNED); RESUME_SESSION continues an aborted
+//     one of the sessions folder the same way. RunSession
 //     opens its own link, on the daemon's station port (or the daemon's emulator's pty), so the
 //     daemon releases its link for the session and takes it back after; while it runs, motion
 //     commands are refused;
-//   * during a session PAUSE, RESUME, ABORT, STOP (= abort: controlled, resumable) and ESTOP go to
-//     the session (station/session_control.h); without one PAUSE, RESUME, ABORT are refused;
+//   * during a session PAUSE, RESUME, ABORT, STOP (= abort: controlled, resumable), ESTOP and TURNED
+//     go to the session (station/session_control.h); without one PAUSE, RESUME, ABORT, TURNED are
+//     refused;
 //   * SHOOT is refused: the session re-shoots by itself.
 #ifndef CIB_STATION_DAEMON_H
 #define CIB_STATION_DAEMON_H
@@ -28,6 +31,7 @@
 #include <vector>
 
 #include "bus/bridge.h"
+#include "cib/session_state.hpp"
 #include "cib/status.hpp"
 #include "link/link.h"
 #include "station/emulator_process.h"
@@ -56,6 +60,7 @@ struct DaemonSnapshot {
   bool session_running = false;
   std::string last_session;    // message of the last finished session
   uint64_t commands = 0;       // commands handled (after the range checks)
+  cib::session_state session{};  // the running (or last) session's state (session_model.h)
 };
 
 class Daemon {
@@ -103,6 +108,7 @@ class Daemon {
   cib::status status_{};
   std::atomic<bool> session_running_{false};
   std::string last_session_;
+  cib::session_state session_state_{};  // from the session's model (RunOptions::on_state)
   std::thread session_thread_;
   std::unique_ptr<SessionControl> session_control_;  // of the running (or last) session
   std::atomic<bool> configured_{false};

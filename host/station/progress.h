@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <string>
 
+#include "cib/session_state.hpp"
+
 namespace cib::station {
 
 class TerminalProgress {
@@ -14,6 +16,8 @@ class TerminalProgress {
   // out: where to write (stderr); enabled: false prints nothing; tty: out is a terminal.
   TerminalProgress(std::FILE* out, bool enabled, bool tty) : out_(out), enabled_(enabled), tty_(tty) {}
 
+  // The session's state (session_model.h): the bar of its current block.
+  void Show(const cib::session_state& state) { Block(state.block, state.stops_done, state.stops_total); }
   // Stops with a good frame of the block (0 = I, 1 = II) out of its total.
   void Block(int block, int done, int total);
   // Step `step` of `steps` of the adjustment of `blocks` ("I", "I+II"), what it does; step == steps

@@ -24,7 +24,25 @@ std::string SessionControl::Resume() {
 std::string SessionControl::Abort() {
   std::lock_guard<std::mutex> l(mu_);
   if (stop_ == Stop::kNone) stop_ = Stop::kAbort;
+  cv_.notify_all();
   return "";
+}
+
+std::string SessionControl::Turned() {
+  std::lock_guard<std::mutex> l(mu_);
+  if (!waiting_turn_) return "the session is not waiting for the camera to be turned";
+  turned_ = true;
+  cv_.notify_all();
+  return "";
+}
+
+bool SessionControl::WaitForTurn() {
+  std::unique_lock<std::mutex> l(mu_);
+  waiting_turn_ = true;
+  turned_ = false;
+  cv_.wait(l, [this] { return turned_ || stop_ != Stop::kNone; });
+  waiting_turn_ = false;
+  return turned_ && stop_ == Stop::kNone;
 }
 
 std::string SessionControl::EmergencyStop() {
@@ -33,6 +51,7 @@ std::string SessionControl::EmergencyStop() {
   {
     std::lock_guard<std::mutex> l(mu_);
     stop_ = Stop::kEmergency;
+    cv_.notify_all();
     if (!stopper_ || estop_sent_) return "";
     estop_sent_ = true;
     stopper = stopper_;
@@ -92,6 +111,10 @@ bool AnswerSessionCommand(SessionControl& control, const cib::station_command& c
     case cib::station_command::ESTOP:
       refusal = control.EmergencyStop();
       done = "emergency stop sent to the firmware; the session ends with FAULT_ESTOP_COMMAND";
+      break;
+    case cib::station_command::TURNED:
+      refusal = control.Turned();
+      done = "camera turned: the session goes on with the next block";
       break;
     default:
       return false;

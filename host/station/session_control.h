@@ -7,10 +7,13 @@
 //   * abort: a controlled stop of the program, the frames in flight are waited for, and the session
 //     ends "aborted": resumable with `cib resume SESSION` (only the stops without a good frame);
 //   * emergency stop: sent to the firmware at once from the caller's thread (the hook the session
-//     installs) — motor off, FAULT_ESTOP_COMMAND latched — and the session ends with that fault.
+//     installs) — motor off, FAULT_ESTOP_COMMAND latched — and the session ends with that fault;
+//   * turned: the operator turned the camera 180 deg; a session holding in phase "turn" (it was
+//     started with operator_turn) goes on with the next block.
 #ifndef CIB_STATION_SESSION_CONTROL_H
 #define CIB_STATION_SESSION_CONTROL_H
 
+#include <condition_variable>
 #include <functional>
 #include <mutex>
 #include <string>
@@ -29,6 +32,10 @@ class SessionControl {
   std::string Resume();
   std::string Abort();
   std::string EmergencyStop();
+  std::string Turned();  // refused unless the session waits for the camera to be turned
+
+  // The session holds here until Turned() (true) or a stop is asked (false).
+  bool WaitForTurn();
 
   bool pause_requested() const;
   Stop stop_requested() const;
@@ -43,6 +50,8 @@ class SessionControl {
  private:
   std::mutex call_mu_;  // held while the hook runs or is replaced
   mutable std::mutex mu_;
+  std::condition_variable cv_;  // WaitForTurn
+  bool waiting_turn_ = false, turned_ = false;
   bool pause_ = false;
   bool holding_ = false;
   Stop stop_ = Stop::kNone;
@@ -51,7 +60,7 @@ class SessionControl {
 };
 
 // The operator commands of a running session on the bus: PAUSE, RESUME, ABORT and STOP (both a
-// controlled stop that leaves the session resumable), ESTOP. Answers through reply and returns
+// controlled stop that leaves the session resumable), ESTOP, TURNED. Answers through reply and returns
 // true for those; false (not answered) for every other action.
 bool AnswerSessionCommand(SessionControl& control, const cib::station_command& c, const bus::Bridge::Reply& reply);
 

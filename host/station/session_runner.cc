@@ -14,7 +14,7 @@
 
 #include "bus/bridge.h"
 #include "bus/channels.h"
-#include "cib/block_solution.hpp"
+#include "bus/command_auth.h"  // EpochNowUs
 #include "cib/emergency_stop.hpp"
 #include "cib/frame_meta.hpp"
 #include "cib/session_state.hpp"
@@ -25,6 +25,8 @@
 #include "station/bus_recorder.h"
 #include "station/emulator_process.h"
 #include "station/progress.h"
+#include "station/session_model.h"
+#include "station/thumbnail.h"
 #include "station/session_plan.h"
 
 extern "C" {
@@ -222,20 +224,22 @@ RunResult RunSession(const RunOptions& o) {
       camera = capture::OpenCameraSource(config.camera_source);
     }
 
+    // The session's state: one model, published at every change, drawn by the progress bars.
+    SessionModel model(store->dir(), static_cast<int>(plan.stops.size()), config.stops_per_block);
+    auto publish = [&](const cib::session_state& st) {
+      if (bridge) bridge->Publish(bus::kSessionChannel, st);
+      if (o.on_state) o.on_state(st);
+    };
     AcquisitionCallbacks cb;
     cb.on_state = [&](const std::string& state, const std::string& message) {
       progress.Line("[" + state + "] " + message);
-      if (bridge) {
-        cib::session_state st{};
-        st.utime = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-        st.session = store->dir();
-        st.state = state;
-        st.message = message;
-        st.block = -1;
-        bridge->Publish(bus::kSessionChannel, st);
-      }
+      publish(model.Phase(state, message, bus::EpochNowUs()));
     };
-    cb.on_progress = [&](int block, int done, int total) { progress.Block(block, done, total); };
+    cb.on_progress = [&](int block, int done, int total) {
+      const cib::session_state& st = model.Progress(block, done, total, bus::EpochNowUs());
+      progress.Show(st);
+      publish(st);
+    };
     cb.on_adjust_progress = [&](const std::string& blocks, int step, int steps, const std::string& what) {
       progress.Adjust(blocks, step, steps, what);
     };
@@ -245,6 +249,7 @@ RunResult RunSession(const RunOptions& o) {
         for (const auto& f : q.flags) flags += " " + f;
         progress.Line("  " + r.image_id + ": unusable frame (" + flags.substr(flags.empty() ? 0 : 1) + ")");
       }
+      const std::string thumbnail = o.thumbnails ? WriteThumbnail(store->dir(), r, q) : "";
       if (bridge) {
         cib::frame_meta fm{};
         fm.utime = r.t_exposure_host_us;
@@ -260,28 +265,16 @@ RunResult RunSession(const RunOptions& o) {
         fm.path = r.file;
         bridge->Publish(bus::kFrameChannel, fm);
       }
+      publish(model.Frame(r, q, thumbnail, bus::EpochNowUs()));
     };
     cb.on_solution = [&](const BlockSolution& s) {
       progress.Line("  adjustment " + s.message);
-      if (bridge) {
-        cib::block_solution bs{};
-        bs.utime = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-        bs.session = store->dir();
-        bs.blocks = s.blocks;
-        bs.converged = s.converged;
-        bs.iterations = s.iterations;
-        bs.sigma0 = s.sigma0;
-        bs.redundancy = s.redundancy;
-        bs.n_points = s.n_points;
-        bs.n_observations = s.n_observations;
-        bs.n_rejected = s.n_rejected;
-        bs.mean_point_sigma_m = s.mean_point_sigma_m;
-        bs.solve_seconds = s.seconds;
-        bs.result_path = "results/" + s.blocks + ".json";
-        bridge->Publish(bus::kSolutionChannel, bs);
-      }
+      const int64_t now = bus::EpochNowUs();
+      if (bridge) bridge->Publish(bus::kSolutionChannel, SolutionMessage(s, store->dir(), now));
+      publish(model.Solution(s, now));
     };
     cb.wait_for_turn = [&](int) {
+      if (o.turn_by_command) return control->WaitForTurn();
       if (!o.wait_for_operator) return true;
       std::fprintf(stderr, "Turn the camera 180 degrees on the bar, then press Enter (q to stop): ");
       std::string answer;
@@ -299,12 +292,19 @@ RunResult RunSession(const RunOptions& o) {
       store->SetState("aborted");
       result.aborted = true;
       result.exit_code = 1;
+      model.Phase("aborted", e.what(), bus::EpochNowUs());
     } catch (const AcquisitionError& e) {
       outcome = std::string("stopped: ") + e.what();
       store->SetState("fault");
       store->RecordEvent("stopped", {{"message", e.what()}, {"code", e.code()}});
       result.exit_code = 1;
+      model.Fault(e.code(), e.what(), bus::EpochNowUs());
+      model.Phase("fault", e.what(), bus::EpochNowUs());
     }
+    const AcquisitionSummary& sum = result.summary;
+    if (result.exit_code == 0) model.Counts(sum.frames_stored, sum.reshoots, sum.flagged, bus::EpochNowUs());
+    publish(model.state());
+    result.state = model.state();
     const link::ClockFit clock = lnk.clock();
     const link::LinkStats link_stats = lnk.stats();
     lnk.Stop();

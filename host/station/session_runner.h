@@ -5,8 +5,11 @@
 #ifndef CIB_STATION_SESSION_RUNNER_H
 #define CIB_STATION_SESSION_RUNNER_H
 
+#include <functional>
 #include <string>
 #include <vector>
+
+#include "cib/session_state.hpp"
 
 #include "station/acquisition.h"
 #include "station/session_control.h"
@@ -33,6 +36,11 @@ struct RunOptions {
   bool answer_commands = true;           // answer CIB_COMMAND with "busy" (false when cibd, which runs
                                          // the session, answers them itself)
   bool progress = true;                  // terminal progress bars
+  bool turn_by_command = false;          // before block II hold in phase "turn" until control->Turned()
+                                         // (the operator's page or TURNED on the bus), not the terminal
+  bool thumbnails = true;                // SESSION/thumbs/<image>.jpg with the targets drawn (the page's)
+  std::function<void(const cib::session_state&)> on_state;  // every change of the session's state
+                                                           // (from the session's thread)
   SessionControl* control = nullptr;     // pause / resume / abort / e-stop from another thread (cibd);
                                          // without it the session's own bus answers those commands
 };
@@ -43,6 +51,7 @@ struct RunResult {
   std::string session_dir;
   std::string report_path;     // SESSION/report.txt
   AcquisitionSummary summary;
+  cib::session_state state{};  // the session's last state (session_model.h)
   std::string message;         // one line: what happened
 };
 
