@@ -1,6 +1,8 @@
 // `cibd`: the station daemon. Owns the link to the station (or to an emulator it starts with
 // --emulator) and the LCM bus; serves `cib home/jog/status/stop`, scripts (tools/scripts/acquire.py)
-// and any LCM client on CIB_COMMAND (see station/daemon.h for what it accepts when).
+// and any LCM client on CIB_COMMAND (see station/daemon.h for what it accepts when), and the
+// operator's web page (host/web/web_server.h) on --http ADDRESS:PORT (default [http] listen,
+// 127.0.0.1:8080; "off" for none).
 //
 // Shutdown: SIGINT and SIGTERM are blocked in every thread and taken by sigwait() in main, so the
 // daemon stops its bus, link and emulator in order instead of dying in a signal handler.
@@ -14,7 +16,48 @@
 #include <cstdio>
 #include <iostream>
 
+#include <filesystem>
+
 #include "station/daemon.h"
+#include "web/web_auth.h"
+#include "web/web_server.h"
+
+namespace {
+
+// The operator's page on listen ("ADDRESS:PORT"; "off": none). Its token is kept in the sessions
+// folder and printed once, when it is made. Throws ConfigError for a bad address, runtime_error if
+// it cannot listen.
+std::unique_ptr<cib::web::WebServer> StartWeb(cib::station::Daemon& daemon, const std::string& listen) {
+  if (listen == "off") return nullptr;
+  const size_t colon = listen.rfind(':');
+  if (colon == std::string::npos || colon == 0 || listen.find_first_not_of("0123456789", colon + 1) != std::string::npos ||
+      colon + 1 == listen.size())
+    throw cib::station::ConfigError("http.listen", "--http: must be ADDRESS:PORT or off (got \"" + listen + "\")");
+  const cib::station::StationConfig& config = daemon.config();
+  std::filesystem::create_directories(config.output_folder);
+  const std::string token_path = (std::filesystem::path(config.output_folder) / "web.token").string();
+  bool made = false;
+  cib::web::WebOptions wo;
+  wo.token = cib::web::LoadOrCreateToken(token_path, &made);
+  wo.address = listen.substr(0, colon);
+  wo.port = std::stoi(listen.substr(colon + 1));
+  wo.sessions_dir = config.output_folder;
+  wo.lcm_url = daemon.url();
+  wo.max_viewers = config.http_max_viewers;
+  wo.notify_url = config.http_notify;
+  cib::web::WebBackend wb;
+  wb.command = [&daemon](const cib::station_command& c, cib::web::WebBackend::Reply r) { daemon.Command(c, r); };
+  wb.station = [&daemon] { return daemon.StationJson(); };
+  wb.stops_per_block = [&daemon] { return daemon.config().stops_per_block; };
+  auto web = std::make_unique<cib::web::WebServer>(wo, wb);
+  if (made)
+    std::cout << "cibd: the page's token (printed once; kept in " << token_path << "): " << wo.token << std::endl;
+  if (!cib::web::LoopbackAddress(wo.address))
+    std::cout << "cibd: the page is on the network: open " << web->url() << "?token=<the token>" << std::endl;
+  return web;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"cibd: CIB Station daemon (link to the station, LCM bus, commands)"};
@@ -29,6 +72,8 @@ int main(int argc, char** argv) {
   app.add_option("--qemu-image", o.qemu_image, "the mps2-an385 image (default: the arm build's cibfw-mps2.elf)");
   app.add_option("--qemu-program", o.qemu_program, "qemu-system-arm to use (default: from PATH, or $CIB_QEMU)");
   app.add_option("--output", o.output, "sessions folder (overrides [output] folder)");
+  std::string http;
+  app.add_option("--http", http, "the operator's page on ADDRESS:PORT, or \"off\" (default: [http] listen, 127.0.0.1:8080)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -45,7 +90,9 @@ int main(int argc, char** argv) {
   try {
     cib::station::Daemon daemon(o);
     daemon.Start();
+    std::unique_ptr<cib::web::WebServer> web = StartWeb(daemon, http.empty() ? daemon.config().http_listen : http);
     std::cout << "cibd: ready on " << daemon.url() << " (station " << daemon.config().port << ")" << std::endl;
+    if (web) std::cout << "cibd: the operator's page: " << web->url() << std::endl;
     int sig = 0;
     sigwait(&signals, &sig);
     std::cout << "cibd: " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping" << std::endl;
@@ -65,6 +112,7 @@ int main(int argc, char** argv) {
         }
       }
     }
+    if (web) web->Stop();
     daemon.Stop();
     std::cout << "cibd: stopped" << std::endl;
     return 0;

@@ -3,7 +3,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -19,6 +21,7 @@ extern "C" {
 #include "cib/session_state.hpp"
 #include "link/open_port.h"
 #include "station/acquisition.h"
+#include "station/session_model.h"
 
 namespace cib::station {
 
@@ -55,6 +58,10 @@ Daemon::~Daemon() { Stop(); }
 void Daemon::Start() {
   // Under QEMU the image's virtual time skips idle periods: host heartbeats cannot keep pace with it.
   if (options_.qemu) config_.heartbeat_timeout_ms = 0;
+  // The emulator's clock may run --speed times the wall's: the heartbeat timeout (MCU time) is
+  // scaled up as a session does it (session_runner.cc), the host's period stays in wall time.
+  for (const std::string& a : options_.emulator_args)
+    if (a.rfind("--speed=", 0) == 0) heartbeat_speed_ = std::max(1.0, std::atof(a.c_str() + 8));
   if (options_.emulator) {
     std::vector<std::string> args = {"--microsteps-per-rev=" + std::to_string(config_.drive.microsteps_per_rev),
                                      "--gear-ratio=" + std::to_string(config_.drive.gear_ratio)};
@@ -163,7 +170,9 @@ void Daemon::StopLink() {
 void Daemon::Configure() {
   std::lock_guard<std::mutex> l(mu_);
   if (!link_) return;  // being stopped or released to a session
-  link_->Send(ConfigureMessage(config_), [this](const link::CommandResult& r) {
+  StationConfig firmware = config_;
+  firmware.heartbeat_timeout_ms *= heartbeat_speed_;
+  link_->Send(ConfigureMessage(firmware), [this](const link::CommandResult& r) {
     if (r.ok())
       configured_ = true;
     else
@@ -278,7 +287,7 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
   std::string resume_dir;
   if (c.action == cib::station_command::RESUME_SESSION) {
     resume_dir = (std::filesystem::path(config_.output_folder) / c.session).string();
-    if (!std::filesystem::is_regular_file(resume_dir + "/session.json")) {
+    if (!std::filesystem::is_regular_file(resume_dir + "/manifest.json")) {
       reply(CIB_ERR_BAD_ARGUMENT, "session", "resume-session: no session \"" + c.session + "\" in " + config_.output_folder);
       return;
     }
@@ -360,6 +369,23 @@ DaemonSnapshot Daemon::Snapshot() const {
   s.commands = commands_;
   s.session = session_state_;
   return s;
+}
+
+nlohmann::json Daemon::StationJson() const {
+  const DaemonSnapshot s = Snapshot();
+  nlohmann::json faults = nlohmann::json::array();
+  for (int k = 0; k < CIB_FAULT_BITS; ++k)
+    if (s.have_status && (static_cast<uint32_t>(s.status.faults) >> k) & 1u) faults.push_back(CodeName(CIB_FAULT_BASE + k));
+  return {{"link", s.session_running ? "released to the session" : link::LinkStateName(s.link_state)},
+          {"firmware", s.have_status ? FirmwareStateName(s.status.state) : "unknown"},
+          {"homed", s.have_status && s.status.homed},
+          {"position_deg", s.have_status ? config_.drive.Degrees(s.status.position) : 0.0},
+          {"faults", faults},
+          {"session_running", s.session_running},
+          {"paused", s.session_running && session_control_ && session_control_->holding()},
+          {"last_session", s.last_session},
+          {"bus_refused", bridge_ ? bridge_->stats().unauthorized : 0},
+          {"line", StatusLine()}};
 }
 
 std::string Daemon::StatusLine() const {

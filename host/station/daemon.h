@@ -22,6 +22,8 @@
 #ifndef CIB_STATION_DAEMON_H
 #define CIB_STATION_DAEMON_H
 
+#include <nlohmann/json.hpp>
+
 #include <atomic>
 #include <condition_variable>
 #include <memory>
@@ -79,6 +81,12 @@ class Daemon {
   // Aborts a running session (controlled stop; it stays resumable); false if none runs.
   bool AbortSession();
 
+  // A command from another front end (the operator's page), after its own checks: the same state
+  // rules and answers as a command from the bus.
+  void Command(const cib::station_command& c, bus::Bridge::Reply reply) { OnCommand(c, std::move(reply)); }
+  // The station for the page: link, firmware state, homed, position (deg), faults, session, counts.
+  nlohmann::json StationJson() const;
+
   DaemonSnapshot Snapshot() const;
   bool session_running() const { return session_running_; }
   // One line: "link ready, firmware idle, homed, position 12.000 deg, faults 0x0, no session".
@@ -112,6 +120,7 @@ class Daemon {
   std::thread session_thread_;
   std::unique_ptr<SessionControl> session_control_;  // of the running (or last) session
   std::atomic<bool> configured_{false};
+  double heartbeat_speed_ = 1.0;  // the emulator's --speed: the firmware's heartbeat timeout scales with it
   std::atomic<uint64_t> commands_{0};
   std::atomic<bool> stopping_{false};
   mutable std::mutex reason_mu_;  // guards open_error_ (written on the link's thread)

@@ -132,10 +132,20 @@ json SessionStateJson(const cib::session_state& s) {
             {"targets", s.last_targets},
             {"usable", s.last_usable != 0},
             {"reshot", s.last_reshot != 0}}},
-          {"fault", {{"code", s.fault_code}, {"name", s.fault_code ? cib_code_name(s.fault_code) : ""},
+          {"fault", {{"code", s.fault_code}, {"name", CodeName(s.fault_code)},
                      {"text", s.fault}, {"advice", s.advice}}},
           {"message", s.message},
           {"solutions", sols}};
+}
+
+std::string CodeName(int code) {
+  const char* n = code ? cib_code_name(code) : nullptr;
+  return n ? n : "";
+}
+
+std::string CodeMessage(int code) {
+  const char* n = code ? cib_code_message(code) : nullptr;
+  return n ? n : "";
 }
 
 std::string FaultAdvice(int code) {

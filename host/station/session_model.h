@@ -51,6 +51,9 @@ cib::block_solution SolutionMessage(const BlockSolution& s, const std::string& s
 nlohmann::json SessionStateJson(const cib::session_state& s);
 // What an operator can do about a code of proto/codes.def, one line ("" if nothing to say).
 std::string FaultAdvice(int code);
+// Name and message of a code ("" for 0 or a code not in the list).
+std::string CodeName(int code);
+std::string CodeMessage(int code);
 
 }  // namespace cib::station
 

@@ -187,6 +187,16 @@ StationConfig ParseStationConfig(const std::string& toml_text, const std::string
   if (c.output_folder.empty()) r.Fail("output.folder", "must not be empty");
   r.String("bus", "url", &c.lcm_url);
   r.String("bus", "key_file", &c.bus_key_file);
+  r.String("http", "listen", &c.http_listen);
+  if (c.http_listen != "off") {
+    const size_t colon = c.http_listen.rfind(':');
+    const std::string port = colon == std::string::npos ? "" : c.http_listen.substr(colon + 1);
+    const bool digits = !port.empty() && port.size() <= 5 && port.find_first_not_of("0123456789") == std::string::npos;
+    if (colon == 0 || !digits || std::stoi(port) < 1 || std::stoi(port) > 65535)
+      r.Fail("http.listen", "must be ADDRESS:PORT (e.g. \"127.0.0.1:8080\") or \"off\" (got \"" + c.http_listen + "\")");
+  }
+  r.Integer("http", "max_viewers", 1, 1000, &c.http_max_viewers);
+  r.String("http", "notify", &c.http_notify);
   if (!c.bus_key_file.empty() && c.bus_key_file[0] != '/' && c.bus_key_file.rfind("~/", 0) != 0)
     r.Fail("bus.key_file", "must be an absolute path or start with ~/ (a session's copy of station.toml lives "
                            "elsewhere; got \"" + c.bus_key_file + "\")");

@@ -77,6 +77,11 @@ struct StationConfig {
   // [bus]
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
   std::string bus_key_file;  // the station's key (bus/bus_key.h); "" = bus::DefaultBusKeyPath()
+
+  // [http] the operator's page served by cibd (host/web/web_server.h)
+  std::string http_listen = "127.0.0.1:8080";  // ADDRESS:PORT, or "off"
+  int http_max_viewers = 64;                   // live streams at once
+  std::string http_notify;                     // apprise URL(s) told of block solutions and faults ("" = none)
 };
 
 // The station's bus key ([bus] key_file or the default), made on first use. Throws ConfigError
