@@ -19,6 +19,8 @@ DEBIAN_PACKAGES=(
   libssl-dev
   # report plots: PLplot with its cairo devices (PNG, PDF; SVG is PLplot's own)
   libplplot-dev plplot-driver-cairo
+  # the operator's page: HTTP server, the charting library it serves; its browser test
+  libcpp-httplib-dev libjs-dygraphs chromium chromium-driver python3-selenium
   # command line, configuration, JSON, logging
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libspdlog-dev
   # tests: unit tests, the libFuzzer harness with sanitizers
