@@ -22,5 +22,6 @@ if(CIB_WITH_STATION)
   cib_add_part(bus)         # LCM bridge and command validation
   cib_add_part(capture)     # camera sources and frame <-> trigger pairing
   cib_add_part(station)     # session store, acquisition flow, station configuration
+  cib_add_part(web)         # the operator's page: HTTP + SSE over the session's state, auth
 endif()
 cib_add_part(cli)           # `cib` and `cibd`

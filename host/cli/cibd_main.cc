@@ -17,8 +17,12 @@
 #include <iostream>
 
 #include <filesystem>
+#include <future>
 
 #include "station/daemon.h"
+extern "C" {
+#include "cib/codes.h"
+}
 #include "web/web_auth.h"
 #include "web/web_server.h"
 
@@ -57,6 +61,43 @@ std::unique_ptr<cib::web::WebServer> StartWeb(cib::station::Daemon& daemon, cons
   return web;
 }
 
+// --session: one session of the station's plan started at once (no turn step: the simulated camera
+// is turned by the plan), watched and steered on the page meanwhile; cibd stops when it ends. A
+// signal aborts it (resumable), as in the daemon's own loop.
+int RunOneSession(cib::station::Daemon& daemon, cib::web::WebServer* web, sigset_t& signals) {
+  cib::station_command c{};
+  c.action = cib::station_command::RUN_BLOCK;
+  c.n_stops = static_cast<int16_t>(daemon.config().stops_per_block);
+  c.mask = -1;
+  c.client = "cibd --session";
+  std::promise<std::pair<int, std::string>> started;
+  daemon.Command(c, [&started](int status, const std::string&, const std::string& message) {
+    started.set_value({status, message});
+  });
+  const auto [status, message] = started.get_future().get();
+  if (status != CIB_OK) {
+    std::cerr << "cibd: the session did not start: " << message << "\n";
+    if (web) web->Stop();
+    daemon.Stop();
+    return 1;
+  }
+  std::cout << "cibd: " << message << std::endl;
+  const timespec poll{0, 200 * 1000 * 1000};
+  bool aborted = false;
+  while (daemon.session_running())
+    if (sigtimedwait(&signals, nullptr, &poll) > 0 && !aborted) {
+      std::cout << "cibd: signal: stopping the session (controlled; resumable)" << std::endl;
+      daemon.AbortSession();
+      aborted = true;
+    }
+  const cib::station::DaemonSnapshot s = daemon.Snapshot();
+  std::cout << "cibd: session " << s.last_session << std::endl;
+  if (!s.session.session.empty()) std::cout << "cibd: report: " << s.session.session << "/report.txt" << std::endl;
+  if (web) web->Stop();
+  daemon.Stop();
+  return s.last_session.rfind("complete", 0) == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -73,6 +114,9 @@ int main(int argc, char** argv) {
   app.add_option("--qemu-program", o.qemu_program, "qemu-system-arm to use (default: from PATH, or $CIB_QEMU)");
   app.add_option("--output", o.output, "sessions folder (overrides [output] folder)");
   std::string http;
+  bool one_session = false;
+  app.add_flag("--session", one_session,
+               "run one session of the station's plan at once, then stop (exit: the session's: 0 complete, 1 stopped)");
   app.add_option("--http", http, "the operator's page on ADDRESS:PORT, or \"off\" (default: [http] listen, 127.0.0.1:8080)");
   try {
     app.parse(argc, argv);
@@ -87,12 +131,14 @@ int main(int argc, char** argv) {
   // Before any thread starts: they inherit the mask. Children unblock them (station/child_process.h).
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  o.progress = one_session;
   try {
     cib::station::Daemon daemon(o);
     daemon.Start();
     std::unique_ptr<cib::web::WebServer> web = StartWeb(daemon, http.empty() ? daemon.config().http_listen : http);
     std::cout << "cibd: ready on " << daemon.url() << " (station " << daemon.config().port << ")" << std::endl;
     if (web) std::cout << "cibd: the operator's page: " << web->url() << std::endl;
+    if (one_session) return RunOneSession(daemon, web.get(), signals);
     int sig = 0;
     sigwait(&signals, &sig);
     std::cout << "cibd: " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping" << std::endl;

@@ -317,7 +317,7 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
   ro.emulator_args = options_.emulator_args;  // the emulator's --speed scales the heartbeat timeout
   ro.qemu = options_.qemu;                    // no heartbeat under QEMU
   ro.wait_for_operator = false;  // no terminal: the camera is turned between blocks by the block plan
-  ro.progress = false;
+  ro.progress = options_.progress;
   ro.bus = true;
   ro.answer_commands = false;  // this daemon answers them
   ro.resume_dir = resume_dir;

@@ -52,6 +52,7 @@ struct DaemonOptions {
   std::string qemu_program;                // "" = EmulatorProcess::DefaultQemu()
   std::string qemu_image;                  // "" = EmulatorProcess::DefaultQemuImage()
   std::string output;                      // sessions folder override ("" = the config's)
+  bool progress = false;                   // the sessions' progress lines on stderr (cibd --session)
 };
 
 // What STATUS reports (also for tests).
