@@ -20,7 +20,7 @@ extern "C" {
 #include "cib/move.hpp"
 #include "cib/session_state.hpp"
 #include "link/open_port.h"
-#include "station/acquisition.h"
+#include "station/configure_message.h"
 #include "station/session_model.h"
 
 namespace cib::station {

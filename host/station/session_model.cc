@@ -13,41 +13,41 @@ using nlohmann::json;
 SessionModel::SessionModel(const std::string& session, int n_blocks, int stops_per_block)
     : stops_per_block_(stops_per_block) {
   s_.session = session;
-  s_.state = "identify";
+  s_.state = PhaseName(Phase::kIdle);
   s_.block = -1;
   s_.n_blocks = static_cast<int16_t>(n_blocks);
   s_.eta_s = -1;
 }
 
-const cib::session_state& SessionModel::Phase(const std::string& phase, const std::string& message, int64_t now_us) {
+const cib::session_state& SessionModel::Status(const AcquisitionStatus& a, int64_t now_us) {
   s_.utime = now_us;
-  s_.state = phase;
-  s_.message = message;
-  if (phase == "done") s_.eta_s = 0;
-  return s_;
-}
-
-const cib::session_state& SessionModel::Progress(int block, int done, int total, int64_t now_us) {
-  s_.utime = now_us;
-  if (block != s_.block) s_.stops_done = 0;
-  if (done > s_.stops_done || block != s_.block) {
-    if (first_good_us_ == 0) first_good_us_ = now_us;
-    good_stops_ += std::max(0, done - (block == s_.block ? s_.stops_done : 0));
+  // Stops done since the last status, for the pace (a new block starts at 0; a resume's first
+  // status comes with the stops it found done and counts none).
+  const bool same_block = a.block == s_.block;
+  const int newly = a.stops_done - (same_block ? s_.stops_done : 0);
+  if (newly > 0 && (same_block || s_.block >= 0)) {
+    if (first_done_us_ == 0) first_done_us_ = now_us;
+    else done_ += newly;
   }
-  s_.block = static_cast<int16_t>(block);
-  s_.stops_done = static_cast<int16_t>(done);
-  s_.stops_total = static_cast<int16_t>(total);
-  const int left = (total - done) + std::max(0, s_.n_blocks - 1 - block) * stops_per_block_;
-  if (good_stops_ >= 2 && now_us > first_good_us_)
-    s_.eta_s = 1e-6 * static_cast<double>(now_us - first_good_us_) / (good_stops_ - 1) * left;
+  s_.state = PhaseName(a.phase);
+  s_.message = a.message;
+  s_.block = static_cast<int16_t>(a.block);
+  s_.stops_done = static_cast<int16_t>(a.stops_done);
+  s_.stops_total = static_cast<int16_t>(a.stops_total);
+  s_.frames = a.frames_stored;
+  s_.reshoots = a.reshoots;
+  s_.flagged = a.flagged;
+  if (!a.fault.empty()) s_.fault = a.fault;
+  const int left = std::max(0, a.stops_total - a.stops_done) + std::max(0, s_.n_blocks - 1 - a.block) * stops_per_block_;
+  if (a.phase == Phase::kDone) s_.eta_s = 0;
+  else if (done_ >= 1 && now_us > first_done_us_)
+    s_.eta_s = 1e-6 * static_cast<double>(now_us - first_done_us_) / done_ * left;
   return s_;
 }
 
 const cib::session_state& SessionModel::Frame(const FrameRecord& f, const measure::FrameQuality& q,
                                               const std::string& thumbnail, int64_t now_us) {
   s_.utime = now_us;
-  s_.frames++;
-  if (f.attempt > 0) s_.reshoots++;
   s_.last_image = f.image_id;
   s_.last_thumbnail = thumbnail;
   s_.last_targets = static_cast<int16_t>(q.targets_found);
@@ -68,14 +68,6 @@ const cib::session_state& SessionModel::Fault(int code, const std::string& text,
   s_.fault_code = code;
   s_.fault = text;
   s_.advice = FaultAdvice(code);
-  return s_;
-}
-
-const cib::session_state& SessionModel::Counts(int frames, int reshoots, int flagged, int64_t now_us) {
-  s_.utime = now_us;
-  s_.frames = frames;
-  s_.reshoots = reshoots;
-  s_.flagged = flagged;
   return s_;
 }
 

@@ -2,7 +2,7 @@
 # emulator's machine) and scenario tests against cibfw-sim (and QEMU, when its image is built).
 add_executable(fw_unit_tests
   planner_test.cc clock_config_test.cc motion_test.cc homing_test.cc trigger_test.cc block_test.cc
-  safety_test.cc link_test.cc settings_test.cc)
+  safety_test.cc link_test.cc settings_test.cc scheduler_test.cc)
 target_link_libraries(fw_unit_tests PRIVATE cibfw_sim GTest::gtest_main)
 target_compile_definitions(fw_unit_tests PRIVATE
   CIBFW_EXAMPLE_CONF="${CMAKE_SOURCE_DIR}/firmware/ports/host/example.conf")
@@ -17,7 +17,7 @@ set(mps2_elf "")
 if(CIB_ARM_IMAGE_DIR)
   # CI builds the images first (preset arm) and passes their folder.
   set(mps2_elf ${CIB_ARM_IMAGE_DIR}/firmware/ports/mps2-an385/cibfw-mps2.elf)
-elseif(CIB_SANITIZE)
+elseif(CIB_SANITIZE OR CIB_TSAN)
   # The sanitizer build checks the host code; the QEMU scenarios run in the normal build.
 elseif(CIB_QEMU_ARM AND CIB_ARM_GCC)
   include(ExternalProject)

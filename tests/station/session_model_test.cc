@@ -23,30 +23,45 @@ FrameRecord Frame(int block, int stop, int attempt) {
 
 }  // namespace
 
-TEST(SessionModel, FollowsPhasesStopsFramesAndReshoots) {
+AcquisitionStatus At(Phase phase, int block, int done, int total, int frames = 0, int reshoots = 0) {
+  AcquisitionStatus a;
+  a.phase = phase;
+  a.message = PhaseName(phase);
+  a.block = block;
+  a.stops_done = done;
+  a.stops_total = total;
+  a.frames_stored = frames;
+  a.reshoots = reshoots;
+  return a;
+}
+
+// The acquisition's status is the model's phase, stop k of n and counts; the time left comes from
+// the pace of the stops done; the last frame from the frames.
+TEST(SessionModel, FollowsTheAcquisitionsStatusAndItsLastFrame) {
   SessionModel m("sessions/s1", 2, 10);
-  EXPECT_EQ(m.state().state, "identify");
+  EXPECT_EQ(m.state().state, "idle");
   EXPECT_EQ(m.state().block, -1);
-  EXPECT_EQ(m.Phase("block", "block I: 10 stops", 1000).state, "block");
-  m.Progress(0, 1, 10, 1'000'000);
+  EXPECT_EQ(m.Status(At(Phase::kBlock, 0, 0, 10), 1000).state, "block");
+  m.Status(At(Phase::kBlock, 0, 1, 10, 1), 1'000'000);
   EXPECT_LT(m.state().eta_s, 0) << "unknown after one stop";
-  m.Progress(0, 2, 10, 3'000'000);  // 2 s per stop
+  m.Status(At(Phase::kBlock, 0, 2, 10, 2), 3'000'000);  // 2 s per stop
   EXPECT_NEAR(m.state().eta_s, 2.0 * (8 + 10), 1e-9) << "8 left in block I, 10 in block II";
+  EXPECT_EQ(m.state().frames, 2);
   cib::measure::FrameQuality good;
   good.targets_found = 12;
   m.Frame(Frame(0, 1, 0), good, "thumbs/I-01.jpg", 3'100'000);
   cib::measure::FrameQuality black;
   black.flags = {"black"};
   const cib::session_state& s = m.Frame(Frame(0, 2, 1), black, "thumbs/I-02.jpg", 3'200'000);
-  EXPECT_EQ(s.frames, 2);
-  EXPECT_EQ(s.reshoots, 1);
   EXPECT_EQ(s.last_image, "I-02");
   EXPECT_EQ(s.last_thumbnail, "thumbs/I-02.jpg");
   EXPECT_EQ(s.last_usable, 0);
   EXPECT_EQ(s.last_reshot, 1);
-  EXPECT_EQ(m.Progress(1, 0, 10, 4'000'000).stops_done, 0) << "a new block starts at 0";
+  EXPECT_EQ(m.Status(At(Phase::kReshoot, 0, 2, 10, 3, 1), 3'300'000).reshoots, 1);
+  EXPECT_EQ(m.Status(At(Phase::kTurn, 0, 10, 10, 11, 1), 4'000'000).state, "turn");
+  EXPECT_EQ(m.Status(At(Phase::kBlock, 1, 0, 10, 11, 1), 4'100'000).stops_done, 0) << "a new block starts at 0";
   EXPECT_EQ(m.state().block, 1);
-  EXPECT_EQ(m.Phase("done", "session complete", 5'000'000).eta_s, 0);
+  EXPECT_EQ(m.Status(At(Phase::kDone, 1, 10, 10, 21, 1), 5'000'000).eta_s, 0);
 }
 
 TEST(SessionModel, CarriesEachBlocksSolutionAndTheFaultWithWhatToDo) {
