@@ -135,7 +135,15 @@ int main(int argc, char** argv) {
   try {
     cib::station::Daemon daemon(o);
     daemon.Start();
-    std::unique_ptr<cib::web::WebServer> web = StartWeb(daemon, http.empty() ? daemon.config().http_listen : http);
+    // The station works without its page: a page that cannot be served is said, not fatal.
+    std::unique_ptr<cib::web::WebServer> web;
+    try {
+      web = StartWeb(daemon, http.empty() ? daemon.config().http_listen : http);
+    } catch (const cib::station::ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {
+      std::cerr << "cibd: the operator's page is not served: " << e.what() << "\n";
+    }
     std::cout << "cibd: ready on " << daemon.url() << " (station " << daemon.config().port << ")" << std::endl;
     if (web) std::cout << "cibd: the operator's page: " << web->url() << std::endl;
     if (one_session) return RunOneSession(daemon, web.get(), signals);

@@ -77,13 +77,14 @@ class DaemonTest : public ::testing::Test {
       ::dup2(fds[1], 2);
       ::close(fds[0]);
       if (!emulator)
-        ::execl(CIBD_PATH, CIBD_PATH, "--config", config.c_str(), "--url", url_.c_str(), static_cast<char*>(nullptr));
+        ::execl(CIBD_PATH, CIBD_PATH, "--config", config.c_str(), "--url", url_.c_str(), "--http=off",
+                static_cast<char*>(nullptr));
       else if (config.empty())
         ::execl(CIBD_PATH, CIBD_PATH, "--emulator", "--emulator-program", CIB_EMULATOR_PATH, "--url", url_.c_str(),
-                "--emulator-arg=--start-position=12000", static_cast<char*>(nullptr));
+                "--emulator-arg=--start-position=12000", "--http=off", static_cast<char*>(nullptr));
       else
         ::execl(CIBD_PATH, CIBD_PATH, "--emulator", "--emulator-program", CIB_EMULATOR_PATH, "--config",
-                config.c_str(), "--emulator-arg=--start-position=12000", static_cast<char*>(nullptr));
+                config.c_str(), "--emulator-arg=--start-position=12000", "--http=off", static_cast<char*>(nullptr));
       ::_exit(127);
     }
     ::close(fds[1]);
@@ -338,7 +339,7 @@ TEST_F(DaemonTest, AcquirePyRunsASessionByScript) {
   EXPECT_NE(o.text.find("homed at position"), std::string::npos) << o.text;
   EXPECT_NE(o.text.find("session started"), std::string::npos) << o.text;
   EXPECT_NE(o.text.find("jog refused: a session is running"), std::string::npos) << o.text;
-  EXPECT_NE(o.text.find("session [ended] block -1 8/"), std::string::npos) << o.text;  // 8 good stops
+  EXPECT_NE(o.text.find("session [ended] block 0 8/8 stops, 8 frames"), std::string::npos) << o.text;  // the model: 8 good stops
   EXPECT_NE(o.text.find("session directory: " + dir + "/sessions/"), std::string::npos) << o.text;
   // After the session cibd has the link back and answers again.
   const Out s = StatusUntil("link ready", 20);
