@@ -19,6 +19,7 @@ extern "C" {
 #include "cib/home.hpp"
 #include "cib/move.hpp"
 #include "cib/session_state.hpp"
+#include "bus/command_auth.h"  // EpochNowUs
 #include "link/open_port.h"
 #include "station/configure_message.h"
 #include "station/session_model.h"
@@ -26,11 +27,6 @@ extern "C" {
 namespace cib::station {
 
 namespace {
-
-int64_t EpochNowUs() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 const char* FirmwareStateName(int s) {
   switch (s) {
@@ -339,7 +335,7 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
     }
     // The end of the session on the bus: "ended", with the outcome, for scripts that started it.
     cib::session_state st = r.state;
-    st.utime = EpochNowUs();
+    st.utime = bus::EpochNowUs();
     if (st.session.empty()) st.session = r.session_dir;
     st.state = "ended";
     st.message = "exit " + std::to_string(r.exit_code) + ": " + r.message;
