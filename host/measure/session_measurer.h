@@ -67,6 +67,7 @@ struct FrameQuality {
   std::vector<std::string> flags;  // "unreadable", "black", "saturated", "blurred", "wrong_stop", "no_targets",
                                    // "wrong_size"
   std::vector<std::string> notes;  // per-target rejections ("P07: ragged edge")
+  std::vector<Observation> targets;  // the targets measured in it (for pictures: thumbnails, the page)
   bool usable() const;
 };
 

@@ -9,15 +9,20 @@
 //   * JOG also needs the axis homed (from the last status);
 //   * STOP and ESTOP are always forwarded while the daemon holds the link;
 //   * STATUS is answered by the daemon itself (link state, firmware state, position, faults, session).
-//   * RUN_BLOCK starts a whole session (station/session_runner.h) in a worker thread. RunSession
+//   * RUN_BLOCK starts a whole session (station/session_runner.h) in a worker thread (with
+//     operator_turn it holds before block II until TURNED); RESUME_SESSION continues an aborted
+//     one of the sessions folder the same way. RunSession
 //     opens its own link, on the daemon's station port (or the daemon's emulator's pty), so the
 //     daemon releases its link for the session and takes it back after; while it runs, motion
 //     commands are refused;
-//   * during a session PAUSE, RESUME, ABORT, STOP (= abort: controlled, resumable) and ESTOP go to
-//     the session (station/session_control.h); without one PAUSE, RESUME, ABORT are refused;
+//   * during a session PAUSE, RESUME, ABORT, STOP (= abort: controlled, resumable), ESTOP and TURNED
+//     go to the session (station/session_control.h); without one PAUSE, RESUME, ABORT, TURNED are
+//     refused;
 //   * SHOOT is refused: the session re-shoots by itself.
 #ifndef CIB_STATION_DAEMON_H
 #define CIB_STATION_DAEMON_H
+
+#include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <condition_variable>
@@ -28,6 +33,7 @@
 #include <vector>
 
 #include "bus/bridge.h"
+#include "cib/session_state.hpp"
 #include "cib/status.hpp"
 #include "link/link.h"
 #include "station/emulator_process.h"
@@ -46,6 +52,7 @@ struct DaemonOptions {
   std::string qemu_program;                // "" = EmulatorProcess::DefaultQemu()
   std::string qemu_image;                  // "" = EmulatorProcess::DefaultQemuImage()
   std::string output;                      // sessions folder override ("" = the config's)
+  bool progress = false;                   // the sessions' progress lines on stderr (cibd --session)
 };
 
 // What STATUS reports (also for tests).
@@ -56,6 +63,7 @@ struct DaemonSnapshot {
   bool session_running = false;
   std::string last_session;    // message of the last finished session
   uint64_t commands = 0;       // commands handled (after the range checks)
+  cib::session_state session{};  // the running (or last) session's state (session_model.h)
 };
 
 class Daemon {
@@ -73,6 +81,12 @@ class Daemon {
   void Stop();
   // Aborts a running session (controlled stop; it stays resumable); false if none runs.
   bool AbortSession();
+
+  // A command from another front end (the operator's page), after its own checks: the same state
+  // rules and answers as a command from the bus.
+  void Command(const cib::station_command& c, bus::Bridge::Reply reply) { OnCommand(c, std::move(reply)); }
+  // The station for the page: link, firmware state, homed, position (deg), faults, session, counts.
+  nlohmann::json StationJson() const;
 
   DaemonSnapshot Snapshot() const;
   bool session_running() const { return session_running_; }
@@ -103,9 +117,11 @@ class Daemon {
   cib::status status_{};
   std::atomic<bool> session_running_{false};
   std::string last_session_;
+  cib::session_state session_state_{};  // from the session's model (RunOptions::on_state)
   std::thread session_thread_;
   std::unique_ptr<SessionControl> session_control_;  // of the running (or last) session
   std::atomic<bool> configured_{false};
+  double heartbeat_speed_ = 1.0;  // the emulator's --speed: the firmware's heartbeat timeout scales with it
   std::atomic<uint64_t> commands_{0};
   std::atomic<bool> stopping_{false};
   mutable std::mutex reason_mu_;  // guards open_error_ (written on the link's thread)
