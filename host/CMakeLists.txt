@@ -8,6 +8,7 @@ endfunction()
 
 if(CIB_WITH_ADJUST OR CIB_WITH_MEASURE OR CIB_WITH_STATION)
   cib_add_part(adjust/refraction)  # ray models through a water surface (flat, wave, flat port)
+  cib_add_part(project)     # typed cib-project/1 and cib-result/1, target field (no Ceres, no OpenCV)
   cib_add_part(adjust)      # circular/free blocks, Ceres solver, statistics, project I/O
 endif()
 if(CIB_WITH_MEASURE OR CIB_WITH_STATION)

@@ -1,4 +1,4 @@
-# cib_adjust: the adjustment engine (project I/O, circular and free blocks, Ceres solve, statistics,
+# cib_adjust: the adjustment engine (circular and free blocks, Ceres solve, statistics,
 # simulation of thesis Chapter 4, report plots).
 find_package(Ceres REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -6,7 +6,6 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
 
 add_library(cib_adjust STATIC
-  project_io.cc
   observation_costs.cc
   housing_costs.cc
   housing_engine.cc
@@ -22,7 +21,7 @@ add_library(cib_adjust STATIC
   report.cc
 )
 target_include_directories(cib_adjust PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cib_adjust PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(cib_adjust PUBLIC cib_project Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json)
 # Ray models through a water surface (points with "medium": "water" and an `interface`);
 # host/CMakeLists.txt adds adjust/refraction before adjust.
 target_link_libraries(cib_adjust PUBLIC cib_refraction)

@@ -1,7 +1,7 @@
 // The adjustment engine: a cib-project/1 Project turned into a Ceres problem (problem_builder.cc),
 // checked for its datum (datum_check.cc), solved (solver.cc), with precision and reliability computed
-// through the Schur structure (statistics.cc) and data snooping (snooping.cc). Result writing lives in
-// result_io.cc. The layers only meet in this header.
+// through the Schur structure (statistics.cc) and data snooping (solver.cc). The typed result is
+// filled in result_io.cc. The layers only meet in this header.
 #ifndef CIB_ADJUST_ADJUSTMENT_H
 #define CIB_ADJUST_ADJUSTMENT_H
 
@@ -14,6 +14,8 @@
 #include <Eigen/Dense>
 #include <ceres/ceres.h>
 
+#include "camera_model.h"
+#include "housing.h"
 #include "project.h"
 #include "refraction_status.h"  // cib_refraction
 
@@ -217,8 +219,8 @@ class Adjustment {
   Eigen::Matrix<double, 4, 6> MeanCorrelations(int block) const;
   // Reliability of row `row` of term `t` (eq. 57, 58, 63).
   Reliability RowReliability(int t, int row) const;
-  // Result in cib-result/1 (result_io.cc).
-  std::string ResultJson(const SolveReport& report) const;
+  // The result (cib-result/1 in memory; result_io.cc).
+  project::Result MakeResult(const SolveReport& report) const;
   // Pose of an image (for plots, simulation and reports).
   Pose<double> ImagePose(int b, int i) const;
   // Dense reference computation for tests: full normal matrix, its inverse and redundancy numbers.
@@ -226,9 +228,6 @@ class Adjustment {
   void DenseReference(Eigen::MatrixXd* q_full, std::vector<std::array<double, 3>>* r) const;
   // Column layout of the full (dense) parameter vector: reduced columns first, then eliminated points.
   int FullColumn(int param, int local) const;
-
-  // Warm start: take initial values from a previous cib-result/1 (blocks, images, points by id).
-  static void ApplyWarmStart(Project* project, const std::string& result_json);
 
  private:
   friend struct ProblemBuilder;

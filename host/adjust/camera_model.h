@@ -11,9 +11,16 @@
 #define CIB_ADJUST_CAMERA_MODEL_H
 
 #include <cmath>
-#include <cstring>  // strcmp
+
+#include "project/camera.h"  // CameraIntrinsics, RotationOrder, camera parameter names
 
 namespace cib::adjust {
+
+using project::CameraIntrinsics;
+using project::CameraParameterIndex;
+using project::CameraParameterNames;
+using project::kCameraParameterCount;
+using project::RotationOrder;
 
 // 3x3 matrix, row-major: m[row][col]. Plain arrays keep it usable with any scalar type.
 template <typename T>
@@ -74,10 +81,6 @@ Mat3<T> RotationTheta(const T& theta) {
   const T c = cos(theta), s = sin(theta), z(0.0), one(1.0);
   return Mat3<T>{{{c, s, z}, {-s, c, z}, {z, z, one}}};
 }
-
-// Order of the rotation product of a circular block. Eq. (28) and Appendix I use R0 * M_i (the
-// default); the element list printed as eq. (30) corresponds to M_i * R0 (offered for comparison).
-enum class RotationOrder { kBlockThenImage /* eq. 28: R0 * M */, kImageThenBlock /* eq. 30: M * R0 */ };
 
 // Pose of image i of a circular block: object-to-camera rotation and projection centre.
 template <typename T>
@@ -155,17 +158,6 @@ bool ProjectCollinear(const T& c, const T point_in_camera[3], T* x, T* y) {
   return true;
 }
 
-// Interior orientation of the spec's "camera" object. Units: c, cx, cy in pixels; a, b
-// dimensionless; k1, k2, k3 in px^-2, px^-4, px^-6; p1, p2 in px^-1 (radii measured in pixels).
-struct CameraIntrinsics {
-  int width = 0, height = 0;  // image size (px)
-  double c = 0.0;             // camera constant (px)
-  double cx = 0.0, cy = 0.0;  // principal point (px, pixel coordinates)
-  double a = 1.0, b = 0.0;    // affinity and skew of eq. (17)
-  double k1 = 0.0, k2 = 0.0, k3 = 0.0;  // radial distortion of eq. (20)
-  double p1 = 0.0, p2 = 0.0;            // decentring distortion of eq. (20)
-};
-
 // Correction of an observation (thesis eq. 17 then eq. 20): observed image coordinates (x, y)
 // (pixels, principal-point centred, y up) -> corrected (x_corr, y_corr), comparable with the
 // collinearity projection. T may be a Jet when intrinsics are self-calibrated; dist holds
@@ -200,20 +192,9 @@ inline void DistortionArray(const CameraIntrinsics& cam, double dist[7]) {
   dist[6] = cam.p2;
 }
 
-// Self-calibration: the ten interior parameters of the spec's camera in one parameter block, in this
-// order (c, cx, cy in px; a, b dimensionless; k1, k2, k3 in px^-2, px^-4, px^-6; p1, p2 in px^-1).
-// Entries 3..9 are the dist[7] of CorrectObservation.
-constexpr int kCameraParameterCount = 10;
-inline const char* const* CameraParameterNames() {
-  static const char* const kNames[kCameraParameterCount] = {"c", "cx", "cy", "a", "b", "k1", "k2", "k3", "p1", "p2"};
-  return kNames;
-}
-// Index of a camera parameter name in that order, or -1.
-inline int CameraParameterIndex(const char* name) {
-  for (int k = 0; k < kCameraParameterCount; ++k)
-    if (std::strcmp(CameraParameterNames()[k], name) == 0) return k;
-  return -1;
-}
+// Self-calibration: the ten interior parameters in one parameter block, in the order of
+// project/camera.h's CameraParameterNames (c, cx, cy in px; a, b dimensionless; k1, k2, k3 in px^-2,
+// px^-4, px^-6; p1, p2 in px^-1). Entries 3..9 are the dist[7] of CorrectObservation.
 inline void CameraToArray(const CameraIntrinsics& cam, double intr[kCameraParameterCount]) {
   intr[0] = cam.c;
   intr[1] = cam.cx;

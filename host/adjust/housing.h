@@ -1,8 +1,8 @@
 // The project's `housing` (extension of cib-project/1, docs/refraction.md "Flat-port housing in the
-// engine"): the camera sits in a housing with a flat port, fixed in the camera frame, and every
-// point is seen through the port (a camera in a housing under water). Plain values; parsed by
-// project_io.cc, used by the problem builder (housing_engine.cc) and the housing cost
-// (housing_costs.h).
+// engine") in the adjustment: the camera sits in a housing with a flat port, fixed in the camera
+// frame, and every point is seen through the port (a camera in a housing under water). The parsed
+// field is project::HousingSpec; here its parameter block, used by the problem builder
+// (housing_engine.cc) and the housing cost (housing_costs.h).
 #ifndef CIB_ADJUST_HOUSING_H
 #define CIB_ADJUST_HOUSING_H
 
@@ -10,18 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "surfaces.h"  // cib_refraction: refraction::FlatPort
+#include "project/project.h"  // HousingSpec
+#include "surfaces.h"          // refraction::FlatPort
 
 namespace cib::adjust {
 
-struct HousingSpec {
-  bool present = false;  // `housing` given (not null)
-  refraction::FlatPort port;  // normal (camera frame), distance, thickness, n_glass, n_water
-  // `estimate`: "distance" and/or "n_water" (thickness and n_glass are given: for a thin window they
-  // are not separable from these two).
-  bool estimate_distance = false, estimate_n_water = false;
-  bool estimated() const { return estimate_distance || estimate_n_water; }
-};
+using project::HousingSpec;  // the parsed `housing` (project/project.h)
 
 // The housing parameter block of an adjustment: [distance, thickness, n_glass, n_water].
 constexpr int kHousingBlockSize = 4;

@@ -1,4 +1,5 @@
-// Adjustment -> cib-result/1 (spec "cib-result/1"), and the warm start that reads one back.
+// Adjustment -> the typed cib-result/1 (project/result.h): values, sigmas, correlations, residuals
+// and reliability of a solved adjustment. The JSON form is project/result_io.cc's.
 #include <cmath>
 
 #include <nlohmann/json.hpp>
@@ -12,76 +13,76 @@ using nlohmann::json;
 
 namespace {
 double Deg(double rad) { return RadToDeg(rad); }
-json Correlation(const Eigen::MatrixXd& cov, const std::vector<std::string>& names) {
-  json m = json::array();
+
+project::Correlation CorrelationOf(const Eigen::MatrixXd& cov, const std::vector<std::string>& names) {
+  project::Correlation c;
+  c.names = names;
   for (int i = 0; i < cov.rows(); ++i) {
-    json row = json::array();
+    std::vector<double> row;
     for (int j = 0; j < cov.cols(); ++j) {
       const double d = std::sqrt(cov(i, i) * cov(j, j));
       row.push_back(d > 0.0 ? cov(i, j) / d : (i == j ? 1.0 : 0.0));
     }
-    m.push_back(row);
+    c.matrix.push_back(row);
   }
-  return {{"names", names}, {"matrix", m}};
+  return c;
 }
 }  // namespace
 
-std::string Adjustment::ResultJson(const SolveReport& report) const {
+project::Result Adjustment::MakeResult(const SolveReport& report) const {
   const Project& p = project_;
   const Statistics& st = stats_;
-  json doc;
-  doc["format"] = "cib-result/1";
-  doc["converged"] = report.converged;
-  doc["iterations"] = report.iterations;
-  doc["sigma0"] = st.valid ? st.sigma0 : 0.0;
-  doc["redundancy"] = st.valid ? st.redundancy : 0;
-  doc["staged"] = report.staged;
-  doc["model"] = ModelName(p.model);
-  doc["blocks"] = json::array();
-  std::vector<std::string> warnings = p.warnings;  // plus gimbal locks and high camera correlations
+  project::Result res;
+  res.converged = report.converged;
+  res.iterations = report.iterations;
+  res.sigma0 = st.valid ? st.sigma0 : 0.0;
+  res.redundancy = st.valid ? st.redundancy : 0;
+  res.staged = report.staged;
+  res.model = p.model;
+  res.warnings = p.warnings;  // plus gimbal locks and high camera correlations
   static const char* kBlockNames[4] = {"omega", "phi", "kappa", "radius"};
   for (size_t b = 0; b < p.blocks.size(); ++b) {
     const BlockSpec& bs = p.blocks[b];
-    json jb;
-    jb["id"] = bs.id;
-    jb["type"] = bs.circular ? "circular" : "free";
-    jb["images"] = json::array();
+    project::BlockResult rb;
+    rb.id = bs.id;
+    rb.circular = bs.circular;
     if (bs.circular) {
       const std::array<double, 4>& v = blocks_[b];
-      jb["omega"] = Deg(v[0]);
-      jb["phi"] = Deg(v[1]);
-      jb["kappa"] = Deg(v[2]);
-      jb["radius"] = v[3];
-      jb["height"] = heights_[b][0];
-      json sig;
+      rb.omega_deg = Deg(v[0]);
+      rb.phi_deg = Deg(v[1]);
+      rb.kappa_deg = Deg(v[2]);
+      rb.radius_m = v[3];
+      rb.height_m = heights_[b][0];
+      rb.sigma_omega_deg = Deg(Sigma(v.data(), 0));
+      rb.sigma_phi_deg = Deg(Sigma(v.data(), 1));
+      rb.sigma_kappa_deg = Deg(Sigma(v.data(), 2));
+      rb.sigma_radius_m = Sigma(v.data(), 3);
       std::vector<std::pair<const double*, int>> coords;
       std::vector<std::string> names;
       for (int k = 0; k < 4; ++k) {
-        const double s = Sigma(v.data(), k);
-        sig[kBlockNames[k]] = k < 3 ? Deg(s) : s;
         coords.push_back({v.data(), k});
         names.push_back(kBlockNames[k]);
       }
       if (bs.estimate_height) {
-        sig["height"] = Sigma(heights_[b].data(), 0);
+        rb.sigma_height_m = Sigma(heights_[b].data(), 0);
         coords.push_back({heights_[b].data(), 0});
         names.push_back("height");
       }
-      jb["sigma"] = sig;
-      jb["correlation"] = Correlation(ReducedCovariance(coords), names);
+      rb.correlation = CorrelationOf(ReducedCovariance(coords), names);
       const Eigen::Matrix<double, 4, 6> mc = MeanCorrelations(static_cast<int>(b));
-      json mcm = json::array();
-      for (int i = 0; i < 4; ++i) mcm.push_back({mc(i, 0), mc(i, 1), mc(i, 2), mc(i, 3), mc(i, 4), mc(i, 5)});
-      jb["mean_correlation"] = {{"rows", {"omega", "phi", "kappa", "radius"}},
-                                {"cols", {"alpha", "theta", "nu", "X", "Y", "Z"}},
-                                {"matrix", mcm}};
+      for (int i = 0; i < 4; ++i)
+        for (int k = 0; k < 6; ++k) rb.mean_correlation[i][k] = mc(i, k);
       for (size_t i = 0; i < bs.images.size(); ++i) {
         const double* im = images_[image_offset_[b] + i].data();
-        json ji = {{"id", bs.images[i].id}, {"alpha", Deg(im[0])}, {"sigma_alpha", Deg(Sigma(im, 0))},
-                   {"theta", Deg(im[1])}, {"nu", Deg(im[2])}};
-        if (p.model != BlockModel::kBasic) ji["sigma_theta"] = Deg(Sigma(im, 1));
-        if (p.model == BlockModel::kTiltRoll) ji["sigma_nu"] = Deg(Sigma(im, 2));
-        jb["images"].push_back(ji);
+        project::ImageResult ri;
+        ri.id = bs.images[i].id;
+        ri.alpha_deg = Deg(im[0]);
+        ri.sigma_alpha_deg = Deg(Sigma(im, 0));
+        ri.theta_deg = Deg(im[1]);
+        ri.nu_deg = Deg(im[2]);
+        if (p.model != BlockModel::kBasic) ri.sigma_theta_deg = Deg(Sigma(im, 1));
+        if (p.model == BlockModel::kTiltRoll) ri.sigma_nu_deg = Deg(Sigma(im, 2));
+        rb.images.push_back(ri);
       }
     } else {
       for (size_t i = 0; i < bs.images.size(); ++i) {
@@ -90,68 +91,77 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
         // omega and kappa have none (null) and the image says so.
         Eigen::Matrix3d opk;
         const bool separable = FreeImageOpkCovariance(static_cast<int>(b), static_cast<int>(i), &opk);
-        auto angle_sigma = [&](int k) { return separable || k == 1 ? json(Deg(std::sqrt(opk(k, k)))) : json(nullptr); };
-        json ji = {{"id", bs.images[i].id}, {"omega", Deg(im[0])}, {"phi", Deg(im[1])},
-                   {"kappa", Deg(im[2])}, {"X0", im[3]}, {"Y0", im[4]}, {"Z0", im[5]},
-                   {"sigma", {{"omega", angle_sigma(0)}, {"phi", angle_sigma(1)}, {"kappa", angle_sigma(2)},
-                              {"X0", Sigma(im, 3)}, {"Y0", Sigma(im, 4)}, {"Z0", Sigma(im, 5)}}},
-                   {"sigma_rotation", {Deg(Sigma(im, 0)), Deg(Sigma(im, 1)), Deg(Sigma(im, 2))}}};
+        project::ImageResult ri;
+        ri.id = bs.images[i].id;
+        ri.omega_deg = Deg(im[0]);
+        ri.phi_deg = Deg(im[1]);
+        ri.kappa_deg = Deg(im[2]);
+        ri.x0_m = im[3], ri.y0_m = im[4], ri.z0_m = im[5];
+        if (separable) ri.sigma_omega_deg = Deg(std::sqrt(opk(0, 0)));
+        ri.sigma_phi_deg = Deg(std::sqrt(opk(1, 1)));
+        if (separable) ri.sigma_kappa_deg = Deg(std::sqrt(opk(2, 2)));
+        ri.sigma_x0_m = Sigma(im, 3), ri.sigma_y0_m = Sigma(im, 4), ri.sigma_z0_m = Sigma(im, 5);
+        ri.sigma_rotation_deg = {Deg(Sigma(im, 0)), Deg(Sigma(im, 1)), Deg(Sigma(im, 2))};
         if (!separable) {
-          ji["gimbal_lock"] = true;
-          warnings.push_back("image " + bs.images[i].id + ": phi = " + std::to_string(Deg(im[1])) +
-                             " deg (gimbal lock of omega, phi, kappa): the sigma of omega and kappa is not separable, "
-                             "only omega " + (im[1] > 0 ? "+" : "-") +
-                             " kappa is defined; sigma_rotation gives the rotation's sigma about the camera axes");
+          ri.gimbal_lock = true;
+          res.warnings.push_back("image " + bs.images[i].id + ": phi = " + std::to_string(Deg(im[1])) +
+                                 " deg (gimbal lock of omega, phi, kappa): the sigma of omega and kappa is not "
+                                 "separable, only omega " + (im[1] > 0 ? "+" : "-") +
+                                 " kappa is defined; sigma_rotation gives the rotation's sigma about the camera axes");
         }
-        jb["images"].push_back(ji);
+        rb.images.push_back(ri);
       }
     }
-    doc["blocks"].push_back(jb);
+    res.blocks.push_back(std::move(rb));
   }
   // Self-calibration (optional field): all ten camera values, the estimated names, their sigma and
   // correlation matrix; pairs with |rho| > 0.9 also go to "warnings".
   if (!p.camera_estimate.empty()) {
     const CameraEstimate est = CameraSolution();
-    json cam;
-    for (int k = 0; k < kCameraParameterCount; ++k) cam[CameraParameterNames()[k]] = intrinsics_[k];
-    cam["estimated"] = est.names;
-    json sig = json::object();
+    project::CameraResult cam;
+    cam.camera = camera();
+    cam.camera.width = cam.camera.height = 0;
+    cam.estimated = est.names;
     const bool with_stats = est.sigma.size() == static_cast<int>(est.names.size());
-    for (size_t i = 0; i < est.names.size(); ++i) sig[est.names[i]] = with_stats ? json(est.sigma(i)) : json(nullptr);
-    cam["sigma"] = sig;
+    for (size_t i = 0; i < est.names.size(); ++i)
+      cam.sigma.push_back(with_stats ? std::optional<double>(est.sigma(static_cast<int>(i))) : std::nullopt);
     if (with_stats) {
-      json m = json::array();
+      project::Correlation c;
+      c.names = est.names;
       for (int i = 0; i < est.correlation.rows(); ++i) {
-        json row = json::array();
+        std::vector<double> row;
         for (int j = 0; j < est.correlation.cols(); ++j) row.push_back(est.correlation(i, j));
-        m.push_back(row);
+        c.matrix.push_back(row);
       }
-      cam["correlation"] = {{"names", est.names}, {"matrix", m}};
+      cam.correlation = c;
     }
-    doc["camera"] = cam;
-    warnings.insert(warnings.end(), est.warnings.begin(), est.warnings.end());
+    res.camera = cam;
+    res.warnings.insert(res.warnings.end(), est.warnings.begin(), est.warnings.end());
   }
-  doc["points"] = json::array();
+  res.points.reserve(p.points.size());
   for (size_t k = 0; k < p.points.size(); ++k) {
     const Eigen::Matrix3d c = PointCovariance(static_cast<int>(k));
-    doc["points"].push_back({{"id", p.points[k].id}, {"X", points_[k][0]}, {"Y", points_[k][1]}, {"Z", points_[k][2]},
-                             {"sigma", {std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), std::sqrt(c(2, 2))}}});
+    project::PointResult rp;
+    rp.id = p.points[k].id;
+    for (int i = 0; i < 3; ++i) {
+      rp.xyz_m[i] = points_[k][i];
+      rp.sigma_m[i] = std::sqrt(c(i, i));
+    }
+    res.points.push_back(rp);
   }
-  doc["observations"] = json::array();
+  res.observations.reserve(p.observations.size());
   for (size_t t = 0; t < terms_.size(); ++t) {
     const Term& term = terms_[t];
     if (term.kind != TermKind::kImage) continue;
     const ObservationSpec& ob = p.observations[term.index];
-    json jo = {{"image", ob.image}, {"point", ob.point}};
+    project::ObservationResult ro;
+    ro.image = ob.image;
+    ro.point = ob.point;
     const refraction::RefractionStatus ray = refraction_status(term.index);
     if (ray != refraction::RefractionStatus::kOk) {  // rejected before the solve: the ray has no residual
-      jo["vx"] = nullptr;
-      jo["vy"] = nullptr;
-      jo["r"] = nullptr;
-      jo["w"] = nullptr;
-      jo["rejected"] = true;
-      jo["reason"] = refraction::RefractionStatusName(ray);
-      doc["observations"].push_back(jo);
+      ro.rejected = true;
+      ro.reason = refraction::RefractionStatusName(ray);
+      res.observations.push_back(ro);
       continue;
     }
     double e[3] = {0, 0, 0};
@@ -162,25 +172,21 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
       std::vector<const double*> pars(term.blocks.begin(), term.blocks.end());
       term.cost->Evaluate(pars.data(), e, nullptr);
     }
-    jo["vx"] = e[0] * ob.sigma_px;
-    jo["vy"] = e[1] * ob.sigma_px;
+    ro.v_px = std::array<double, 2>{e[0] * ob.sigma_px, e[1] * ob.sigma_px};
     if (term.active && st.valid) {
       const Reliability rx = RowReliability(static_cast<int>(t), 0), ry = RowReliability(static_cast<int>(t), 1);
-      jo["r"] = {st.r[t][0], st.r[t][1]};
-      jo["w"] = {st.w[t][0], st.w[t][1]};
-      jo["controllability"] = {rx.controllability, ry.controllability};
-      jo["sensitivity"] = {rx.sensitivity, ry.sensitivity};
-    } else {
-      jo["r"] = nullptr;
-      jo["w"] = nullptr;
+      ro.r = std::array<double, 2>{st.r[t][0], st.r[t][1]};
+      ro.w = std::array<double, 2>{st.w[t][0], st.w[t][1]};
+      ro.controllability = std::array<double, 2>{rx.controllability, ry.controllability};
+      ro.sensitivity = std::array<double, 2>{rx.sensitivity, ry.sensitivity};
     }
-    jo["rejected"] = !term.active;
-    doc["observations"].push_back(jo);
+    ro.rejected = !term.active;
+    res.observations.push_back(std::move(ro));
   }
-  doc["interface"] = json::parse(p.interface_json);
-  if (!interface_.empty() && doc["interface"].is_object()) {
+  res.interface = json::parse(p.interface_json);
+  if (!interface_.empty() && res.interface.is_object()) {
     // Estimated interface: the adjusted values replace the initial ones, with their sigmas.
-    json& ji = doc["interface"];
+    json& ji = res.interface;
     const double* d = interface_.data();
     const bool with_sigma = st.valid && ParamIndex(d) >= 0;
     auto sigma = [&](int k) { return with_sigma ? json(Sigma(d, k)) : json(nullptr); };
@@ -234,67 +240,9 @@ std::string Adjustment::ResultJson(const SolveReport& report) const {
       }
     }
   }
-  if (p.housing.present) doc["housing"] = HousingResultJson(st.valid);
-  doc["warnings"] = warnings;
-  doc["seconds"] = report.seconds;
-  return doc.dump(1);
-}
-
-void Adjustment::ApplyWarmStart(Project* project, const std::string& result_json) {
-  json doc;
-  try {
-    doc = json::parse(result_json);
-  } catch (const json::parse_error& e) {
-    throw InputError("warm-start", std::string("not valid JSON: ") + e.what());
-  }
-  if (doc.value("format", "") != "cib-result/1") throw InputError("warm-start.format", "must be \"cib-result/1\"");
-  std::unordered_map<std::string, const json*> blocks, images, points;
-  // Pointers into doc itself (doc.value() would return copies).
-  static const json kEmpty = json::array();
-  const json& jblocks = doc.contains("blocks") && doc["blocks"].is_array() ? doc["blocks"] : kEmpty;
-  for (const json& b : jblocks) {
-    blocks[b.value("id", "")] = &b;
-    if (b.contains("images") && b["images"].is_array())
-      for (const json& im : b["images"]) images[im.value("id", "")] = &im;
-  }
-  const json& jpoints = doc.contains("points") && doc["points"].is_array() ? doc["points"] : kEmpty;
-  for (const json& pt : jpoints) points[pt.value("id", "")] = &pt;
-  auto num = [](const json& j, const char* key, double* out) {
-    if (j.contains(key) && j.at(key).is_number()) *out = j.at(key).get<double>();
-  };
-  for (BlockSpec& b : project->blocks) {
-    if (blocks.count(b.id)) {
-      const json& jb = *blocks.at(b.id);
-      num(jb, "omega", &b.omega_deg);
-      num(jb, "phi", &b.phi_deg);
-      num(jb, "kappa", &b.kappa_deg);
-      num(jb, "radius", &b.radius_m);
-      num(jb, "height", &b.height_m);
-    }
-    for (ImageSpec& im : b.images) {
-      if (!images.count(im.id)) continue;
-      const json& ji = *images.at(im.id);
-      num(ji, "alpha", &im.alpha_deg);
-      num(ji, "theta", &im.theta_deg);
-      num(ji, "nu", &im.nu_deg);
-      num(ji, "omega", &im.omega_deg);
-      num(ji, "phi", &im.phi_deg);
-      num(ji, "kappa", &im.kappa_deg);
-      num(ji, "X0", &im.x0_m);
-      num(ji, "Y0", &im.y0_m);
-      num(ji, "Z0", &im.z0_m);
-    }
-  }
-  for (PointSpec& pt : project->points) {
-    if (!points.count(pt.id) || pt.control) continue;
-    const json& jp = *points.at(pt.id);
-    if (jp.contains("X") && jp.contains("Y") && jp.contains("Z")) {
-      num(jp, "X", &pt.xyz_m[0]);
-      num(jp, "Y", &pt.xyz_m[1]);
-      num(jp, "Z", &pt.xyz_m[2]);
-      pt.has_xyz = true;
-    }
-  }
+  if (p.housing.present) res.housing = HousingResultJson(st.valid);
+  res.seconds = report.seconds;
+  return res;
 }
 
 }  // namespace cib::adjust

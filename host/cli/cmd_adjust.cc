@@ -3,7 +3,6 @@
 // one-line message naming the field and no result file).
 #include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "adjustment.h"
 #include "commands.h"
@@ -16,13 +15,7 @@ int RunAdjust(const std::string& project_path, const std::string& out_path, cons
   try {
     Project project = LoadProject(project_path);
     for (const std::string& w : project.warnings) std::cerr << "cib adjust: warning: " << w << "\n";
-    if (!warm_start.empty()) {
-      std::ifstream in(warm_start);
-      if (!in) throw InputError("--warm-start", "cannot read " + warm_start);
-      std::stringstream ss;
-      ss << in.rdbuf();
-      Adjustment::ApplyWarmStart(&project, ss.str());
-    }
+    if (!warm_start.empty()) cib::project::ApplyWarmStart(cib::project::LoadResult(warm_start, "--warm-start"), &project);
     AdjustOptions options;
     options.snooping = snoop;
     options.statistics = !no_stats;
@@ -35,7 +28,7 @@ int RunAdjust(const std::string& project_path, const std::string& out_path, cons
     if (rep.converged && snoop) rejected = adj.Snoop();
     std::ofstream out(out_path);
     if (!out) throw InputError("--out", "cannot write " + out_path);
-    out << adj.ResultJson(rep) << "\n";
+    out << cib::project::ResultToJson(adj.MakeResult(rep)) << "\n";
     if (!quiet) {
       std::cout << (rep.converged ? "converged" : "NOT converged") << " in " << rep.iterations << " iterations"
                 << (rep.staged ? " (staged)" : "") << ", sigma0 = " << adj.statistics().sigma0

@@ -25,7 +25,7 @@ cib::cli::CommandRegistrar reg("measure", [](CLI::App& app) -> cib::cli::RunFn {
     cib::measure::MeasureOptions opt;
     if (args->max_blur > 0) opt.max_blur_sigma_px = args->max_blur;
     const cib::measure::SessionMeasurer m = cib::measure::MeasureFolder(args->dir, opt);
-    const nlohmann::json project = m.Project();
+    const nlohmann::json project = m.ProjectDocument();
     std::ofstream out(args->out);
     if (!out) {
       std::cerr << "cib measure: --out: cannot write " << args->out << "\n";

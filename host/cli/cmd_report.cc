@@ -1,8 +1,6 @@
 // `cib report PROJECT.json --out DIR [--result RESULT.json]`: adjusts the project (warm-started from a
 // previous result if given) and writes DIR/summary.txt and the PNG plots of report.h.
-#include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "commands.h"
 #include "report.h"
@@ -24,13 +22,7 @@ cib::cli::CommandRegistrar reg("report", [](CLI::App& app) {
     try {
       Project p = LoadProject(*project);
       for (const std::string& w : p.warnings) std::cerr << "cib report: warning: " << w << "\n";
-      if (!result->empty()) {
-        std::ifstream in(*result);
-        if (!in) throw InputError("--result", "cannot read " + *result);
-        std::stringstream ss;
-        ss << in.rdbuf();
-        Adjustment::ApplyWarmStart(&p, ss.str());
-      }
+      if (!result->empty()) cib::project::ApplyWarmStart(cib::project::LoadResult(*result, "--result"), &p);
       Adjustment adj(std::move(p));
       const SolveReport rep = adj.Solve();
       if (!rep.converged) {

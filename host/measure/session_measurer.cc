@@ -262,7 +262,16 @@ std::vector<Observation> SessionMeasurer::Observations() const {
   return out;
 }
 
-json SessionMeasurer::Project() const {
+project::Project SessionMeasurer::Project() const { return Assemble(nullptr); }
+
+json SessionMeasurer::ProjectDocument() const {
+  json record;
+  json doc = project::ProjectDocument(Assemble(&record));
+  doc["measurement"] = record;
+  return doc;
+}
+
+project::Project SessionMeasurer::Assemble(json* record) const {
   const std::vector<Observation> all = Observations();
   // Points need two observations to be determined; the first triangulation gives their initial values.
   std::map<std::string, std::vector<const Observation*>> by_point;
@@ -303,36 +312,40 @@ json SessionMeasurer::Project() const {
     else
       dropped.push_back({{"point", point}, {"observations", obs.size()}, {"why", why}});
   }
-  json doc;
-  doc["format"] = "cib-project/1";
-  const auto& c = meta_.camera;
-  doc["camera"] = {{"width", c.width}, {"height", c.height}, {"c", c.c},   {"cx", c.cx}, {"cy", c.cy},
-                   {"a", c.a},         {"b", c.b},           {"k1", c.k1}, {"k2", c.k2}, {"k3", c.k3},
-                   {"p1", c.p1},       {"p2", c.p2}};
-  doc["model"] = "basic";
-  doc["blocks"] = json::array();
+  project::Project p;
+  p.camera = meta_.camera;
+  p.model = project::BlockModel::kBasic;
   std::set<std::string> images_used;
   for (const auto& o : all)
     if (xyz.count(o.point)) images_used.insert(o.image);
   for (size_t b = 0; b < meta_.blocks.size(); ++b) {
     const BlockMeta& bm = meta_.blocks[b];
-    json jb = {{"id", bm.id},         {"type", "circular"}, {"omega", bm.omega_deg}, {"phi", bm.phi_deg},
-               {"kappa", bm.kappa_deg}, {"radius", bm.radius_m}, {"height", bm.height_m}, {"images", json::array()}};
-    if (b > 0) jb["estimate"] = json::array({"height"});
+    project::BlockSpec pb;
+    pb.id = bm.id;
+    pb.omega_deg = bm.omega_deg, pb.phi_deg = bm.phi_deg, pb.kappa_deg = bm.kappa_deg;
+    pb.radius_m = bm.radius_m, pb.height_m = bm.height_m;
+    pb.estimate_height = b > 0;
     for (const auto& im : bm.images)
-      if (images_used.count(im.id)) jb["images"].push_back({{"id", im.id}, {"alpha", im.alpha_deg}});
-    if (!jb["images"].empty()) doc["blocks"].push_back(jb);
+      if (images_used.count(im.id)) {
+        project::ImageSpec is;
+        is.id = im.id;
+        is.alpha_deg = im.alpha_deg;
+        pb.images.push_back(is);
+      }
+    if (!pb.images.empty()) p.blocks.push_back(std::move(pb));
   }
-  doc["points"] = json::array();
-  for (const auto& [point, x] : xyz) doc["points"].push_back({{"id", point}, {"X", x[0]}, {"Y", x[1]}, {"Z", x[2]}});
-  doc["observations"] = json::array();
+  for (const auto& [point, x] : xyz) {
+    project::PointSpec pt;
+    pt.id = point;
+    pt.has_xyz = true;
+    for (int k = 0; k < 3; ++k) pt.xyz_m[k] = x[k];
+    p.points.push_back(pt);
+  }
   for (const auto& o : all)
-    if (xyz.count(o.point))
-      doc["observations"].push_back({{"image", o.image}, {"point", o.point}, {"u", o.u}, {"v", o.v}, {"sigma", o.sigma_px}});
-  doc["distances"] = json::array();
+    if (xyz.count(o.point)) p.observations.push_back({o.image, o.point, o.u, o.v, o.sigma_px});
   for (const auto& d : meta_.distances)
-    if (xyz.count(d.from) && xyz.count(d.to))
-      doc["distances"].push_back({{"from", d.from}, {"to", d.to}, {"d", d.d_m}, {"sigma", d.sigma_m}});
+    if (xyz.count(d.from) && xyz.count(d.to)) p.distances.push_back({d.from, d.to, d.d_m, d.sigma_m});
+  if (!record) return p;
   // Observations of points left out (too weak to intersect): measured all the same, so kept in the record.
   json left_out_obs = json::array();
   for (const auto& o : all)
@@ -354,9 +367,9 @@ json SessionMeasurer::Project() const {
                       {"alpha_offset_deg", q.alpha_offset_deg},
                       {"notes", q.notes}});
   }
-  doc["measurement"] = {{"frames", frames}, {"points_left_out", dropped}, {"observations_left_out", left_out_obs}};
-  if (has_uncoded_) doc["measurement"]["guided"] = guided_report_;
-  return doc;
+  *record = {{"frames", frames}, {"points_left_out", dropped}, {"observations_left_out", left_out_obs}};
+  if (has_uncoded_) (*record)["guided"] = guided_report_;
+  return p;
 }
 
 }  // namespace cib::measure

@@ -3,7 +3,8 @@
 //   SessionMeasurer m(meta);
 //   for each frame: FrameQuality q = m.AddFrame(image_id, grey);   // measured at once
 //   m.BlockComplete("I")  -> true after the block's last frame; its observations are final then
-//   m.Project()           -> cib-project/1 for `cib adjust`; m.Qualities() -> per-frame records
+//   m.Project()           -> the project to adjust; m.ProjectDocument() -> its file (cib-project/1
+//                            with the measurement record); m.Qualities() -> per-frame records
 //
 // Per frame (at arrival): exposure checks (black, saturated), coded targets (coded_detector.h),
 // edge blur, mean sigma. Per block (at its last frame): the stop check. Every image point is
@@ -26,6 +27,7 @@
 #include "measure/coded_detector.h"
 #include "measure/guided_matcher.h"
 #include "measure/session_meta.h"
+#include "project/project.h"
 
 namespace cib::measure {
 
@@ -79,9 +81,12 @@ class SessionMeasurer {
   std::vector<FrameQuality> Qualities() const;
   // Observations of usable frames so far.
   std::vector<Observation> Observations() const;
-  // cib-project/1 ready for `cib adjust`: camera, blocks (nominal values, usable images), points
-  // (first triangulation), observations with sigma, distances; plus "measurement": per-frame quality.
-  nlohmann::json Project() const;
+  // The project for the adjustment: camera, blocks (nominal values, usable images), points (first
+  // triangulation), observations with sigma, distances.
+  project::Project Project() const;
+  // The project file (cib-project/1 for `cib adjust`): Project() with the measurement's record under
+  // "measurement": per-frame quality, the points and observations left out and why.
+  nlohmann::json ProjectDocument() const;
 
   const SessionMeta& meta() const { return meta_; }
 
@@ -92,6 +97,8 @@ class SessionMeasurer {
     std::vector<Observation> obs;
   };
   void CheckStops(int block);
+  // Project() and, if record is not null, the record of ProjectDocument().
+  project::Project Assemble(nlohmann::json* record) const;
   void RunGuided();
   double StopResidual(const FrameState& f, int block, double alpha_deg, const std::vector<const FrameState*>& others) const;
 

@@ -654,20 +654,20 @@ void Acquisition::WriteDescription() {
 
 void Acquisition::AdjustCompleted(int block) {
   WriteDescription();
-  json project = measurer_->Project();
-  store_.WriteProject(project);
+  const project::Project measured = measurer_->Project();
+  store_.WriteProject(measurer_->ProjectDocument());
   std::vector<std::string> ids;
   for (int b = 0; b <= block; ++b) ids.push_back(BlockName(b));
   State("adjust", "adjusting " + std::string(block == 0 ? "block I" : "blocks I and II"));
-  const json* warm = summary_.solutions.empty() ? nullptr : &summary_.solutions.back().result;
+  const project::Result* warm = summary_.solutions.empty() ? nullptr : &summary_.solutions.back().result;
   try {
     std::string label;
     for (const std::string& id : ids) label += (label.empty() ? "" : "+") + id;
     AdjustProgress progress;
     if (cb_.on_adjust_progress)
       progress = [&](int step, int steps, const std::string& what) { cb_.on_adjust_progress(label, step, steps, what); };
-    BlockSolution s = AdjustBlocks(project, ids, warm, config_.drive.ResolutionDeg(), progress);
-    store_.WriteResult(s.blocks, s.result);
+    BlockSolution s = AdjustBlocks(measured, ids, warm, config_.drive.ResolutionDeg(), progress);
+    store_.WriteResult(s.blocks, project::ResultDocument(s.result));
     s.latency_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - block_end_).count();
     if (cb_.on_solution) cb_.on_solution(s);
     summary_.solutions.push_back(std::move(s));

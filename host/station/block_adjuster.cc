@@ -2,64 +2,41 @@
 
 #include <chrono>
 #include <cmath>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include "adjust/adjustment.h"
 
 namespace cib::station {
-using nlohmann::json;
 
 namespace {
 
 // Sigma of a radius measured with a tape on the bar (m): the scale when no distance is seen.
 constexpr double kRadiusPriorSigmaM = 0.002;
 
-// The project restricted to some blocks: their images, the observations of those images, the
-// points those observations see, and the distances between such points.
-json Restrict(const json& project, const std::vector<std::string>& block_ids, double alpha_prior_deg) {
-  json out = project;
-  const std::set<std::string> keep(block_ids.begin(), block_ids.end());
-  std::set<std::string> images;
-  out["blocks"] = json::array();
-  for (const json& b : project.at("blocks")) {
-    if (!keep.count(b.at("id").get<std::string>())) continue;
-    if (b.value("images", json::array()).empty()) continue;
-    for (const json& im : b.at("images")) images.insert(im.at("id").get<std::string>());
-    out["blocks"].push_back(b);
-    if (alpha_prior_deg > 0 && b.value("type", "circular") == "circular") out["blocks"].back()["prior"]["alpha"] = alpha_prior_deg;
-  }
-  out["observations"] = json::array();
-  std::set<std::string> points;
-  for (const json& o : project.value("observations", json::array()))
-    if (images.count(o.at("image").get<std::string>())) {
-      out["observations"].push_back(o);
-      points.insert(o.at("point").get<std::string>());
-    }
-  out["points"] = json::array();
-  for (const json& p : project.value("points", json::array()))
-    if (points.count(p.at("id").get<std::string>()) || p.contains("sigma")) out["points"].push_back(p);
-  out["distances"] = json::array();
-  for (const json& d : project.value("distances", json::array()))
-    if (points.count(d.at("from").get<std::string>()) && points.count(d.at("to").get<std::string>()))
-      out["distances"].push_back(d);
-  out.erase("measurement");  // per-frame quality records are not part of the adjustment's input
+// The project restricted to some blocks (project::Restrict), with the station's knowledge added:
+// every alpha to the drive's resolution, and the radius taped on the bar when nothing else gives
+// the scale.
+project::Project Restricted(const project::Project& p, const std::vector<std::string>& block_ids,
+                            double alpha_prior_deg) {
+  project::Project out = project::Restrict(p, block_ids);
+  if (alpha_prior_deg > 0)
+    for (project::BlockSpec& b : out.blocks)
+      if (b.circular) b.prior.alpha_deg = alpha_prior_deg;
   // A block seen alone may not see the scale bar: then its scale comes from the radius measured on
   // the station (its initial value as a weighted observation, thesis 7.2), and the result says so.
   bool control = false;
-  for (const json& p : out["points"]) control |= p.contains("sigma");
-  if (out["distances"].empty() && !control)
-    for (json& b : out["blocks"])
-      if (b.value("type", "circular") == "circular" && !(b.contains("prior") && b["prior"].contains("radius")))
-        b["prior"]["radius"] = kRadiusPriorSigmaM;
+  for (const project::PointSpec& pt : out.points) control |= pt.control;
+  if (out.distances.empty() && !control)
+    for (project::BlockSpec& b : out.blocks)
+      if (b.circular && !b.prior.radius_m) b.prior.radius_m = kRadiusPriorSigmaM;
   return out;
 }
 
 }  // namespace
 
-BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& block_ids, const json* warm_start,
-                           double alpha_prior_deg, const AdjustProgress& progress) {
+BlockSolution AdjustBlocks(const project::Project& project, const std::vector<std::string>& block_ids,
+                           const project::Result* warm_start, double alpha_prior_deg, const AdjustProgress& progress) {
   using namespace cib::adjust;
   const auto t0 = std::chrono::steady_clock::now();
   constexpr int kSteps = 4;
@@ -69,15 +46,15 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
   BlockSolution s;
   for (const std::string& b : block_ids) s.blocks += (s.blocks.empty() ? "" : "+") + b;
   step(0, "building the problem");
-  const json restricted = Restrict(project, block_ids, alpha_prior_deg);
+  Project p = Restricted(project, block_ids, alpha_prior_deg);
   // Say what is missing rather than what the project format refuses ("blocks: must not be empty").
-  if (restricted["blocks"].empty() || restricted["observations"].empty())
+  if (p.blocks.empty() || p.observations.empty())
     throw std::runtime_error(s.blocks + ": nothing to adjust: no target was measured in two or more of its images "
                              "with rays that intersect (a far target seen in one block only is adjusted once "
                              "block II is complete)");
-  const bool scale_from_radius = restricted["distances"].empty();
-  Project p = ParseProject(restricted.dump());
-  if (warm_start) Adjustment::ApplyWarmStart(&p, warm_start->dump());
+  const bool scale_from_radius = p.distances.empty();
+  project::ValidateProject(p);
+  if (warm_start) project::ApplyWarmStart(*warm_start, &p);
   AdjustOptions options;
   options.snooping = true;
   Adjustment adj(std::move(p), options);
@@ -86,25 +63,20 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
   step(2, "data snooping");
   if (rep.converged) adj.Snoop();
   step(3, "statistics and result");
-  s.result = json::parse(adj.ResultJson(rep));
+  s.result = adj.MakeResult(rep);
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  s.converged = s.result.value("converged", false);
-  s.iterations = s.result.value("iterations", 0);
-  s.sigma0 = s.result.value("sigma0", 0.0);
-  s.redundancy = s.result.value("redundancy", 0);
+  s.converged = s.result.converged;
+  s.iterations = s.result.iterations;
+  s.sigma0 = s.result.sigma0;
+  s.redundancy = s.result.redundancy;
   double sum = 0;
-  for (const json& pt : s.result.value("points", json::array())) {
-    ++s.n_points;
-    if (pt.contains("sigma") && pt["sigma"].is_array() && pt["sigma"].size() == 3) {
-      double q = 0;
-      for (const json& v : pt["sigma"]) q += v.get<double>() * v.get<double>();
-      sum += std::sqrt(q);
-    }
-  }
+  for (const project::PointResult& pt : s.result.points)
+    sum += std::sqrt(pt.sigma_m[0] * pt.sigma_m[0] + pt.sigma_m[1] * pt.sigma_m[1] + pt.sigma_m[2] * pt.sigma_m[2]);
+  s.n_points = static_cast<int>(s.result.points.size());
   if (s.n_points) s.mean_point_sigma_m = sum / s.n_points;
-  for (const json& o : s.result.value("observations", json::array())) {
+  for (const project::ObservationResult& o : s.result.observations) {
     ++s.n_observations;
-    if (o.value("rejected", false)) ++s.n_rejected;
+    if (o.rejected) ++s.n_rejected;
   }
   std::ostringstream m;
   m << s.blocks << ": " << (s.converged ? "converged" : "NOT converged") << " in " << s.iterations << " iterations, sigma0 "

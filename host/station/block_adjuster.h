@@ -3,17 +3,18 @@
 #ifndef CIB_STATION_BLOCK_ADJUSTER_H
 #define CIB_STATION_BLOCK_ADJUSTER_H
 
-#include <nlohmann/json.hpp>
-
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "project/project.h"
+#include "project/result.h"
 
 namespace cib::station {
 
 struct BlockSolution {
   std::string blocks;          // "I" or "I+II"
-  nlohmann::json result;       // cib-result/1
+  project::Result result;      // cib-result/1
   bool converged = false;
   int iterations = 0;
   double sigma0 = 0.0;
@@ -25,8 +26,8 @@ struct BlockSolution {
   std::string message;              // one line: "I+II: converged, sigma0 0.231, 1644 obs, 3 rejected"
 };
 
-// Adjust the blocks `block_ids` of a cib-project/1 document (other blocks and their observations
-// are left out; points seen only there too). warm_start, if not null, is a cib-result/1 whose values
+// Adjust the blocks `block_ids` of a project (other blocks and their observations are left out;
+// points seen only there too: project::Restrict). warm_start, if not null, is a result whose values
 // become the initial values. alpha_prior_deg > 0 adds every image's alpha (known from the drive's
 // microsteps) as a weighted observation with that sigma, as the station knows it to the drive's
 // resolution. Data snooping rejects gross errors. Throws adjust::InputError for a project the engine
@@ -34,8 +35,8 @@ struct BlockSolution {
 // progress, if given, is told of each step as it starts: (step 0 .. steps-1, steps, what), and
 // (steps, steps, "done") at the end.
 using AdjustProgress = std::function<void(int step, int steps, const std::string& what)>;
-BlockSolution AdjustBlocks(const nlohmann::json& project, const std::vector<std::string>& block_ids,
-                           const nlohmann::json* warm_start, double alpha_prior_deg,
+BlockSolution AdjustBlocks(const project::Project& project, const std::vector<std::string>& block_ids,
+                           const project::Result* warm_start, double alpha_prior_deg,
                            const AdjustProgress& progress = nullptr);
 
 }  // namespace cib::station

@@ -1,5 +1,5 @@
 # Tests of the adjustment engine (host/adjust).
-foreach(t residuals_test jacobian_test project_io_test statistics_test adjustment_test refraction_adjust_test
+foreach(t residuals_test jacobian_test statistics_test adjustment_test refraction_adjust_test
           housing_adjust_test
           self_calibration_test datum_gauge_test inner_constraints_test)
   add_executable(adjust_${t} ${t}.cc)

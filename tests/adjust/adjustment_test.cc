@@ -217,7 +217,7 @@ TEST(FreeBlocks, GimbalLockAttitudeAdjusts) {
       }
     }
   // The locked image's phi ends within a few sigma of 90 deg: omega and kappa have no sigma there.
-  const nlohmann::json j = nlohmann::json::parse(adj.ResultJson(rep));
+  const nlohmann::json j = project::ResultDocument(adj.MakeResult(rep));
   const nlohmann::json& locked = j["blocks"][0]["images"][5];
   EXPECT_TRUE(locked.value("gimbal_lock", false));
   EXPECT_TRUE(locked["sigma"]["omega"].is_null());
@@ -274,7 +274,7 @@ TEST(Snooping, RejectsAGrossError) {
   // The result evaluates the rejected observation's residual against the final solution (its cost
   // function must outlive the removed residual block). How much of the 3 px error shows depends on
   // how well the point's other rays fix it; it must be a real, non-zero residual.
-  const nlohmann::json j = nlohmann::json::parse(adj.ResultJson(SolveReport{}));
+  const nlohmann::json j = project::ResultDocument(adj.MakeResult(SolveReport{}));
   const nlohmann::json& o = j["observations"][40];
   EXPECT_TRUE(o["rejected"].get<bool>());
   EXPECT_TRUE(o["r"].is_null());
@@ -290,12 +290,13 @@ TEST(WarmStart, ReadsBackAResult) {
   Adjustment adj(p);
   const SolveReport rep = adj.Solve();
   ASSERT_TRUE(rep.converged);
-  const std::string result = adj.ResultJson(rep);
+  // Through the file form, as `cib adjust --warm-start` reads it.
+  const std::string result = project::ResultToJson(adj.MakeResult(rep));
   const nlohmann::json j = nlohmann::json::parse(result);
   EXPECT_EQ(j["format"], "cib-result/1");
   EXPECT_EQ(j["observations"].size(), p.observations.size());
   Project q = p;
-  Adjustment::ApplyWarmStart(&q, result);
+  project::ApplyWarmStart(project::ParseResult(result, "warm-start"), &q);
   EXPECT_NEAR(q.blocks[1].phi_deg, RadToDeg(adj.block_params(1)[1]), 1e-9);
   EXPECT_NEAR(q.points[3].xyz_m[2], adj.point_params(3)[2], 1e-12);
   Adjustment again(q);

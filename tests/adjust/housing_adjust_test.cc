@@ -160,7 +160,7 @@ TEST(HousingAdjust, CircularBlockThroughThePortIsConsistent) {
   EXPECT_GT(q, 0.75);  // m ~ 600: 1 +- 0.06
   EXPECT_LT(q, 1.3);
   // The result echoes the (fixed) housing.
-  const nlohmann::json res = nlohmann::json::parse(adj.ResultJson(rep));
+  const nlohmann::json res = project::ResultDocument(adj.MakeResult(rep));
   EXPECT_EQ(res["housing"]["type"], "flat-port");
   EXPECT_DOUBLE_EQ(res["housing"]["n_water"].get<double>(), 1.337);
   std::cout << "circular, housing: sigma0 " << adj.statistics().sigma0 << ", joint e'C^-1e/m " << q << "\n";
@@ -244,7 +244,7 @@ TEST(HousingAdjust, EstimatesDistanceAndWaterIndex) {
   EXPECT_LT(std::abs(h[0] - truth.distance_m), 3.0 * s_d) << "distance " << h[0] << " +- " << s_d;
   EXPECT_LT(std::abs(h[3] - truth.n_water), 3.0 * s_n) << "n_water " << h[3] << " +- " << s_n;
   EXPECT_LT(s_n, 0.01);  // the index is well determined by a circular block
-  const nlohmann::json res = nlohmann::json::parse(adj.ResultJson(rep));
+  const nlohmann::json res = project::ResultDocument(adj.MakeResult(rep));
   EXPECT_DOUBLE_EQ(res["housing"]["distance"].get<double>(), h[0]);
   EXPECT_DOUBLE_EQ(res["housing"]["n_water"].get<double>(), h[3]);
   EXPECT_DOUBLE_EQ(res["housing"]["sigma"]["n_water"].get<double>(), s_n);

@@ -239,7 +239,7 @@ TEST(RefractionAdjust, EstimatesOffsetAndIndex) {
   for (size_t k = 0; k < s.truth.size(); ++k)
     for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(adj.point_params(k)[c] - s.truth[k][c]));
   EXPECT_LT(worst, 0.004);
-  const nlohmann::json res = nlohmann::json::parse(adj.ResultJson(rep));
+  const nlohmann::json res = project::ResultDocument(adj.MakeResult(rep));
   EXPECT_NEAR(res["interface"]["offset"].get<double>(), f[0], 1e-12);
   EXPECT_NEAR(res["interface"]["sigma"]["n"].get<double>(), s_n, 1e-12);
   std::cout << "estimated H " << f[0] << " +- " << s_h << " m, n " << f[1] << " +- " << s_n << "\n";
@@ -350,7 +350,7 @@ TEST(RefractionAdjust, RaysThatCannotBeRefractedAreRejectedWithTheirReason) {
   ASSERT_TRUE(rep.converged) << rep.message;
   for (size_t k = 0; k < s.truth.size(); ++k)
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(adj.point_params(k)[c], s.truth[k][c], 1e-7) << s.project.points[k].id;
-  const nlohmann::json res = nlohmann::json::parse(adj.ResultJson(rep));
+  const nlohmann::json res = project::ResultDocument(adj.MakeResult(rep));
   int rejected = 0, kept = 0;
   for (const nlohmann::json& o : res["observations"]) {
     if (o["point"] == s.project.points[0].id) {
@@ -419,7 +419,7 @@ TEST(RefractionAdjust, RaysWithSeveralRefractionPointsAreRejected) {
   EXPECT_LT(adj.statistics().sigma0, 1e-6);  // exact observations
   for (size_t p = 0; p < s.truth.size(); ++p)
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(adj.point_params(p)[c], s.truth[p][c], 1e-6) << s.project.points[p].id;
-  const nlohmann::json res = nlohmann::json::parse(adj.ResultJson(rep));
+  const nlohmann::json res = project::ResultDocument(adj.MakeResult(rep));
   // Those found at the initial values and those found at the solution (rays whose point moved
   // beyond the caustic during the iterations), each with its reason.
   int reasons = 0, after = 0;
@@ -450,7 +450,7 @@ TEST(RefractionAdjust, EstimatesTheTiltOfTheSurface) {
     Adjustment adj(WithInterface(s.project, iface), Options());
     const SolveReport rep = adj.Solve();
     ASSERT_TRUE(rep.converged) << rep.message;
-    const nlohmann::json res = nlohmann::json::parse(adj.ResultJson(rep));
+    const nlohmann::json res = project::ResultDocument(adj.MakeResult(rep));
     const Eigen::Vector3d n(res["interface"]["normal"][0].get<double>(), res["interface"]["normal"][1].get<double>(),
                             res["interface"]["normal"][2].get<double>());
     const double angle = std::acos(std::min(1.0, n.dot(truth_n)));

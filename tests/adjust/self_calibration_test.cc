@@ -388,7 +388,7 @@ TEST(SelfCalibration, ResultCarriesCameraObjectAndCorrelationWarnings) {
   Adjustment adj(std::move(net.project));
   const SolveReport rep = adj.Solve();
   ASSERT_TRUE(rep.converged);
-  const nlohmann::json j = nlohmann::json::parse(adj.ResultJson(rep));
+  const nlohmann::json j = project::ResultDocument(adj.MakeResult(rep));
   ASSERT_TRUE(j.contains("camera"));
   const nlohmann::json& cam = j["camera"];
   const CameraEstimate est = adj.CameraSolution();

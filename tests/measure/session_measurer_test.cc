@@ -134,7 +134,7 @@ TEST(SessionMeasurer, BadFramesAreReportedNotMeasured) {
   }
   for (const auto& o : m.Observations()) EXPECT_EQ(expect.count(o.image), 0u) << o.image;
   // The project names the set-aside frames and leaves them out of the block.
-  const nlohmann::json p = m.Project();
+  const nlohmann::json p = m.ProjectDocument();
   for (const auto& im : p["blocks"][0]["images"]) EXPECT_EQ(expect.count(im["id"]), 0u);
 }
 

@@ -44,7 +44,7 @@ TEST(PerImageWaves, NoiseFreeNonSimultaneousPairRecoversEachImagesWave) {
   // The two images' short waves really differ (the test would pass trivially otherwise).
   EXPECT_GT(std::abs(sc.images[0].wave.waves[1].a_m - sc.images[1].wave.waves[1].a_m), 0.1);
   // cib-result/1: per-image coefficients with their sigmas and amplitudes.
-  const nlohmann::json res = nlohmann::json::parse(adj.ResultJson(rep));
+  const nlohmann::json res = project::ResultDocument(adj.MakeResult(rep));
   const nlohmann::json& ims = res["interface"]["images"];
   ASSERT_EQ(ims.size(), 2u);
   EXPECT_EQ(ims[1]["id"], "R");

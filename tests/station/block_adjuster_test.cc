@@ -14,60 +14,60 @@
 
 namespace {
 
-using nlohmann::json;
+using cib::project::Project;
 
-json SimulatedProject(int points) {
+Project SimulatedProject(int points) {
   cib::adjust::HeikkinenScenario s;
   s.points = points;
   s.images_per_block = 12;
   s.seed = 3;
   const cib::adjust::HeikkinenTruth truth = cib::adjust::MakeHeikkinenScene(s);
   std::mt19937_64 rng(7);
-  return json::parse(cib::adjust::ProjectToJson(cib::adjust::MakeHeikkinenProject(s, truth, rng, nullptr)));
+  return cib::adjust::MakeHeikkinenProject(s, truth, rng, nullptr);
 }
 
 TEST(BlockAdjuster, BlockIAloneUsesOnlyItsImagesAndObservations) {
-  const json project = SimulatedProject(40);
+  const Project project = SimulatedProject(40);
   const cib::station::BlockSolution s = cib::station::AdjustBlocks(project, {"I"}, nullptr, 0.005);
   EXPECT_EQ(s.blocks, "I");
   // (Whether block I alone converges depends on its geometry: with the camera looking along the
   // circle, far points seen in a few of its images only are weakly intersected. Not asserted here.)
-  ASSERT_EQ(s.result["blocks"].size(), 1u);
-  EXPECT_EQ(s.result["blocks"][0]["id"], "I");
+  ASSERT_EQ(s.result.blocks.size(), 1u);
+  EXPECT_EQ(s.result.blocks[0].id, "I");
   std::set<std::string> images;
-  for (const json& im : s.result["blocks"][0]["images"]) images.insert(im["id"].get<std::string>());
+  for (const cib::project::ImageResult& im : s.result.blocks[0].images) images.insert(im.id);
   int in_block_one = 0;
-  for (const json& o : project["observations"]) in_block_one += images.count(o["image"].get<std::string>()) ? 1 : 0;
+  for (const cib::project::ObservationSpec& o : project.observations) in_block_one += images.count(o.image) ? 1 : 0;
   EXPECT_EQ(s.n_observations, in_block_one);
-  for (const json& o : s.result["observations"]) EXPECT_TRUE(images.count(o["image"].get<std::string>())) << o.dump();
+  for (const cib::project::ObservationResult& o : s.result.observations) EXPECT_TRUE(images.count(o.image)) << o.image;
 }
 
 TEST(BlockAdjuster, BothBlocksWarmStartedFromBlockI) {
-  const json project = SimulatedProject(40);
+  const Project project = SimulatedProject(40);
   const cib::station::BlockSolution one = cib::station::AdjustBlocks(project, {"I"}, nullptr, 0.005);
   const cib::station::BlockSolution both = cib::station::AdjustBlocks(project, {"I", "II"}, &one.result, 0.005);
   EXPECT_EQ(both.blocks, "I+II");
   EXPECT_TRUE(both.converged) << both.message;
-  EXPECT_EQ(both.result["blocks"].size(), 2u);
-  EXPECT_EQ(both.n_observations, static_cast<int>(project["observations"].size()));
+  EXPECT_EQ(both.result.blocks.size(), 2u);
+  EXPECT_EQ(both.n_observations, static_cast<int>(project.observations.size()));
   EXPECT_GT(both.redundancy, one.redundancy);
 }
 
 TEST(BlockAdjuster, NoDistanceSeenTakesTheScaleFromTheRadiusAndSaysSo) {
-  json project = SimulatedProject(40);
-  project["distances"] = json::array();
+  Project project = SimulatedProject(40);
+  project.distances.clear();
   const cib::station::BlockSolution s = cib::station::AdjustBlocks(project, {"I", "II"}, nullptr, 0.005);
   EXPECT_TRUE(s.converged) << s.message;
   EXPECT_NE(s.message.find("scale from the radius prior"), std::string::npos) << s.message;
 }
 
 TEST(BlockAdjuster, ABlockWithNothingMeasuredSaysWhatIsMissing) {
-  json project = SimulatedProject(20);
+  Project project = SimulatedProject(20);
   // Keep only block II's observations: block I has images but no measurement.
-  json kept = json::array();
-  for (const json& o : project["observations"])
-    if (o["image"].get<std::string>().rfind("II", 0) == 0) kept.push_back(o);
-  project["observations"] = kept;
+  std::vector<cib::project::ObservationSpec> kept;
+  for (const cib::project::ObservationSpec& o : project.observations)
+    if (o.image.rfind("II", 0) == 0) kept.push_back(o);
+  project.observations = kept;
   try {
     cib::station::AdjustBlocks(project, {"I"}, nullptr, 0.005);
     FAIL() << "expected an error";

@@ -8,13 +8,20 @@ find_package(nlohmann_json REQUIRED)
 # The repository root, found from this folder (so the part also builds inside a small wrapper project).
 get_filename_component(CIB_REFRACTION_REPO ${CMAKE_CURRENT_SOURCE_DIR}/../../.. ABSOLUTE)
 
-add_library(cib_refraction STATIC
+# The surfaces and the spec's `interface` object as plain values (Eigen only, no Ceres): what the
+# typed project (host/project) holds.
+add_library(cib_refraction_model STATIC
   surfaces.cc
+  interface_io.cc
+)
+target_include_directories(cib_refraction_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CIB_REFRACTION_REPO}/host)
+target_link_libraries(cib_refraction_model PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+
+add_library(cib_refraction STATIC
   snell.cc
   flat_refraction.cc
   wave_refraction.cc
   flat_port.cc
-  interface_io.cc
   refracted_intersection.cc
   okamoto_scenario.cc
   okamoto_reference.cc
@@ -22,7 +29,7 @@ add_library(cib_refraction STATIC
   tank_reference.cc
 )
 target_include_directories(cib_refraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CIB_REFRACTION_REPO}/host)
-target_link_libraries(cib_refraction PUBLIC Eigen3::Eigen Ceres::ceres nlohmann_json::nlohmann_json)
+target_link_libraries(cib_refraction PUBLIC cib_refraction_model Eigen3::Eigen Ceres::ceres nlohmann_json::nlohmann_json)
 
 # The scenarios run through the engine (host/adjust's Adjustment, added after this folder: the name
 # cib_adjust resolves at generation): `cib simulate okamoto` and `cib simulate tank`. Built only for

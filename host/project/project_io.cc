@@ -1,108 +1,27 @@
-// cib-project/1 <-> Project. Every error names the JSON path of the field; unknown fields become
-// warnings (the spec: "unknown fields are ignored with a warning, never an error").
-#include <algorithm>
+// cib-project/1 text <-> Project. The parser reads the shape of the document (types, required
+// fields, defaults); what the values must satisfy is ValidateProject's (validate.cc), so projects
+// built in code are held to the same rules. Unknown fields become warnings.
 #include <fstream>
-#include <set>
 #include <sstream>
 #include <unordered_set>
 
-#include <nlohmann/json.hpp>
+#include "project/json_reader.h"
+#include "project/project.h"
 
-#include "project.h"
-
-namespace cib::adjust {
+namespace cib::project {
 namespace {
 
 using nlohmann::json;
-
-// Reads the fields of one JSON object, remembering which keys were used so that the rest can be
-// reported as unknown.
-class ObjectReader {
- public:
-  ObjectReader(const json& j, std::string path, std::vector<std::string>* warnings)
-      : j_(j), path_(std::move(path)), warnings_(warnings) {
-    if (!j_.is_object()) throw InputError(path_.empty() ? "(document)" : path_, "must be an object");
-  }
-  ~ObjectReader() = default;
-
-  std::string Field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  bool Has(const std::string& key) {
-    used_.insert(key);
-    return j_.contains(key) && !j_.at(key).is_null();
-  }
-  const json& Raw(const std::string& key) {
-    used_.insert(key);
-    return j_.at(key);
-  }
-  double Number(const std::string& key, double fallback) {
-    if (!Has(key)) return fallback;
-    return RequiredNumber(key);
-  }
-  double RequiredNumber(const std::string& key) {
-    used_.insert(key);
-    if (!j_.contains(key)) throw InputError(Field(key), "missing");
-    const json& v = j_.at(key);
-    if (!v.is_number()) throw InputError(Field(key), "must be a number");
-    const double d = v.get<double>();
-    if (!std::isfinite(d)) throw InputError(Field(key), "must be finite");
-    return d;
-  }
-  std::string String(const std::string& key, const std::string& fallback) {
-    if (!Has(key)) return fallback;
-    return RequiredString(key);
-  }
-  std::string RequiredString(const std::string& key) {
-    used_.insert(key);
-    if (!j_.contains(key)) throw InputError(Field(key), "missing");
-    const json& v = j_.at(key);
-    if (!v.is_string()) throw InputError(Field(key), "must be a string");
-    return v.get<std::string>();
-  }
-  const json& Array(const std::string& key, bool required) {
-    static const json kEmpty = json::array();
-    used_.insert(key);
-    if (!j_.contains(key) || j_.at(key).is_null()) {
-      if (required) throw InputError(Field(key), "missing");
-      return kEmpty;
-    }
-    if (!j_.at(key).is_array()) throw InputError(Field(key), "must be an array");
-    return j_.at(key);
-  }
-  // Warn about every key that no Has/Number/... call asked for.
-  void WarnUnknown() const {
-    for (auto it = j_.begin(); it != j_.end(); ++it)
-      if (!used_.count(it.key())) warnings_->push_back(Field(it.key()) + ": unknown field ignored");
-  }
-
- private:
-  const json& j_;
-  std::string path_;
-  std::vector<std::string>* warnings_;
-  std::set<std::string> used_;
-};
-
-std::string Indexed(const std::string& base, size_t i) { return base + "[" + std::to_string(i) + "]"; }
-
-void RequirePositive(double v, const std::string& field) {
-  if (!(v > 0.0)) throw InputError(field, "must be > 0");
-}
-void RequireNonNegative(double v, const std::string& field) {
-  if (!(v >= 0.0)) throw InputError(field, "must be >= 0");
-}
 
 void ParseCamera(const json& j, Project* p) {
   ObjectReader r(j, "camera", &p->warnings);
   CameraIntrinsics& c = p->camera;
   c.width = static_cast<int>(r.RequiredNumber("width"));
   c.height = static_cast<int>(r.RequiredNumber("height"));
-  RequirePositive(c.width, "camera.width");
-  RequirePositive(c.height, "camera.height");
   c.c = r.RequiredNumber("c");
-  RequirePositive(c.c, "camera.c");
   c.cx = r.Number("cx", 0.5 * (c.width - 1));
   c.cy = r.Number("cy", 0.5 * (c.height - 1));
   c.a = r.Number("a", 1.0);
-  if (!(c.a != 0.0)) throw InputError("camera.a", "must not be 0");
   c.b = r.Number("b", 0.0);
   c.k1 = r.Number("k1", 0.0);
   c.k2 = r.Number("k2", 0.0);
@@ -111,12 +30,8 @@ void ParseCamera(const json& j, Project* p) {
   c.p2 = r.Number("p2", 0.0);
   const json& est = r.Array("estimate", false);
   for (size_t i = 0; i < est.size(); ++i) {
-    if (!est[i].is_string() || CameraParameterIndex(est[i].get<std::string>().c_str()) < 0)
-      throw InputError(Indexed("camera.estimate", i), "must be one of c, cx, cy, a, b, k1, k2, k3, p1, p2");
-    const std::string name = est[i].get<std::string>();
-    if (std::find(p->camera_estimate.begin(), p->camera_estimate.end(), name) != p->camera_estimate.end())
-      throw InputError(Indexed("camera.estimate", i), "\"" + name + "\" listed twice");
-    p->camera_estimate.push_back(name);
+    if (!est[i].is_string()) throw InputError(Indexed("camera.estimate", i), "must be one of c, cx, cy, a, b, k1, k2, k3, p1, p2");
+    p->camera_estimate.push_back(est[i].get<std::string>());
   }
   r.WarnUnknown();
 }
@@ -124,7 +39,6 @@ void ParseCamera(const json& j, Project* p) {
 void ParseImage(const json& j, const std::string& path, bool circular, Project* p, ImageSpec* im) {
   ObjectReader r(j, path, &p->warnings);
   im->id = r.RequiredString("id");
-  if (im->id.empty()) throw InputError(r.Field("id"), "must not be empty");
   if (circular) {
     im->alpha_deg = r.RequiredNumber("alpha");
     im->theta_deg = r.Number("theta", 0.0);
@@ -140,6 +54,20 @@ void ParseImage(const json& j, const std::string& path, bool circular, Project* 
   r.WarnUnknown();
 }
 
+void ParseBlockPrior(ObjectReader& block, Project* p, BlockPrior* prior) {
+  ObjectReader pr(block.Raw("prior"), block.Field("prior"), &p->warnings);
+  auto opt = [&](const char* key, std::optional<double>* out) {
+    if (pr.Has(key)) *out = pr.RequiredNumber(key);
+  };
+  opt("omega", &prior->omega_deg);
+  opt("phi", &prior->phi_deg);
+  opt("kappa", &prior->kappa_deg);
+  opt("radius", &prior->radius_m);
+  opt("alpha", &prior->alpha_deg);
+  opt("height", &prior->height_m);
+  pr.WarnUnknown();
+}
+
 void ParseBlock(const json& j, const std::string& path, Project* p, BlockSpec* b) {
   ObjectReader r(j, path, &p->warnings);
   b->id = r.RequiredString("id");
@@ -151,7 +79,6 @@ void ParseBlock(const json& j, const std::string& path, Project* p, BlockSpec* b
     b->phi_deg = r.Number("phi", 0.0);
     b->kappa_deg = r.Number("kappa", 0.0);
     b->radius_m = r.RequiredNumber("radius");
-    RequirePositive(b->radius_m, r.Field("radius"));
     b->height_m = r.Number("height", 0.0);
     const json& est = r.Array("estimate", false);
     for (size_t i = 0; i < est.size(); ++i) {
@@ -159,25 +86,9 @@ void ParseBlock(const json& j, const std::string& path, Project* p, BlockSpec* b
         throw InputError(Indexed(r.Field("estimate"), i), "only \"height\" can be estimated");
       b->estimate_height = true;
     }
-    if (r.Has("prior")) {
-      ObjectReader pr(r.Raw("prior"), r.Field("prior"), &p->warnings);
-      auto opt = [&](const char* key, std::optional<double>* out) {
-        if (pr.Has(key)) {
-          *out = pr.RequiredNumber(key);
-          RequirePositive(**out, pr.Field(key));
-        }
-      };
-      opt("omega", &b->prior.omega_deg);
-      opt("phi", &b->prior.phi_deg);
-      opt("kappa", &b->prior.kappa_deg);
-      opt("radius", &b->prior.radius_m);
-      opt("alpha", &b->prior.alpha_deg);
-      opt("height", &b->prior.height_m);
-      pr.WarnUnknown();
-    }
+    if (r.Has("prior")) ParseBlockPrior(r, p, &b->prior);
   }
   const json& images = r.Array("images", true);
-  if (images.empty()) throw InputError(r.Field("images"), "must not be empty");
   for (size_t i = 0; i < images.size(); ++i) {
     b->images.emplace_back();
     ParseImage(images[i], Indexed(r.Field("images"), i), b->circular, p, &b->images.back());
@@ -197,21 +108,49 @@ void ParsePoint(const json& j, const std::string& path, Project* p, PointSpec* p
     pt->xyz_m[2] = r.RequiredNumber("Z");
   }
   if (r.Has("sigma")) {
-    if (!hx) throw InputError(r.Field("sigma"), "a control point needs X, Y, Z");
     const json& s = r.Raw("sigma");
     pt->control = true;
     if (s.is_number()) {
-      for (double& v : pt->sigma_m) v = s.get<double>();
+      for (double& v : pt->sigma_m) v = ObjectReader::NumberValue(s, r.Field("sigma"));
     } else if (s.is_array() && s.size() == 3 && s[0].is_number() && s[1].is_number() && s[2].is_number()) {
-      for (int k = 0; k < 3; ++k) pt->sigma_m[k] = s[k].get<double>();
+      for (int k = 0; k < 3; ++k) pt->sigma_m[k] = ObjectReader::NumberValue(s[k], r.Field("sigma"));
     } else {
       throw InputError(r.Field("sigma"), "must be a number or [sX, sY, sZ]");
     }
-    for (double v : pt->sigma_m) RequireNonNegative(v, r.Field("sigma"));
   }
   pt->medium = r.String("medium", "air");
-  if (pt->medium != "air" && pt->medium != "water") throw InputError(r.Field("medium"), "must be \"air\" or \"water\"");
   r.WarnUnknown();
+}
+
+ObservationSpec ParseObservation(const json& j, const std::string& path, Project* p) {
+  ObjectReader o(j, path, &p->warnings);
+  ObservationSpec s;
+  s.image = o.RequiredString("image");
+  s.point = o.RequiredString("point");
+  s.u_px = o.RequiredNumber("u");
+  s.v_px = o.RequiredNumber("v");
+  s.sigma_px = o.Number("sigma", p->sigma_px);
+  o.WarnUnknown();
+  return s;
+}
+
+DistanceSpec ParseDistance(const json& j, const std::string& path, Project* p) {
+  ObjectReader o(j, path, &p->warnings);
+  DistanceSpec d;
+  d.from = o.RequiredString("from");
+  d.to = o.RequiredString("to");
+  d.d_m = o.RequiredNumber("d");
+  d.sigma_m = o.Number("sigma", 0.0);
+  o.WarnUnknown();
+  return d;
+}
+
+// The refraction module's messages read "interface.<field>: <problem>" (housing.<field>: ...).
+[[noreturn]] void RethrowNamed(const std::invalid_argument& e, const char* whole) {
+  const std::string msg = e.what();
+  const size_t colon = msg.find(": ");
+  if (colon == std::string::npos) throw InputError(whole, msg);
+  throw InputError(msg.substr(0, colon), msg.substr(colon + 2));
 }
 
 // Extension `housing` (docs/refraction.md, "Flat-port housing in the engine"): type "flat-port",
@@ -238,9 +177,7 @@ void ParseHousing(const json& j, Project* p) {
   try {
     refraction::ValidateFlatPort(&port);  // messages read "housing.<field>: <problem>"
   } catch (const std::invalid_argument& e) {
-    const std::string msg = e.what();
-    const size_t colon = msg.find(": ");
-    throw InputError(msg.substr(0, colon), colon == std::string::npos ? msg : msg.substr(colon + 2));
+    RethrowNamed(e, "housing");
   }
   if (port.normal_cam.z() > -0.5)
     throw InputError("housing.normal", "must point towards the scene (the camera looks along -z): z < -0.5");
@@ -256,6 +193,38 @@ void ParseHousing(const json& j, Project* p) {
   }
   r.WarnUnknown();
   h.present = true;
+}
+
+void ParseTopLevel(ObjectReader& r, Project* p) {
+  const std::string format = r.RequiredString("format");
+  if (format != "cib-project/1") throw InputError("format", "must be \"cib-project/1\", got \"" + format + "\"");
+  if (!r.Has("camera")) throw InputError("camera", "missing");
+  ParseCamera(r.Raw("camera"), p);
+  const std::string model = r.String("model", "basic");
+  if (model == "basic") p->model = BlockModel::kBasic;
+  else if (model == "tilt") p->model = BlockModel::kTilt;
+  else if (model == "tilt-roll") p->model = BlockModel::kTiltRoll;
+  else throw InputError("model", "must be \"basic\", \"tilt\" or \"tilt-roll\"");
+  const std::string order = r.String("rotation_order", "eq28");
+  if (order == "eq28") p->rotation_order = RotationOrder::kBlockThenImage;
+  else if (order == "eq30") p->rotation_order = RotationOrder::kImageThenBlock;
+  else throw InputError("rotation_order", "must be \"eq28\" or \"eq30\"");
+  p->sigma_px = r.Number("sigma_px", 1.0);
+}
+
+void ParseRefraction(ObjectReader& r, Project* p) {
+  if (r.Has("interface")) {
+    p->interface_json = r.Raw("interface").dump();
+    try {
+      p->interface = refraction::ParseInterface(r.Raw("interface"), &p->warnings);
+    } catch (const std::invalid_argument& e) {
+      RethrowNamed(e, "interface");
+    }
+  }
+  if (r.Has("housing")) {
+    p->housing_json = r.Raw("housing").dump();
+    ParseHousing(r.Raw("housing"), p);
+  }
 }
 
 }  // namespace
@@ -278,101 +247,35 @@ Project ParseProject(const std::string& json_text) {
   }
   Project p;
   ObjectReader r(doc, "", &p.warnings);
-  const std::string format = r.RequiredString("format");
-  if (format != "cib-project/1") throw InputError("format", "must be \"cib-project/1\", got \"" + format + "\"");
-  if (!r.Has("camera")) throw InputError("camera", "missing");
-  ParseCamera(r.Raw("camera"), &p);
-  const std::string model = r.String("model", "basic");
-  if (model == "basic") p.model = BlockModel::kBasic;
-  else if (model == "tilt") p.model = BlockModel::kTilt;
-  else if (model == "tilt-roll") p.model = BlockModel::kTiltRoll;
-  else throw InputError("model", "must be \"basic\", \"tilt\" or \"tilt-roll\"");
-  const std::string order = r.String("rotation_order", "eq28");
-  if (order == "eq28") p.rotation_order = RotationOrder::kBlockThenImage;
-  else if (order == "eq30") p.rotation_order = RotationOrder::kImageThenBlock;
-  else throw InputError("rotation_order", "must be \"eq28\" or \"eq30\"");
-  p.sigma_px = r.Number("sigma_px", 1.0);
-  RequirePositive(p.sigma_px, "sigma_px");
-
+  ParseTopLevel(r, &p);
   const json& blocks = r.Array("blocks", true);
-  if (blocks.empty()) throw InputError("blocks", "must not be empty");
-  std::unordered_set<std::string> block_ids, image_ids, point_ids;
   for (size_t i = 0; i < blocks.size(); ++i) {
     p.blocks.emplace_back();
     ParseBlock(blocks[i], Indexed("blocks", i), &p, &p.blocks.back());
-    if (!block_ids.insert(p.blocks.back().id).second)
-      throw InputError(Indexed("blocks", i) + ".id", "duplicate block id \"" + p.blocks.back().id + "\"");
-    for (size_t k = 0; k < p.blocks.back().images.size(); ++k)
-      if (!image_ids.insert(p.blocks.back().images[k].id).second)
-        throw InputError(Indexed(Indexed("blocks", i) + ".images", k) + ".id",
-                         "duplicate image id \"" + p.blocks.back().images[k].id + "\"");
   }
   const json& points = r.Array("points", false);
   for (size_t i = 0; i < points.size(); ++i) {
     p.points.emplace_back();
     ParsePoint(points[i], Indexed("points", i), &p, &p.points.back());
-    if (!point_ids.insert(p.points.back().id).second)
-      throw InputError(Indexed("points", i) + ".id", "duplicate point id \"" + p.points.back().id + "\"");
   }
+  std::unordered_set<std::string> point_ids;
+  for (const PointSpec& pt : p.points) point_ids.insert(pt.id);
   const json& obs = r.Array("observations", true);
+  p.observations.reserve(obs.size());
   for (size_t i = 0; i < obs.size(); ++i) {
-    const std::string path = Indexed("observations", i);
-    ObjectReader o(obs[i], path, &p.warnings);
-    ObservationSpec s;
-    s.image = o.RequiredString("image");
-    if (!image_ids.count(s.image)) throw InputError(path + ".image", "unknown image \"" + s.image + "\"");
-    s.point = o.RequiredString("point");
-    if (!point_ids.count(s.point)) {
-      // A point that is only observed is created without coordinates (the engine intersects it).
+    p.observations.push_back(ParseObservation(obs[i], Indexed("observations", i), &p));
+    // A point that is only observed is created without coordinates (the engine intersects it).
+    if (point_ids.insert(p.observations.back().point).second) {
       PointSpec pt;
-      pt.id = s.point;
+      pt.id = p.observations.back().point;
       p.points.push_back(pt);
-      point_ids.insert(s.point);
     }
-    s.u_px = o.RequiredNumber("u");
-    s.v_px = o.RequiredNumber("v");
-    s.sigma_px = o.Number("sigma", p.sigma_px);
-    RequirePositive(s.sigma_px, path + ".sigma");
-    o.WarnUnknown();
-    p.observations.push_back(s);
   }
   const json& dist = r.Array("distances", false);
-  for (size_t i = 0; i < dist.size(); ++i) {
-    const std::string path = Indexed("distances", i);
-    ObjectReader o(dist[i], path, &p.warnings);
-    DistanceSpec d;
-    d.from = o.RequiredString("from");
-    if (!point_ids.count(d.from)) throw InputError(path + ".from", "unknown point \"" + d.from + "\"");
-    d.to = o.RequiredString("to");
-    if (!point_ids.count(d.to)) throw InputError(path + ".to", "unknown point \"" + d.to + "\"");
-    if (d.to == d.from) throw InputError(path + ".to", "must differ from \"from\"");
-    d.d_m = o.RequiredNumber("d");
-    RequirePositive(d.d_m, path + ".d");
-    d.sigma_m = o.Number("sigma", 0.0);
-    RequireNonNegative(d.sigma_m, path + ".sigma");
-    o.WarnUnknown();
-    p.distances.push_back(d);
-  }
-  if (r.Has("interface")) {
-    p.interface_json = r.Raw("interface").dump();
-    try {
-      p.interface = refraction::ParseInterface(r.Raw("interface"), &p.warnings);
-    } catch (const std::invalid_argument& e) {
-      // The parser's messages read "interface.<field>: <problem>".
-      const std::string msg = e.what();
-      const size_t colon = msg.find(": ");
-      if (colon == std::string::npos) throw InputError("interface", msg);
-      throw InputError(msg.substr(0, colon), msg.substr(colon + 2));
-    }
-  }
-  if (r.Has("housing")) {
-    p.housing_json = r.Raw("housing").dump();
-    ParseHousing(r.Raw("housing"), &p);
-    if (p.interface.type != refraction::InterfaceType::kNone)
-      throw InputError("housing", "a housing together with a water-surface \"interface\" is not supported (a camera "
-                                  "in a housing sees every point through its port; give one or the other)");
-  }
+  for (size_t i = 0; i < dist.size(); ++i) p.distances.push_back(ParseDistance(dist[i], Indexed("distances", i), &p));
+  ParseRefraction(r, &p);
   r.WarnUnknown();
+  ValidateProject(p);
   return p;
 }
 
@@ -384,7 +287,7 @@ Project LoadProject(const std::string& path) {
   return ParseProject(ss.str());
 }
 
-std::string ProjectToJson(const Project& p) {
+nlohmann::json ProjectDocument(const Project& p) {
   json doc;
   doc["format"] = "cib-project/1";
   const CameraIntrinsics& c = p.camera;
@@ -445,8 +348,10 @@ std::string ProjectToJson(const Project& p) {
     doc["distances"].push_back({{"from", d.from}, {"to", d.to}, {"d", d.d_m}, {"sigma", d.sigma_m}});
   doc["interface"] = json::parse(p.interface_json);
   if (p.housing_json != "null") doc["housing"] = json::parse(p.housing_json);
-  return doc.dump(1);
+  return doc;
 }
+
+std::string ProjectToJson(const Project& p) { return ProjectDocument(p).dump(1); }
 
 void SaveProject(const Project& project, const std::string& path) {
   std::ofstream out(path);
@@ -454,4 +359,4 @@ void SaveProject(const Project& project, const std::string& path) {
   out << ProjectToJson(project) << "\n";
 }
 
-}  // namespace cib::adjust
+}  // namespace cib::project

@@ -1,11 +1,13 @@
-// cib-project/1 parsing: round trips, field-naming errors, unknown fields as warnings.
+// cib-project/1 parsing and validation: round trips, field-naming errors, unknown fields as warnings.
+#include <functional>
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
-#include "project.h"
+#include "project/project.h"
 
-namespace cib::adjust {
+namespace cib::project {
 namespace {
 
 const char* kMinimal = R"({
@@ -108,5 +110,28 @@ TEST(ProjectIo, NotJson) {
   }
 }
 
+// A project built in code is held to the same rules as a parsed one.
+TEST(ProjectIo, ValidateNamesTheFieldOfATypedProject) {
+  const Project good = ParseProject(kMinimal);
+  auto expect = [&](const std::function<void(Project&)>& edit, const std::string& field) {
+    Project p = good;
+    edit(p);
+    try {
+      ValidateProject(p);
+      FAIL() << "no error for " << field;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), field) << e.what();
+    }
+  };
+  EXPECT_NO_THROW(ValidateProject(good));
+  expect([](Project& p) { p.blocks[2].images[0].id = "I-01"; }, "blocks[2].images[0].id");
+  expect([](Project& p) { p.blocks[1].id = "I"; }, "blocks[1].id");
+  expect([](Project& p) { p.observations[1].point = "nowhere"; }, "observations[1].point");
+  expect([](Project& p) { p.points[0].medium = "oil"; }, "points[0].medium");
+  expect([](Project& p) { p.distances[0].d_m = 0; }, "distances[0].d");
+  expect([](Project& p) { p.blocks.clear(); }, "blocks");
+  expect([](Project& p) { p.camera.width = 0; }, "camera.width");
+}
+
 }  // namespace
-}  // namespace cib::adjust
+}  // namespace cib::project
