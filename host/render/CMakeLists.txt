@@ -12,6 +12,7 @@ add_library(cib_render
   frame_renderer.cc
   session_writer.cc
   calibration_scenes.cc)  # calibration sessions: ChArUco board, 3D test field (issue 8)
-# camera_model.h is header-only and lives in host/adjust/: include it as "adjust/camera_model.h".
+# camera_model.h is header-only and lives in host/adjust/: include it as "adjust/camera_model.h";
+# the target field is cib_project's.
 target_include_directories(cib_render PUBLIC ${PROJECT_SOURCE_DIR}/host)
-target_link_libraries(cib_render PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_link_libraries(cib_render PUBLIC cib_project ${OpenCV_LIBS} nlohmann_json::nlohmann_json)

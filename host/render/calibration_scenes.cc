@@ -234,7 +234,7 @@ Scene CalibrationFieldScene(const CameraIntrinsics& camera) {
       t.center[2] = ((row + col) % 2 == 0) ? 0.0 : ((row * 7 + col) % 4 == 1 ? 0.35 : 0.7);
       t.normal[0] = 0, t.normal[1] = 0, t.normal[2] = 1;
       t.diameter_m = 0.05;
-      scene.targets.push_back(t);
+      scene.field.targets.push_back(t);
       ++n;
     }
   }
@@ -307,8 +307,8 @@ int WriteCalibrationSession(const CalibrationPlan& plan, const std::string& dir)
     const FrameRenderer renderer(scene);
     std::normal_distribution<double> approx(0.0, 0.02);
     meta["targets"] = json::array();
-    for (size_t i = 0; i < scene.targets.size(); ++i) {
-      const Target& t = scene.targets[i];
+    for (size_t i = 0; i < scene.field.targets.size(); ++i) {
+      const Target& t = scene.field.targets[i];
       truth["points"].push_back({{"id", t.id}, {"X", t.center[0]}, {"Y", t.center[1]}, {"Z", t.center[2]}});
       json jt = {{"point", t.id},
                  {"code", t.code},
@@ -320,7 +320,7 @@ int WriteCalibrationSession(const CalibrationPlan& plan, const std::string& dir)
     // Control: the four corner targets of the wall and the central one, surveyed to 0.1 mm.
     meta["control"] = json::array();
     for (const char* id : {"T00", "T06", "T28", "T34", "T16"}) {
-      for (const Target& t : scene.targets)
+      for (const Target& t : scene.field.targets)
         if (t.id == id)
           meta["control"].push_back(
               {{"point", t.id}, {"X", t.center[0]}, {"Y", t.center[1]}, {"Z", t.center[2]}, {"sigma", 0.0001}});
@@ -333,7 +333,7 @@ int WriteCalibrationSession(const CalibrationPlan& plan, const std::string& dir)
       for (const TargetTruth& t : f.truth)
         if (t.visible)
           truth["observations"].push_back(
-              {{"image", ViewId(k)}, {"point", scene.targets[t.target].id}, {"u", t.u}, {"v", t.v}});
+              {{"image", ViewId(k)}, {"point", scene.field.targets[t.target].id}, {"u", t.u}, {"v", t.v}});
     }
   }
   meta["noise_grey"] = plan.noise_grey;

@@ -69,7 +69,7 @@ Scene DefaultScene() {
       t.normal[0] = -std::cos(az), t.normal[1] = 0, t.normal[2] = std::sin(az);
       t.diameter_m = diam[k];
       top = std::max(top, t.center[1] + 0.5 * board_max);
-      s.targets.push_back(t);
+      s.field.targets.push_back(t);
     }
     s.poles.push_back({pole_x, pole_z, pole_r, -1.5, top + 0.3});
   }
@@ -88,10 +88,10 @@ Scene DefaultScene() {
     t.center[2] = d * uz + sgn * half * tz;
     t.normal[0] = -ux, t.normal[1] = 0, t.normal[2] = -uz;
     t.diameter_m = d * 18.0 / cam.c;
-    s.targets.push_back(t);
+    s.field.targets.push_back(t);
   }
   s.poles.push_back({d * ux, d * uz, 0.02, -1.5, -0.35});  // the scale bar's tripod
-  s.distances.push_back({"SB1", "SB2", 1.9987, 0.0001});
+  s.field.distances.push_back({"SB1", "SB2", 1.9987, 0.0001});
   CheckScene(s);
   return s;
 }

@@ -64,14 +64,14 @@ void PlanePoint(const FrameRenderer::Patch& p, double s, double t, double out[3]
 
 FrameRenderer::FrameRenderer(const Scene& scene) : scene_(scene) {
   CheckScene(scene_);
-  patterns_.reserve(scene_.targets.size());
-  for (const auto& t : scene_.targets) patterns_.emplace_back(t);
+  patterns_.reserve(scene_.field.targets.size());
+  for (const auto& t : scene_.field.targets) patterns_.emplace_back(t);
 }
 
 std::vector<FrameRenderer::Patch> FrameRenderer::Patches(const Pose<double>& pose) const {
   std::vector<Patch> patches;
-  for (size_t i = 0; i < scene_.targets.size(); ++i) {
-    const Target& t = scene_.targets[i];
+  for (size_t i = 0; i < scene_.field.targets.size(); ++i) {
+    const Target& t = scene_.field.targets[i];
     Patch p;
     for (int k = 0; k < 3; ++k) p.origin[k] = t.center[k], p.normal[k] = t.normal[k];
     TargetAxes(t, p.e1, p.e2);
@@ -238,8 +238,8 @@ std::vector<TargetTruth> FrameRenderer::Truth(const Pose<double>& pose) const {
   const CameraIntrinsics& cam = scene_.camera;
   const std::vector<Patch> patches = Patches(pose);
   std::vector<TargetTruth> out;
-  for (size_t i = 0; i < scene_.targets.size(); ++i) {
-    const Target& target = scene_.targets[i];
+  for (size_t i = 0; i < scene_.field.targets.size(); ++i) {
+    const Target& target = scene_.field.targets[i];
     TargetTruth tt;
     tt.target = static_cast<int>(i);
     if (!adjust::ProjectToPixel(cam, pose, target.center, &tt.u, &tt.v)) continue;

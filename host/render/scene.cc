@@ -8,15 +8,6 @@
 
 namespace cib::render {
 
-const char* TargetKindName(TargetKind kind) {
-  switch (kind) {
-    case TargetKind::kCoded: return "coded";
-    case TargetKind::kUncoded: return "uncoded";
-    case TargetKind::kRetro: return "retro";
-  }
-  return "?";
-}
-
 void CheckScene(const Scene& scene) {
   const auto& cam = scene.camera;
   if (cam.width <= 0 || cam.height <= 0) throw SceneError("camera.width", "image size must be positive");
@@ -34,8 +25,8 @@ void CheckScene(const Scene& scene) {
   }
   ids.clear();
   std::set<int> codes;
-  for (size_t i = 0; i < scene.targets.size(); ++i) {
-    const auto& t = scene.targets[i];
+  for (size_t i = 0; i < scene.field.targets.size(); ++i) {
+    const auto& t = scene.field.targets[i];
     const std::string f = "targets[" + std::to_string(i) + "]";
     if (t.id.empty()) throw SceneError(f + ".id", "empty");
     if (!ids.insert(t.id).second) throw SceneError(f + ".id", "duplicate point id " + t.id);
@@ -49,8 +40,8 @@ void CheckScene(const Scene& scene) {
       if (!codes.insert(t.code).second) throw SceneError(f + ".code", "duplicate code " + std::to_string(t.code));
     }
   }
-  for (size_t i = 0; i < scene.distances.size(); ++i) {
-    const auto& d = scene.distances[i];
+  for (size_t i = 0; i < scene.field.distances.size(); ++i) {
+    const auto& d = scene.field.distances[i];
     const std::string f = "distances[" + std::to_string(i) + "]";
     if (!ids.count(d.from)) throw SceneError(f + ".from", "unknown point " + d.from);
     if (!ids.count(d.to)) throw SceneError(f + ".to", "unknown point " + d.to);
@@ -65,6 +56,15 @@ adjust::Pose<double> BlockPose(const BlockPlan& block, double alpha_deg) {
   using adjust::DegToRad;
   return adjust::CircularPose<double>(DegToRad(block.omega_deg), DegToRad(block.phi_deg), DegToRad(block.kappa_deg),
                                       block.radius_m, block.height_m, DegToRad(alpha_deg), 0.0, 0.0);
+}
+
+project::SessionSubject SessionSubjectOf(const Scene& scene) {
+  project::SessionSubject s;
+  s.name = scene.name;
+  s.camera = scene.camera;
+  for (const BlockPlan& b : scene.blocks) s.blocks.push_back(b.nominal);
+  s.field = scene.field;
+  return s;
 }
 
 std::string ImageId(const BlockPlan& block, int stop) {

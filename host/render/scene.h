@@ -1,5 +1,6 @@
-// The scene of a synthetic station session: camera, targets (coded, uncoded, retro) on poles,
-// walls and columns, occluding poles, the block plan of the station and the imaging conditions.
+// The scene of a synthetic station session: camera, the target field (coded, uncoded, retro
+// targets on poles, walls and columns, and the distances between them), occluding poles, the block
+// plan of the station and the imaging conditions.
 // Plain data; scene_io.h reads and writes it as JSON (format "cib-scene/1", docs/measure.md).
 // Units: metres, degrees (block plan), pixels and grey levels (imaging). Object frame as in the
 // spec: Y up, origin at the rotation centre.
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "adjust/camera_model.h"
+#include "project/target_field.h"
 
 namespace cib::render {
 
@@ -20,22 +22,13 @@ class SceneError : public std::runtime_error {
   SceneError(const std::string& field, const std::string& problem) : std::runtime_error(field + ": " + problem) {}
 };
 
-enum class TargetKind {
-  kCoded,    // ArUco marker (DICT_4X4_1000) with a black central circle: identity from the code
-  kUncoded,  // black circle with a white centre dot on a white board (thesis Fig. 10a)
-  kRetro,    // bright disc on a black board (retro-target, thesis Fig. 10b)
-};
-
-const char* TargetKindName(TargetKind kind);
-
-struct Target {
-  std::string id;                  // point id in cib-project/1 ("P01", "SB1")
-  TargetKind kind = TargetKind::kCoded;
-  int code = -1;                   // ArUco id (coded targets only; see coded_marker.h)
-  double center[3] = {0, 0, 0};    // centre of the circle, object frame (m)
-  double normal[3] = {1, 0, 0};    // unit normal of the target plane, pointing to the viewer side
-  double diameter_m = 0.05;        // diameter of the measured circle (m)
-};
+// The targets and distances are the neutral target field of host/project (project/target_field.h),
+// which the station's session description and the measurement read too.
+using project::Target;
+using project::TargetField;
+using project::TargetKind;
+using project::TargetKindName;
+constexpr double kDefaultDistanceSigmaM = 0.0001;  // sigma of a scene's distance when not given (m)
 
 // A vertical cylinder (pole, column) that hides what is behind it; rendered dark grey.
 struct Pole {
@@ -44,11 +37,7 @@ struct Pole {
   double y_bottom = -1.5, y_top = 2.0;  // extent along Y (m)
 };
 
-// Initial values of a block as the station knows them (tape measure, graduated scale: thesis 5.3.1).
-struct NominalBlock {
-  double omega_deg = 0, phi_deg = 0, kappa_deg = 0;
-  double radius_m = 0.5;
-};
+using project::NominalBlock;  // initial values of a block as the station knows them
 
 // One circular block of the session: its true geometry and its stops.
 struct BlockPlan {
@@ -73,21 +62,18 @@ struct Imaging {
   double white_grey = 235.0;       // grey level of reflectance 1 at gain 1
 };
 
-struct Distance {
-  std::string from, to;            // point ids
-  double d_m = 0;                  // calibrated distance (m)
-  double sigma_m = 0.0001;         // its sigma (m)
-};
-
 struct Scene {
   std::string name;
   adjust::CameraIntrinsics camera;
   Imaging imaging;
   std::vector<BlockPlan> blocks;
-  std::vector<Target> targets;
+  TargetField field;               // the targets and the calibrated distances between them
   std::vector<Pole> poles;
-  std::vector<Distance> distances;
 };
+
+// What the station knows of a session shot of this scene: its camera, the blocks' nominal values
+// and the target field (what station/session_plan.h describes the session with).
+project::SessionSubject SessionSubjectOf(const Scene& scene);
 
 // Throws SceneError naming the first invalid field.
 void CheckScene(const Scene& scene);

@@ -133,7 +133,7 @@ Scene SceneFromJson(const json& doc) {
     if (!(n > 1e-9)) throw SceneError(f + ".normal", "must not be zero");
     for (double& x : tg.normal) x /= n;
     tg.diameter_m = Num(t, "diameter", f, 0, true);
-    s.targets.push_back(tg);
+    s.field.targets.push_back(tg);
   }
   if (doc.contains("poles")) {
     for (size_t i = 0; i < doc.at("poles").size(); ++i) {
@@ -153,12 +153,12 @@ Scene SceneFromJson(const json& doc) {
     for (size_t i = 0; i < doc.at("distances").size(); ++i) {
       const json& d = doc.at("distances")[i];
       const std::string f = "distances[" + std::to_string(i) + "]";
-      Distance dd;
+      project::DistanceSpec dd;
       dd.from = Str(d, "from", f);
       dd.to = Str(d, "to", f);
       dd.d_m = Num(d, "d", f, 0, true);
-      dd.sigma_m = Num(d, "sigma", f, dd.sigma_m);
-      s.distances.push_back(dd);
+      dd.sigma_m = Num(d, "sigma", f, kDefaultDistanceSigmaM);
+      s.field.distances.push_back(dd);
     }
   }
   CheckScene(s);
@@ -193,7 +193,7 @@ json SceneToJson(const Scene& s) {
                              {"nominal", {{"omega", b.nominal.omega_deg}, {"phi", b.nominal.phi_deg},
                                           {"kappa", b.nominal.kappa_deg}, {"radius", b.nominal.radius_m}}}});
   doc["targets"] = json::array();
-  for (const auto& t : s.targets) {
+  for (const auto& t : s.field.targets) {
     json jt = {{"id", t.id}, {"kind", TargetKindName(t.kind)},
                {"center", {t.center[0], t.center[1], t.center[2]}},
                {"normal", {t.normal[0], t.normal[1], t.normal[2]}}, {"diameter", t.diameter_m}};
@@ -204,7 +204,7 @@ json SceneToJson(const Scene& s) {
   for (const auto& p : s.poles)
     doc["poles"].push_back({{"x", p.x}, {"z", p.z}, {"radius", p.radius_m}, {"bottom", p.y_bottom}, {"top", p.y_top}});
   doc["distances"] = json::array();
-  for (const auto& d : s.distances)
+  for (const auto& d : s.field.distances)
     doc["distances"].push_back({{"from", d.from}, {"to", d.to}, {"d", d.d_m}, {"sigma", d.sigma_m}});
   return doc;
 }

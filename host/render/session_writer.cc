@@ -70,12 +70,12 @@ nlohmann::json RenderSession(const Scene& scene, const SessionOptions& options,
       for (const TargetTruth& t : f.frame.truth) {
         if (t.visible) {
           truth["observations"].push_back({{"image", f.image_id},
-                                           {"point", scene.targets[t.target].id},
+                                           {"point", scene.field.targets[t.target].id},
                                            {"u", t.u},
                                            {"v", t.v},
                                            {"diameter_px", t.diameter_px}});
         } else {
-          hidden.push_back({{"point", scene.targets[t.target].id}, {"u", t.u}, {"v", t.v}, {"why", t.why_not}});
+          hidden.push_back({{"point", scene.field.targets[t.target].id}, {"u", t.u}, {"v", t.v}, {"why", t.why_not}});
         }
       }
       truth["frames"].push_back({{"image", f.image_id}, {"gain", f.gain}, {"noise_grey", cond.noise_grey},
@@ -87,7 +87,7 @@ nlohmann::json RenderSession(const Scene& scene, const SessionOptions& options,
   }
   truth["points"] = json::array();
   meta["targets"] = json::array();
-  for (const Target& t : scene.targets) {
+  for (const Target& t : scene.field.targets) {
     truth["points"].push_back({{"id", t.id}, {"X", t.center[0]}, {"Y", t.center[1]}, {"Z", t.center[2]}});
     json mt = {{"point", t.id}, {"kind", TargetKindName(t.kind)}, {"diameter", t.diameter_m}};
     if (t.kind == TargetKind::kCoded) mt["code"] = t.code;
@@ -95,7 +95,7 @@ nlohmann::json RenderSession(const Scene& scene, const SessionOptions& options,
   }
   truth["distances"] = json::array();
   meta["distances"] = json::array();
-  for (const Distance& d : scene.distances) {
+  for (const project::DistanceSpec& d : scene.field.distances) {
     // The truth holds the true distance; the station knows it from a calibration with error sigma.
     truth["distances"].push_back({{"from", d.from}, {"to", d.to}, {"d", d.d_m}, {"sigma", d.sigma_m}});
     const double calibrated = d.d_m + d.sigma_m * normal(rng);

@@ -27,10 +27,10 @@ std::string StationImageId(int block, int stop) {
   return buf;
 }
 
-nlohmann::json SessionDescription(const render::Scene& scene, const SessionPlan& plan, const Drive& drive) {
-  const adjust::CameraIntrinsics& c = scene.camera;
+nlohmann::json SessionDescription(const project::SessionSubject& subject, const SessionPlan& plan, const Drive& drive) {
+  const project::CameraIntrinsics& c = subject.camera;
   json meta = {{"format", "cib-session/1"},
-               {"scene", scene.name},
+               {"scene", subject.name},
                {"camera",
                 {{"width", c.width}, {"height", c.height}, {"c", c.c}, {"cx", c.cx}, {"cy", c.cy}, {"a", c.a},
                  {"b", c.b}, {"k1", c.k1}, {"k2", c.k2}, {"k3", c.k3}, {"p1", c.p1}, {"p2", c.p2}}},
@@ -38,8 +38,7 @@ nlohmann::json SessionDescription(const render::Scene& scene, const SessionPlan&
                {"targets", json::array()},
                {"distances", json::array()}};
   for (size_t b = 0; b < plan.stops.size(); ++b) {
-    const render::NominalBlock nominal =
-        b < scene.blocks.size() ? scene.blocks[b].nominal : render::NominalBlock{};
+    const project::NominalBlock nominal = b < subject.blocks.size() ? subject.blocks[b] : project::NominalBlock{};
     json jb = {{"id", b == 0 ? "I" : b == 1 ? "II" : "III"},
                {"omega", nominal.omega_deg},
                {"phi", nominal.phi_deg},
@@ -55,12 +54,12 @@ nlohmann::json SessionDescription(const render::Scene& scene, const SessionPlan&
     }
     meta["blocks"].push_back(jb);
   }
-  for (const render::Target& t : scene.targets) {
-    json mt = {{"point", t.id}, {"kind", render::TargetKindName(t.kind)}, {"diameter", t.diameter_m}};
-    if (t.kind == render::TargetKind::kCoded) mt["code"] = t.code;
+  for (const project::Target& t : subject.field.targets) {
+    json mt = {{"point", t.id}, {"kind", project::TargetKindName(t.kind)}, {"diameter", t.diameter_m}};
+    if (t.kind == project::TargetKind::kCoded) mt["code"] = t.code;
     meta["targets"].push_back(mt);
   }
-  for (const render::Distance& d : scene.distances)
+  for (const project::DistanceSpec& d : subject.field.distances)
     meta["distances"].push_back({{"from", d.from}, {"to", d.to}, {"d", d.d_m}, {"sigma", d.sigma_m}});
   return meta;
 }

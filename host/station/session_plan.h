@@ -9,7 +9,7 @@
 
 #include <string>
 
-#include "render/scene.h"
+#include "project/target_field.h"
 #include "station/session_store.h"
 #include "station/station_config.h"
 
@@ -22,9 +22,10 @@ SessionPlan PlanFromConfig(const StationConfig& config);
 // Image id of stop k of block b ("I-00", "II-29"): the same ids as the renderer and the measurement.
 std::string StationImageId(int block, int stop);
 
-// The session description for the measurement, for a session shot by the synthetic camera of
-// `scene` (its camera, nominal block values, targets and distances) with the stops of `plan`.
-nlohmann::json SessionDescription(const render::Scene& scene, const SessionPlan& plan, const Drive& drive);
+// The session description for the measurement: what the session is shot of and with (camera,
+// nominal block values, target field: a real site's, or the synthetic camera's scene through
+// render::SessionSubjectOf) and the stops of `plan`.
+nlohmann::json SessionDescription(const project::SessionSubject& subject, const SessionPlan& plan, const Drive& drive);
 
 }  // namespace cib::station
 

@@ -108,7 +108,7 @@ RunResult RunSession(const RunOptions& o) {
     // The synthetic camera's scene (and what the measurement knows of the targets).
     render::Scene scene = config.scene.empty() ? render::DefaultScene() : render::ReadSceneFile(config.scene);
     const SessionPlan plan = PlanFromConfig(config);
-    const json description = SessionDescription(scene, plan, config.drive);
+    const json description = SessionDescription(render::SessionSubjectOf(scene), plan, config.drive);
 
     // The emulator may run its clock `--speed` times faster than the wall; the host's heartbeats come
     // in wall time, so the firmware's heartbeat timeout, which runs on the MCU clock, is scaled up.

@@ -41,7 +41,7 @@ TEST(CircleFit, PerspectiveBiasIsCorrected) {
   const double tilt = adjust::DegToRad(55.0);
   t.normal[0] = std::sin(tilt), t.normal[1] = 0, t.normal[2] = std::cos(tilt);
   t.diameter_m = 0.12;
-  s.targets = {t};
+  s.field.targets = {t};
   const render::FrameRenderer r(s);
   const auto pose = adjust::FreePose<double>(0, 0, 0, 0, 0, 0);
   render::FrameConditions cond;

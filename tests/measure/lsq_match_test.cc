@@ -23,7 +23,7 @@ render::Scene OneTarget() {
   t.center[0] = 0.05, t.center[1] = 0.02, t.center[2] = -4.0;
   t.normal[0] = 0, t.normal[1] = 0, t.normal[2] = 1;
   t.diameter_m = 0.12;  // 18 px
-  s.targets = {t};
+  s.field.targets = {t};
   return s;
 }
 

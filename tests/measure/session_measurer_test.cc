@@ -158,7 +158,7 @@ TEST(SessionMeasurer, GuidedProcedureFindsUncodedTargets) {
   SessionMeasurer m(SessionMetaFromJson(meta));
   for (const auto& [id, img] : frames) m.AddFrame(id, img);
   std::set<std::string> uncoded;
-  for (const auto& t : scene.targets)
+  for (const auto& t : scene.field.targets)
     if (t.kind != render::TargetKind::kCoded) uncoded.insert(t.id);
   // Truth positions of every target in every image.
   std::map<std::string, std::vector<std::tuple<std::string, double, double>>> where;

@@ -51,12 +51,12 @@ void Centroid(const cv::Mat& refl, double u0, double v0, int half, double* u, do
 TEST(FrameRenderer, TruthCentreIsTheProjectionOfTheCentre) {
   Scene s = TestScene();
   s.camera.k1 = -3e-7, s.camera.p1 = 2e-6;  // strong distortion: truth must still be ProjectToPixel
-  s.targets = {Retro("A", 0.7, -0.4, -5.0, 0.1)};
+  s.field.targets = {Retro("A", 0.7, -0.4, -5.0, 0.1)};
   const FrameRenderer r(s);
   const auto truth = r.Truth(Origin());
   ASSERT_EQ(truth.size(), 1u);
   double u, v;
-  ASSERT_TRUE(adjust::ProjectToPixel(s.camera, Origin(), s.targets[0].center, &u, &v));
+  ASSERT_TRUE(adjust::ProjectToPixel(s.camera, Origin(), s.field.targets[0].center, &u, &v));
   EXPECT_DOUBLE_EQ(truth[0].u, u);
   EXPECT_DOUBLE_EQ(truth[0].v, v);
   EXPECT_TRUE(truth[0].visible);
@@ -75,7 +75,7 @@ TEST(FrameRenderer, AntiAliasedDiscCentroidIsUnbiased) {
   double worst = 0;
   for (int k = 0; k < 10; ++k) {
     const double x = 0.1 + 0.0137 * k, y = -0.05 + 0.0093 * k;
-    s.targets = {Retro("A", x, y, -5.0, 0.15)};
+    s.field.targets = {Retro("A", x, y, -5.0, 0.15)};
     const FrameRenderer r(s);
     const cv::Mat refl = r.RenderReflectance(Origin());
     const auto truth = r.Truth(Origin());
@@ -88,7 +88,7 @@ TEST(FrameRenderer, AntiAliasedDiscCentroidIsUnbiased) {
 
 TEST(FrameRenderer, NearTargetHidesFarTarget) {
   Scene s = TestScene();
-  s.targets = {Retro("far", 0.0, 0.0, -8.0, 0.5), Retro("near", 0.01, 0.0, -3.0, 0.1)};
+  s.field.targets = {Retro("far", 0.0, 0.0, -8.0, 0.5), Retro("near", 0.01, 0.0, -3.0, 0.1)};
   const FrameRenderer r(s);
   const auto truth = r.Truth(Origin());
   ASSERT_EQ(truth.size(), 2u);
@@ -101,7 +101,7 @@ TEST(FrameRenderer, NearTargetHidesFarTarget) {
   EXPECT_NEAR(refl.at<float>(120, 161), kRetroBright, 1e-3);
   EXPECT_NEAR(refl.at<float>(120, 161 + 26), kBlack, 1e-3);
   // A pole in front hides it too.
-  s.targets = {Retro("far", 0.0, 0.0, -8.0, 0.2)};
+  s.field.targets = {Retro("far", 0.0, 0.0, -8.0, 0.2)};
   s.poles = {Pole{0.0, -4.0, 0.02, -1.0, 1.0}};
   const auto t2 = FrameRenderer(s).Truth(Origin());
   EXPECT_EQ(t2[0].why_not, "occluded");
@@ -109,7 +109,7 @@ TEST(FrameRenderer, NearTargetHidesFarTarget) {
 
 TEST(FrameRenderer, NoiseAndGainBehave) {
   Scene s = TestScene();
-  s.targets = {Retro("A", 0.0, 0.0, -5.0, 0.2)};
+  s.field.targets = {Retro("A", 0.0, 0.0, -5.0, 0.2)};
   const FrameRenderer r(s);
   FrameConditions c;
   c.noise_grey = 0, c.blur_px = 0, c.gain = 1.0;
@@ -131,7 +131,7 @@ TEST(FrameRenderer, MotionBlurSmearsAlongTheRows) {
   // A bright disc on its black board: horizontal motion blur of 6 px widens the disc's
   // horizontal edge ramp to about 6 px and leaves the vertical one sharp.
   Scene s = TestScene();
-  s.targets = {Retro("A", 0.0, 0.0, -5.0, 0.4)};  // 40 px disc
+  s.field.targets = {Retro("A", 0.0, 0.0, -5.0, 0.4)};  // 40 px disc
   const FrameRenderer r(s);
   FrameConditions c;
   c.noise_grey = 0, c.blur_px = 0, c.motion_blur_px = 6.0;

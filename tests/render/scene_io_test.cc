@@ -13,17 +13,17 @@ namespace {
 TEST(SceneIo, RoundTripKeepsEveryField) {
   const Scene a = DefaultScene();
   const Scene b = SceneFromJson(SceneToJson(a));
-  ASSERT_EQ(a.targets.size(), b.targets.size());
+  ASSERT_EQ(a.field.targets.size(), b.field.targets.size());
   ASSERT_EQ(a.blocks.size(), b.blocks.size());
   EXPECT_DOUBLE_EQ(a.camera.k1, b.camera.k1);
   EXPECT_DOUBLE_EQ(a.blocks[1].phi_deg, b.blocks[1].phi_deg);
   EXPECT_DOUBLE_EQ(a.blocks[1].nominal.radius_m, b.blocks[1].nominal.radius_m);
-  for (size_t i = 0; i < a.targets.size(); ++i) {
-    EXPECT_EQ(a.targets[i].id, b.targets[i].id);
-    EXPECT_EQ(a.targets[i].code, b.targets[i].code);
-    EXPECT_NEAR(a.targets[i].center[2], b.targets[i].center[2], 1e-12);
+  for (size_t i = 0; i < a.field.targets.size(); ++i) {
+    EXPECT_EQ(a.field.targets[i].id, b.field.targets[i].id);
+    EXPECT_EQ(a.field.targets[i].code, b.field.targets[i].code);
+    EXPECT_NEAR(a.field.targets[i].center[2], b.field.targets[i].center[2], 1e-12);
   }
-  EXPECT_EQ(b.distances.size(), 1u);
+  EXPECT_EQ(b.field.distances.size(), 1u);
 }
 
 TEST(SceneIo, ErrorsNameTheField) {
@@ -62,7 +62,7 @@ TEST(DefaultScene, LikeExperimentOne) {
   const Scene s = DefaultScene();
   int pole_targets = 0;
   double dmin = 1e9, dmax = 0;
-  for (const auto& t : s.targets) {
+  for (const auto& t : s.field.targets) {
     EXPECT_TRUE(IsUsableCode(t.code));
     if (t.id.rfind("SB", 0) == 0) continue;
     ++pole_targets;
@@ -74,8 +74,8 @@ TEST(DefaultScene, LikeExperimentOne) {
   EXPECT_LT(dmax, 22.0);
   EXPECT_LT(dmin, 3.0);
   EXPECT_GT(dmax, 20.0);
-  ASSERT_EQ(s.distances.size(), 1u);
-  EXPECT_NEAR(s.distances[0].d_m, 2.0, 0.01);
+  ASSERT_EQ(s.field.distances.size(), 1u);
+  EXPECT_NEAR(s.field.distances[0].d_m, 2.0, 0.01);
   EXPECT_EQ(s.blocks[0].stops, 30);
   EXPECT_DOUBLE_EQ(s.blocks[0].step_deg, 12.0);
 }
