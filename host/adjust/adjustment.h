@@ -231,6 +231,12 @@ class Adjustment {
 
  private:
   friend struct ProblemBuilder;
+  // Construction (problem_builder.cc): the values, the points without coordinates, the interface's
+  // blocks; Build() makes the Ceres problem from the current values (again after each change of
+  // the terms or of what is held).
+  void TakeInitialValues();
+  void IntersectPointsWithoutCoordinates();
+  void SetUpInterfaceBlocks();
   void Build(const bool* release_block = nullptr);
   void CheckDatumStructure() const;
   void CheckRefraction();  // interface features; rejects rays the model cannot form at the initial values

@@ -140,4 +140,18 @@ ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx
   return new FreeObservationAnalyticCost(xc, yc, cam.c, ctx.sigma_px);
 }
 
+CostTerm MakeImageObservationTerm(const ImageObservationContext& ctx, const ObservationBlocks& b) {
+  CostTerm t;
+  t.cost.reset(MakeImageObservationCost(ctx));
+  if (ctx.circular) t.blocks = {b.block, b.height};
+  t.blocks.push_back(b.image);
+  t.blocks.push_back(b.point);
+  if (ctx.interface_block && IsRefracted(ctx)) t.blocks.push_back(b.interface);
+  if (ctx.per_image) t.blocks.push_back(b.image_waves);
+  if (ctx.tilt) t.blocks.push_back(b.tilt);
+  if (ctx.housing_block) t.blocks.push_back(b.housing);
+  if (ctx.self_calibrating) t.blocks.push_back(b.camera);
+  return t;
+}
+
 }  // namespace cib::adjust

@@ -5,7 +5,9 @@
 #ifndef CIB_ADJUST_OBSERVATION_COSTS_H
 #define CIB_ADJUST_OBSERVATION_COSTS_H
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include <ceres/ceres.h>
 
@@ -51,6 +53,30 @@ refraction::RefractionStatus CheckImageObservation(const ImageObservationContext
 
 // New cost function (caller/ceres::Problem owns it). Residuals: 2, whitened by sigma_px.
 ceres::CostFunction* MakeImageObservationCost(const ImageObservationContext& ctx);
+
+// The values an image observation's cost may take as parameter blocks (null: not used).
+struct ObservationBlocks {
+  double* block = nullptr;        // circular: omega0, phi0, kappa0, r
+  double* height = nullptr;       // circular: h
+  double* image = nullptr;        // (alpha, theta, nu) or the six free parameters
+  double* point = nullptr;        // X, Y, Z
+  double* interface = nullptr;    // interface block (ctx.interface_block)
+  double* image_waves = nullptr;  // the image's per-image waves (ctx.per_image)
+  double* tilt = nullptr;         // the plane's tilt (ctx.tilt)
+  double* housing = nullptr;      // housing block (ctx.housing_block)
+  double* camera = nullptr;       // camera block intr[10] (ctx.self_calibrating)
+};
+
+// A cost with the parameter blocks it takes, in its order.
+struct CostTerm {
+  std::unique_ptr<ceres::CostFunction> cost;
+  std::vector<double*> blocks;
+};
+
+// The cost of an image observation (MakeImageObservationCost) and its parameter blocks, so that the
+// two cannot disagree: [block, height,] image, point, then as ctx says the interface (a refracted
+// ray with interface_block), image waves, tilt, housing, and the camera block last.
+CostTerm MakeImageObservationTerm(const ImageObservationContext& ctx, const ObservationBlocks& b);
 
 // The fixed-camera correction of an observation (eq. 17, 20): pixel (u, v) -> (x_corr, y_corr).
 void CorrectedImageCoordinates(const CameraIntrinsics& camera, double u_px, double v_px, double* x_corr,

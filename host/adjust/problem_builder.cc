@@ -1,6 +1,6 @@
-// Project -> Ceres problem: parameter blocks with their datum (which coordinates are free),
-// residual blocks (image observations, distances of eq. 32, priors of thesis 7.2), the Schur
-// ordering (points first), and the initial values of points without coordinates.
+// Project -> Ceres problem: the initial values (points without coordinates intersected), parameter
+// blocks with their datum (which coordinates are free), residual blocks (image observations,
+// distances of eq. 32, priors of thesis 7.2), and the Schur column layout (points eliminated).
 #include <algorithm>
 #include <set>
 #include <sstream>
@@ -73,8 +73,18 @@ void CheckIntersectionInWater(const Project& p, const std::vector<int>& obs, siz
 Adjustment::Adjustment(Project project, AdjustOptions options)
     : project_(std::move(project)), options_(options) {
   options_.Check();
+  TakeInitialValues();
+  CheckDatumStructure();
+  IntersectPointsWithoutCoordinates();
+  SetUpInterfaceBlocks();
+  CheckRefraction();
+  Build();
+  if (options_.numeric_rank_check) CheckDatumNumeric();
+}
+
+// The project's values as the engine holds them (degrees -> radians), and the indices by id.
+void Adjustment::TakeInitialValues() {
   const Project& p = project_;
-  // Values: degrees -> radians.
   for (size_t b = 0; b < p.blocks.size(); ++b) {
     const BlockSpec& bs = p.blocks[b];
     blocks_.push_back({DegToRad(bs.omega_deg), DegToRad(bs.phi_deg), DegToRad(bs.kappa_deg), bs.radius_m});
@@ -95,9 +105,12 @@ Adjustment::Adjustment(Project project, AdjustOptions options)
     point_index_[p.points[k].id] = static_cast<int>(k);
     points_.push_back({p.points[k].xyz_m[0], p.points[k].xyz_m[1], p.points[k].xyz_m[2]});
   }
-  CheckDatumStructure();
+}
 
-  // Points without coordinates: intersect the rays of their observations from the initial poses.
+// Points without coordinates: the rays of their observations from the initial poses intersected
+// (refracted into the water for a water point).
+void Adjustment::IntersectPointsWithoutCoordinates() {
+  const Project& p = project_;
   std::vector<std::vector<int>> obs_of_point(p.points.size());
   for (size_t o = 0; o < p.observations.size(); ++o) obs_of_point[point_index_.at(p.observations[o].point)].push_back(o);
   for (size_t k = 0; k < p.points.size(); ++k) {
@@ -126,27 +139,25 @@ Adjustment::Adjustment(Project project, AdjustOptions options)
     if (in_water) CheckIntersectionInWater(p, obs_of_point[k], k, x);
     for (int i = 0; i < 3; ++i) points_[k][i] = x(i);
   }
-  {
-    const refraction::InterfaceModel& m = p.interface;
-    if (m.type != refraction::InterfaceType::kNone && m.per_image)
-      interface_ = {m.wave.offset_m, m.wave.n};  // common [H, n]; the waves per image
-    else if (m.type != refraction::InterfaceType::kNone &&
-             (m.estimate_offset || m.estimate_n || m.estimate_a || m.estimate_b || m.estimate_normal))
-      interface_ = refraction::InterfaceBlock(m);
-    interface_images_.assign(images_.size(), {});
-    for (size_t k = 0; k < m.images.size(); ++k)
-      if (!image_index_.count(m.images[k].id))
-        throw InputError("interface.images[" + std::to_string(k) + "].id", "unknown image \"" + m.images[k].id + "\"");
-    if (m.per_image)
-      for (const auto& [id, ref] : image_index_)
-        interface_images_[image_offset_[ref.block] + ref.image] = refraction::InterfaceWaveBlock(m, id);
-  }
-  if (p.interface.per_image)
-    amplitude_sigma_ =
-        p.interface.amplitude_sigma_m > 0.0 ? p.interface.amplitude_sigma_m : refraction::kHardAmplitudeSigma;
-  CheckRefraction();
-  Build();
-  if (options_.numeric_rank_check) CheckDatumNumeric();
+}
+
+// The estimated interface's parameter blocks: the common [H, n] (or the whole InterfaceBlock) and,
+// with per_image waves, one wave block per image.
+void Adjustment::SetUpInterfaceBlocks() {
+  const refraction::InterfaceModel& m = project_.interface;
+  if (m.type != refraction::InterfaceType::kNone && m.per_image)
+    interface_ = {m.wave.offset_m, m.wave.n};  // common [H, n]; the waves per image
+  else if (m.type != refraction::InterfaceType::kNone &&
+           (m.estimate_offset || m.estimate_n || m.estimate_a || m.estimate_b || m.estimate_normal))
+    interface_ = refraction::InterfaceBlock(m);
+  interface_images_.assign(images_.size(), {});
+  for (size_t k = 0; k < m.images.size(); ++k)
+    if (!image_index_.count(m.images[k].id))
+      throw InputError("interface.images[" + std::to_string(k) + "].id", "unknown image \"" + m.images[k].id + "\"");
+  if (m.per_image)
+    for (const auto& [id, ref] : image_index_)
+      interface_images_[image_offset_[ref.block] + ref.image] = refraction::InterfaceWaveBlock(m, id);
+  if (m.per_image) amplitude_sigma_ = m.amplitude_sigma_m > 0.0 ? m.amplitude_sigma_m : refraction::kHardAmplitudeSigma;
 }
 
 Adjustment::~Adjustment() = default;
@@ -257,25 +268,64 @@ void Adjustment::CheckRefraction() {
   RejectRays(RayStatuses());
 }
 
-// Builds the Ceres problem from the current values. release_block (4 flags: omega, phi, kappa, r)
-// holds block parameters fixed during the staged solve; nullptr frees all of them.
-void Adjustment::Build(const bool* release_block) {
-  const Project& p = project_;
-  ceres::Problem::Options popts;
-  popts.enable_fast_removal = options_.snooping;  // removal still works without it, only slower
-  // The cost functions outlive their residual blocks: data snooping removes a rejected observation's
-  // block, and the result still evaluates its residual (v of a rejected observation).
-  popts.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_ = std::make_unique<ceres::Problem>(popts);
-  engine_.reset();
-  costs_.clear();
-  params_.clear();
-  param_of_data_.clear();
-  terms_.clear();
+// Builds the Ceres problem from the current values, in the steps of COLMAP's bundle adjuster: the
+// parameter blocks, each alone (a block, an image, a point, the camera, the interface); their
+// parameterization (the datum: which coordinates are free, and how a step is applied); the column
+// layout of the Schur structure; then the terms, each cost with its parameter blocks (observations,
+// distances, priors, inner constraints). release_block (4 flags: omega, phi, kappa, r) holds block
+// parameters fixed during the staged solve; nullptr frees all of them.
+struct ProblemBuilder {
+  Adjustment& a;
+  const Project& p;
+  const bool* release_block;
+  int first_circular = -1;  // index of the first circular block (the datum's alpha)
+  int quarter_image = -1;   // tilt-roll: its image nearest alpha = 90 deg (docs/adjust.md, "Datum")
+  std::set<int> coupled;    // points tied to another point (not eliminated)
+  int prior_index = 0;
 
-  const bool selfcal = !p.camera_estimate.empty();
-  auto add_param = [&](std::string name, double* data, int size, std::vector<int> free_local,
-                       std::vector<std::string> coord_names, int point) {
+  ProblemBuilder(Adjustment& adj, const bool* release) : a(adj), p(adj.project_), release_block(release) {}
+
+  void Reset() {
+    ceres::Problem::Options popts;
+    popts.enable_fast_removal = a.options_.snooping;  // removal still works without it, only slower
+    // The cost functions outlive their residual blocks: data snooping removes a rejected observation's
+    // block, and the result still evaluates its residual (v of a rejected observation).
+    popts.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    a.problem_ = std::make_unique<ceres::Problem>(popts);
+    a.engine_.reset();
+    a.costs_.clear();
+    a.params_.clear();
+    a.param_of_data_.clear();
+    a.terms_.clear();
+    for (size_t b = 0; b < p.blocks.size() && first_circular < 0; ++b)
+      if (p.blocks[b].circular) first_circular = static_cast<int>(b);
+    if (first_circular >= 0 && p.model == BlockModel::kTiltRoll) quarter_image = QuarterTurnImage(p.blocks[first_circular]);
+  }
+
+  // Tilt-roll: with theta_i and nu_i free every image's rotation is free and the projection centres
+  // lie on a sphere of radius r, so the scene may turn about the X axis (through the first image's
+  // centre) without changing any residual. The spec's datum (theta = nu = 0 on the first image of
+  // every block) leaves that turn, and the numeric rank check finds a second defect in the
+  // omega0 / nu_i / kappa0 group (docs/adjust.md, "Datum"). Holding theta and nu also on the image of
+  // the first block nearest alpha = 90 deg removes both: the plane of rotation is then the plane of
+  // the centre, the first image and that quarter-turn image.
+  static int QuarterTurnImage(const BlockSpec& bs) {
+    int quarter = -1;
+    double best = 1e9;
+    for (size_t i = 1; i < bs.images.size(); ++i) {
+      const double d = std::abs(std::remainder(bs.images[i].alpha_deg - 90.0, 360.0));
+      if (d < best && d < 45.0) {
+        best = d;
+        quarter = static_cast<int>(i);
+      }
+    }
+    return quarter;
+  }
+
+  // --- parameter blocks ---
+
+  void AddParam(std::string name, double* data, int size, std::vector<int> free_local,
+                std::vector<std::string> coord_names, int point = -1) {
     ParamBlock pb;
     pb.name = std::move(name);
     pb.data = data;
@@ -283,165 +333,172 @@ void Adjustment::Build(const bool* release_block) {
     pb.free_local = std::move(free_local);
     pb.coord_names = std::move(coord_names);
     pb.point = point;
-    problem_->AddParameterBlock(data, size);
-    if (pb.free_local.empty()) {
-      problem_->SetParameterBlockConstant(data);
-    } else if (static_cast<int>(pb.free_local.size()) < size) {
-      std::vector<int> fixed;
-      for (int k = 0; k < size; ++k)
-        if (std::find(pb.free_local.begin(), pb.free_local.end(), k) == pb.free_local.end()) fixed.push_back(k);
-      problem_->SetManifold(data, new ceres::SubsetManifold(size, fixed));
-    }
-    param_of_data_[data] = static_cast<int>(params_.size());
-    params_.push_back(std::move(pb));
-  };
-
-  // Blocks and images, with the datum of the spec.
-  bool first_circular = true;
-  for (size_t b = 0; b < p.blocks.size(); ++b) {
-    const BlockSpec& bs = p.blocks[b];
-    // Tilt-roll: with theta_i and nu_i free every image's rotation is free and the projection
-    // centres lie on a sphere of radius r, so the scene may turn about the X axis (through the first
-    // image's centre) without changing any residual. The spec's datum (theta = nu = 0 on the first
-    // image of every block) leaves that turn, and the numeric rank check finds a second defect in
-    // the omega0 / nu_i / kappa0 group (docs/adjust.md, "Datum"). Holding theta and nu also on the
-    // image of the first block nearest alpha = 90 deg removes both: the plane of rotation is then
-    // the plane of the centre, the first image and that quarter-turn image.
-    int quarter_image = -1;
-    if (bs.circular && first_circular && p.model == BlockModel::kTiltRoll) {
-      double best = 1e9;
-      for (size_t i = 1; i < bs.images.size(); ++i) {
-        const double d = std::abs(std::remainder(bs.images[i].alpha_deg - 90.0, 360.0));
-        if (d < best && d < 45.0) {
-          best = d;
-          quarter_image = static_cast<int>(i);
-        }
-      }
-    }
-    if (bs.circular) {
-      std::vector<int> free_block;
-      for (int k = 0; k < 4; ++k)
-        if (!release_block || release_block[k]) free_block.push_back(k);
-      add_param(bs.id + ".block", blocks_[b].data(), 4, free_block, {"omega", "phi", "kappa", "radius"}, -1);
-      add_param(bs.id + ".height", heights_[b].data(), 1, bs.estimate_height ? std::vector<int>{0} : std::vector<int>{},
-                {"height"}, -1);
-    }
-    for (size_t i = 0; i < bs.images.size(); ++i) {
-      double* data = images_[image_offset_[b] + i].data();
-      if (bs.circular) {
-        std::vector<int> free_local;
-        if (!(first_circular && i == 0)) free_local.push_back(0);                           // alpha
-        if (p.model != BlockModel::kBasic && i > 0 && !(first_circular && static_cast<int>(i) == quarter_image))
-          free_local.push_back(1);  // theta
-        if (p.model == BlockModel::kTiltRoll && i > 0 && !(first_circular && static_cast<int>(i) == quarter_image))
-          free_local.push_back(2);  // nu
-        add_param(bs.images[i].id + ".image", data, 3, free_local, {"alpha", "theta", "nu"}, -1);
-      } else {
-        add_param(bs.images[i].id + ".image", data, 6, {0, 1, 2, 3, 4, 5}, {"omega", "phi", "kappa", "X0", "Y0", "Z0"},
-                  -1);
-        // Solved for a rotation increment about the camera axes: no gimbal lock (free_image_rotation.h).
-        problem_->SetManifold(data, new FreeImageManifold);
-        params_.back().local_rotation = true;
-      }
-    }
-    if (bs.circular) first_circular = false;
+    a.problem_->AddParameterBlock(data, size);
+    a.param_of_data_[data] = static_cast<int>(a.params_.size());
+    a.params_.push_back(std::move(pb));
   }
-  if (selfcal) {
-    // The whole camera model of the spec in one block; the coordinates not listed are held.
+
+  void AddBlock(size_t b) {
+    const BlockSpec& bs = p.blocks[b];
+    std::vector<int> free_block;
+    for (int k = 0; k < 4; ++k)
+      if (!release_block || release_block[k]) free_block.push_back(k);
+    AddParam(bs.id + ".block", a.blocks_[b].data(), 4, free_block, {"omega", "phi", "kappa", "radius"});
+    AddParam(bs.id + ".height", a.heights_[b].data(), 1, bs.estimate_height ? std::vector<int>{0} : std::vector<int>{},
+             {"height"});
+  }
+
+  // The datum of a circular image (spec "Circular block model"): alpha of the first image of the
+  // first circular block held; theta (refined models) and nu (tilt-roll) held on every block's first
+  // image, and in tilt-roll on the quarter-turn image of the first block.
+  std::vector<int> FreeCircularImageCoordinates(size_t b, size_t i) const {
+    const bool first = static_cast<int>(b) == first_circular;
+    const bool quarter = first && static_cast<int>(i) == quarter_image;
+    std::vector<int> free_local;
+    if (!(first && i == 0)) free_local.push_back(0);                                      // alpha
+    if (p.model != BlockModel::kBasic && i > 0 && !quarter) free_local.push_back(1);      // theta
+    if (p.model == BlockModel::kTiltRoll && i > 0 && !quarter) free_local.push_back(2);   // nu
+    return free_local;
+  }
+
+  void AddImage(size_t b, size_t i) {
+    const BlockSpec& bs = p.blocks[b];
+    double* data = a.images_[a.image_offset_[b] + i].data();
+    if (bs.circular) {
+      AddParam(bs.images[i].id + ".image", data, 3, FreeCircularImageCoordinates(b, i), {"alpha", "theta", "nu"});
+      return;
+    }
+    AddParam(bs.images[i].id + ".image", data, 6, {0, 1, 2, 3, 4, 5}, {"omega", "phi", "kappa", "X0", "Y0", "Z0"});
+    // Solved for a rotation increment about the camera axes: no gimbal lock (free_image_rotation.h).
+    a.params_.back().local_rotation = true;
+  }
+
+  // Per-image waves (non-simultaneous photography): [a_1..a_m, b_1..b_m] of an image seeing the water.
+  void AddImageWaves(size_t b, size_t i) {
+    std::vector<double>& ab = a.interface_images_[a.image_offset_[b] + i];
+    if (ab.empty()) return;
+    const int m = static_cast<int>(ab.size()) / 2;
+    std::vector<int> free_local;
+    std::vector<std::string> names;
+    for (int k = 0; k < 2 * m; ++k) {
+      names.push_back((k < m ? "a" : "b") + std::to_string(k % m + 1));
+      if (k < m ? p.interface.estimate_a : p.interface.estimate_b) free_local.push_back(k);
+    }
+    AddParam(p.blocks[b].images[i].id + ".waves", ab.data(), 2 * m, free_local, names);
+  }
+
+  // Self-calibration: the whole camera model of the spec in one block; the coordinates not listed
+  // in the camera's "estimate" are held.
+  void AddCamera() {
     std::vector<int> free_local;
     for (const std::string& name : p.camera_estimate) free_local.push_back(CameraParameterIndex(name.c_str()));
     std::sort(free_local.begin(), free_local.end());
-    add_param("camera", intrinsics_.data(), kCameraParameterCount, free_local,
-              std::vector<std::string>(CameraParameterNames(), CameraParameterNames() + kCameraParameterCount), -1);
+    AddParam("camera", a.intrinsics_.data(), kCameraParameterCount, free_local,
+             std::vector<std::string>(CameraParameterNames(), CameraParameterNames() + kCameraParameterCount));
   }
-  if (!interface_.empty()) {
-    std::vector<int> fixed = refraction::InterfaceBlockConstantIndices(p.interface);
-    if (p.interface.per_image) fixed.erase(std::remove_if(fixed.begin(), fixed.end(), [](int k) { return k > 1; }), fixed.end());
-    std::vector<int> free_local;
-    std::vector<std::string> names = {"offset", "n"};
-    for (int j = 2; j < static_cast<int>(interface_.size()); ++j) {
-      const int m = (static_cast<int>(interface_.size()) - 2) / 2;
-      names.push_back((j - 2 < m ? "a" : "b") + std::to_string((j - 2) % m + 1));
-    }
-    for (int k = 0; k < static_cast<int>(interface_.size()); ++k)
-      if (std::find(fixed.begin(), fixed.end(), k) == fixed.end()) free_local.push_back(k);
-    add_param("interface", interface_.data(), static_cast<int>(interface_.size()), free_local, names, -1);
-  }
-  if (p.interface.estimate_normal)
-    add_param("interface.tilt", interface_tilt_.data(), 2, {0, 1}, {"tilt1", "tilt2"}, -1);
-  if (p.housing.estimated())
-    add_param("housing", housing_.data(), kHousingBlockSize, HousingFreeIndices(p.housing), HousingBlockNames(), -1);
-  // Per-image waves (non-simultaneous photography): [a_1..a_m, b_1..b_m] of every image seeing the water.
-  for (size_t b = 0; b < p.blocks.size(); ++b) {
-    for (size_t i = 0; i < p.blocks[b].images.size(); ++i) {
-      std::vector<double>& ab = interface_images_[image_offset_[b] + i];
-      if (ab.empty()) continue;
-      const int m = static_cast<int>(ab.size()) / 2;
+
+  void AddInterface() {
+    std::vector<double>& block = a.interface_;
+    if (!block.empty()) {
+      std::vector<int> fixed = refraction::InterfaceBlockConstantIndices(p.interface);
+      if (p.interface.per_image)
+        fixed.erase(std::remove_if(fixed.begin(), fixed.end(), [](int k) { return k > 1; }), fixed.end());
       std::vector<int> free_local;
-      std::vector<std::string> names;
-      for (int k = 0; k < 2 * m; ++k) {
-        names.push_back((k < m ? "a" : "b") + std::to_string(k % m + 1));
-        if (k < m ? p.interface.estimate_a : p.interface.estimate_b) free_local.push_back(k);
-      }
-      add_param(p.blocks[b].images[i].id + ".waves", ab.data(), 2 * m, free_local, names, -1);
+      std::vector<std::string> names = {"offset", "n"};
+      const int m = (static_cast<int>(block.size()) - 2) / 2;
+      for (int j = 2; j < static_cast<int>(block.size()); ++j) names.push_back((j - 2 < m ? "a" : "b") + std::to_string((j - 2) % m + 1));
+      for (int k = 0; k < static_cast<int>(block.size()); ++k)
+        if (std::find(fixed.begin(), fixed.end(), k) == fixed.end()) free_local.push_back(k);
+      AddParam("interface", block.data(), static_cast<int>(block.size()), free_local, names);
     }
+    if (p.interface.estimate_normal) AddParam("interface.tilt", a.interface_tilt_.data(), 2, {0, 1}, {"tilt1", "tilt2"});
+    if (p.housing.estimated())
+      AddParam("housing", a.housing_.data(), kHousingBlockSize, HousingFreeIndices(p.housing), HousingBlockNames());
   }
-  // Points: which are tied to another point by a distance (not eliminated: the eliminated blocks
-  // of the Schur complement must not be coupled to each other).
-  std::set<int> coupled;
-  for (const DistanceSpec& d : p.distances) {
-    coupled.insert(point_index_.at(d.from));
-    coupled.insert(point_index_.at(d.to));
-  }
-  const bool inner = options_.datum == AdjustOptions::Datum::kInnerConstraints;
-  if (inner)
-    for (int k : InnerConstraintPoints(p)) coupled.insert(k);  // every point is in the conditions
-  for (size_t k = 0; k < p.points.size(); ++k) {
+
+  void AddPoint(size_t k) {
     const PointSpec& ps = p.points[k];
     std::vector<int> free_local;
     for (int c = 0; c < 3; ++c)
-      if (!(ps.control && ps.sigma_m[c] == 0.0)) free_local.push_back(c);
-    add_param(ps.id, points_[k].data(), 3, free_local, {"X", "Y", "Z"}, static_cast<int>(k));
+      if (!(ps.control && ps.sigma_m[c] == 0.0)) free_local.push_back(c);  // a control coordinate with sigma 0 is fixed
+    AddParam(ps.id, a.points_[k].data(), 3, free_local, {"X", "Y", "Z"}, static_cast<int>(k));
+  }
+
+  // Points tied to another point by a distance or by the inner constraints: not eliminated (the
+  // eliminated blocks of the Schur complement must not be coupled to each other).
+  void FindCoupledPoints() {
+    for (const DistanceSpec& d : p.distances) {
+      coupled.insert(a.point_index_.at(d.from));
+      coupled.insert(a.point_index_.at(d.to));
+    }
+    if (a.options_.datum == AdjustOptions::Datum::kInnerConstraints)
+      for (int k : InnerConstraintPoints(p)) coupled.insert(k);  // every point is in the conditions
+  }
+
+  // --- parameterization ---
+
+  // Held coordinates constant (the whole block, or a SubsetManifold); free images step by a rotation
+  // increment (FreeImageManifold).
+  void Parameterize(const ParamBlock& pb) {
+    if (pb.local_rotation) {
+      a.problem_->SetManifold(pb.data, new FreeImageManifold);
+    } else if (pb.free_local.empty()) {
+      a.problem_->SetParameterBlockConstant(pb.data);
+    } else if (static_cast<int>(pb.free_local.size()) < pb.size) {
+      std::vector<int> fixed;
+      for (int k = 0; k < pb.size; ++k)
+        if (std::find(pb.free_local.begin(), pb.free_local.end(), k) == pb.free_local.end()) fixed.push_back(k);
+      a.problem_->SetManifold(pb.data, new ceres::SubsetManifold(pb.size, fixed));
+    }
   }
 
   // Column layout: reduced parameters first (blocks, images, camera, coupled points), then the
   // eliminated points, three columns each.
-  n_reduced_ = 0;
-  n_eliminated_ = 0;
-  for (ParamBlock& pb : params_) {
-    pb.col.assign(pb.size, -1);
-    pb.eliminated = pb.point >= 0 && !coupled.count(pb.point) && static_cast<int>(pb.free_local.size()) == 3;
-    if (pb.eliminated) {
-      pb.elim_index = n_eliminated_++;
-      for (int c = 0; c < 3; ++c) pb.col[c] = c;
-    } else {
-      for (int k : pb.free_local) pb.col[k] = n_reduced_++;
+  void LayOutColumns() {
+    a.n_reduced_ = 0;
+    a.n_eliminated_ = 0;
+    for (ParamBlock& pb : a.params_) {
+      pb.col.assign(pb.size, -1);
+      pb.eliminated = pb.point >= 0 && !coupled.count(pb.point) && static_cast<int>(pb.free_local.size()) == 3;
+      if (pb.eliminated) {
+        pb.elim_index = a.n_eliminated_++;
+        for (int c = 0; c < 3; ++c) pb.col[c] = c;
+      } else {
+        for (int k : pb.free_local) pb.col[k] = a.n_reduced_++;
+      }
     }
   }
 
-  // Residual blocks.
-  auto add_term = [&](TermKind kind, int index, std::string label, ceres::CostFunction* cost,
-                      std::vector<double*> blocks, bool in_problem = true) {
+  // --- terms ---
+
+  // in_problem false: rejected before the solve (a ray the interface cannot refract).
+  void AddTerm(TermKind kind, int index, std::string label, CostTerm cost, bool in_problem = true) {
     Term t;
     t.kind = kind;
     t.index = index;
     t.label = std::move(label);
-    t.cost = cost;
-    t.blocks = std::move(blocks);
-    t.rows = cost->num_residuals();
-    costs_.emplace_back(cost);
-    t.active = in_problem;  // false: rejected before the solve (a ray the interface cannot refract)
-    if (in_problem) t.id = problem_->AddResidualBlock(cost, nullptr, t.blocks);
-    terms_.push_back(std::move(t));
-  };
-  for (size_t o = 0; o < p.observations.size(); ++o) {
+    t.cost = cost.cost.get();
+    t.blocks = std::move(cost.blocks);
+    t.rows = t.cost->num_residuals();
+    a.costs_.push_back(std::move(cost.cost));
+    t.active = in_problem;
+    if (in_problem) t.id = a.problem_->AddResidualBlock(t.cost, nullptr, t.blocks);
+    a.terms_.push_back(std::move(t));
+  }
+  void AddTerm(TermKind kind, int index, std::string label, ceres::CostFunction* cost, std::vector<double*> blocks) {
+    AddTerm(kind, index, std::move(label), CostTerm{std::unique_ptr<ceres::CostFunction>(cost), std::move(blocks)});
+  }
+
+  void AddObservation(size_t o) {
     const ObservationSpec& ob = p.observations[o];
-    const ImageRef ref = image_index_.at(ob.image);
+    const ImageRef ref = a.image_index_.at(ob.image);
     const BlockSpec& bs = p.blocks[ref.block];
-    const int pt = point_index_.at(ob.point);
+    const int pt = a.point_index_.at(ob.point);
+    const int gi = a.image_offset_[ref.block] + ref.image;
+    const bool accepted = a.refraction_status(static_cast<int>(o)) == refraction::RefractionStatus::kOk;
     ImageObservationContext ctx;
     ctx.circular = bs.circular;
-    ctx.self_calibrating = selfcal;
+    ctx.self_calibrating = !p.camera_estimate.empty();
     ctx.u_px = ob.u_px;
     ctx.v_px = ob.v_px;
     ctx.sigma_px = ob.sigma_px;
@@ -449,71 +506,69 @@ void Adjustment::Build(const bool* release_block) {
     ctx.order = p.rotation_order;
     ctx.medium = p.points[pt].medium;
     ctx.interface = &p.interface;
-    ctx.interface_block = !interface_.empty();
-    const int gi = image_offset_[ref.block] + ref.image;
-    const bool accepted = refraction_status(static_cast<int>(o)) == refraction::RefractionStatus::kOk;
+    // A ray rejected before the solve is never evaluated: the fixed-surface cost keeps its blocks simple.
+    ctx.interface_block = !a.interface_.empty() && accepted;
     ctx.per_image = p.interface.per_image && IsRefracted(ctx) && accepted;
-    if (ctx.per_image) ctx.image_ab = interface_images_[gi].data();
-    std::vector<double*> blocks;
-    if (bs.circular) blocks = {blocks_[ref.block].data(), heights_[ref.block].data()};
-    blocks.push_back(images_[gi].data());
-    blocks.push_back(points_[pt].data());
-    if (ctx.interface_block && IsRefracted(ctx) && accepted) blocks.push_back(interface_.data());
-    if (ctx.per_image) blocks.push_back(interface_images_[gi].data());
+    if (ctx.per_image) ctx.image_ab = a.interface_images_[gi].data();
     ctx.tilt = p.interface.estimate_normal && IsRefracted(ctx) && accepted;
-    if (ctx.tilt) blocks.push_back(interface_tilt_.data());
     ctx.housing = p.housing.present ? &p.housing.port : nullptr;
     ctx.housing_block = p.housing.estimated();
-    if (ctx.housing_block) blocks.push_back(housing_.data());
-    if (!accepted) ctx.interface_block = false;  // never evaluated: the fixed-surface cost keeps the blocks simple
-    if (selfcal) blocks.push_back(intrinsics_.data());
-    add_term(TermKind::kImage, static_cast<int>(o), ob.image + "/" + ob.point, MakeImageObservationCost(ctx), blocks,
-             accepted);
+    ObservationBlocks blocks;
+    blocks.block = a.blocks_[ref.block].data();
+    blocks.height = a.heights_[ref.block].data();
+    blocks.image = a.images_[gi].data();
+    blocks.point = a.points_[pt].data();
+    blocks.interface = a.interface_.data();
+    blocks.image_waves = a.interface_images_[gi].data();
+    blocks.tilt = a.interface_tilt_.data();
+    blocks.housing = a.housing_.data();
+    blocks.camera = a.intrinsics_.data();
+    AddTerm(TermKind::kImage, static_cast<int>(o), ob.image + "/" + ob.point, MakeImageObservationTerm(ctx, blocks),
+            accepted);
   }
-  for (size_t d = 0; d < p.distances.size(); ++d) {
+
+  void AddDistance(size_t d) {
     const DistanceSpec& ds = p.distances[d];
-    const double sigma = ds.sigma_m > 0.0 ? ds.sigma_m : options_.hard_distance_sigma_m;
-    add_term(TermKind::kDistance, static_cast<int>(d), ds.from + "-" + ds.to, DistanceCost::Create(ds.d_m, sigma),
-             {points_[point_index_.at(ds.from)].data(), points_[point_index_.at(ds.to)].data()});
+    const double sigma = ds.sigma_m > 0.0 ? ds.sigma_m : a.options_.hard_distance_sigma_m;
+    AddTerm(TermKind::kDistance, static_cast<int>(d), ds.from + "-" + ds.to, DistanceCost::Create(ds.d_m, sigma),
+            {a.points_[a.point_index_.at(ds.from)].data(), a.points_[a.point_index_.at(ds.to)].data()});
   }
-  // Priors: initial values of the project as weighted observations (only on free coordinates).
-  int prior_index = 0;
-  auto is_free = [&](const double* data, int local) {
-    const ParamBlock& pb = params_[param_of_data_.at(data)];
-    return pb.col[local] >= 0;
-  };
-  for (size_t b = 0; b < p.blocks.size(); ++b) {
+
+  bool IsFree(const double* data, int local) const { return a.params_[a.param_of_data_.at(data)].col[local] >= 0; }
+
+  // Priors of a circular block: its initial values as weighted observations (thesis 7.2), only on
+  // free coordinates.
+  void AddBlockPriors(size_t b) {
     const BlockSpec& bs = p.blocks[b];
-    if (!bs.circular) continue;
     const double init[4] = {DegToRad(bs.omega_deg), DegToRad(bs.phi_deg), DegToRad(bs.kappa_deg), bs.radius_m};
     const std::optional<double> sig[4] = {bs.prior.omega_deg, bs.prior.phi_deg, bs.prior.kappa_deg, bs.prior.radius_m};
     static const char* kNames[4] = {"omega", "phi", "kappa", "radius"};
     for (int k = 0; k < 4; ++k) {
-      if (!sig[k] || !is_free(blocks_[b].data(), k)) continue;
+      if (!sig[k] || !IsFree(a.blocks_[b].data(), k)) continue;
       const double s = k < 3 ? DegToRad(*sig[k]) : *sig[k];
-      add_term(TermKind::kPrior, prior_index++, bs.id + ".prior." + kNames[k],
-               new ParameterPriorCost<4>(k, init[k], s), {blocks_[b].data()});
+      AddTerm(TermKind::kPrior, prior_index++, bs.id + ".prior." + kNames[k], new ParameterPriorCost<4>(k, init[k], s),
+              {a.blocks_[b].data()});
     }
     if (bs.prior.height_m && bs.estimate_height)
-      add_term(TermKind::kPrior, prior_index++, bs.id + ".prior.height",
-               new ParameterPriorCost<1>(0, bs.height_m, *bs.prior.height_m), {heights_[b].data()});
-    if (bs.prior.alpha_deg) {
-      for (size_t i = 0; i < bs.images.size(); ++i) {
-        double* data = images_[image_offset_[b] + i].data();
-        if (!is_free(data, 0)) continue;
-        add_term(TermKind::kPrior, prior_index++, bs.images[i].id + ".prior.alpha",
-                 new ParameterPriorCost<3>(0, DegToRad(bs.images[i].alpha_deg), DegToRad(*bs.prior.alpha_deg)),
-                 {data});
-      }
+      AddTerm(TermKind::kPrior, prior_index++, bs.id + ".prior.height",
+              new ParameterPriorCost<1>(0, bs.height_m, *bs.prior.height_m), {a.heights_[b].data()});
+    if (!bs.prior.alpha_deg) return;
+    for (size_t i = 0; i < bs.images.size(); ++i) {
+      double* data = a.images_[a.image_offset_[b] + i].data();
+      if (!IsFree(data, 0)) continue;
+      AddTerm(TermKind::kPrior, prior_index++, bs.images[i].id + ".prior.alpha",
+              new ParameterPriorCost<3>(0, DegToRad(bs.images[i].alpha_deg), DegToRad(*bs.prior.alpha_deg)), {data});
     }
   }
+
   // Okamoto's amplitude constraint between the per-image waves: A_ij = A_1j, image 1 being the first
   // image seeing the water (a weighted observation; amplitude_sigma 0 stands for a hard constraint).
-  if (p.interface.per_image && (p.interface.estimate_a || p.interface.estimate_b)) {
+  void AddAmplitudeConstraints() {
+    if (!p.interface.per_image || !(p.interface.estimate_a || p.interface.estimate_b)) return;
     double* first = nullptr;
     for (size_t b = 0; b < p.blocks.size(); ++b) {
       for (size_t i = 0; i < p.blocks[b].images.size(); ++i) {
-        std::vector<double>& ab = interface_images_[image_offset_[b] + i];
+        std::vector<double>& ab = a.interface_images_[a.image_offset_[b] + i];
         if (ab.empty()) continue;
         if (!first) {
           first = ab.data();
@@ -521,29 +576,57 @@ void Adjustment::Build(const bool* release_block) {
         }
         const int m = static_cast<int>(ab.size()) / 2;
         for (int j = 0; j < m; ++j)
-          add_term(TermKind::kPrior, prior_index++, p.blocks[b].images[i].id + ".amplitude" + std::to_string(j + 1),
-                   new AmplitudeConstraintCost(j, m, &amplitude_sigma_), {first, ab.data()});
+          AddTerm(TermKind::kPrior, prior_index++, p.blocks[b].images[i].id + ".amplitude" + std::to_string(j + 1),
+                  new AmplitudeConstraintCost(j, m, &a.amplitude_sigma_), {first, ab.data()});
       }
     }
   }
-  for (size_t k = 0; k < p.points.size(); ++k) {
+
+  void AddControlPriors(size_t k) {
     const PointSpec& ps = p.points[k];
-    if (!ps.control) continue;
+    if (!ps.control) return;
     for (int c = 0; c < 3; ++c) {
       if (ps.sigma_m[c] <= 0.0) continue;
-      add_term(TermKind::kPrior, prior_index++, ps.id + ".control." + "XYZ"[c],
-               new ParameterPriorCost<3>(c, ps.xyz_m[c], ps.sigma_m[c]), {points_[k].data()});
+      AddTerm(TermKind::kPrior, prior_index++, ps.id + ".control." + "XYZ"[c],
+              new ParameterPriorCost<3>(c, ps.xyz_m[c], ps.sigma_m[c]), {a.points_[k].data()});
     }
   }
+
   // Free network: the inner constraints over the approximate point coordinates (inner_constraints.h).
-  if (inner) {
+  void AddInnerConstraints() {
+    if (a.options_.datum != AdjustOptions::Datum::kInnerConstraints) return;
     const std::vector<int> pts = InnerConstraintPoints(p);
     std::vector<double*> blocks;
-    for (int k : pts) blocks.push_back(points_[k].data());
+    for (int k : pts) blocks.push_back(a.points_[k].data());
     int index = 0;
-    for (InnerConstraint& c : MakeInnerConstraints(p, pts, options_.inner_constraint_sigma_m))
-      add_term(TermKind::kDatum, index++, c.label, c.cost.release(), blocks);
+    for (InnerConstraint& c : MakeInnerConstraints(p, pts, a.options_.inner_constraint_sigma_m))
+      AddTerm(TermKind::kDatum, index++, c.label, c.cost.release(), blocks);
   }
+};
+
+void Adjustment::Build(const bool* release_block) {
+  const Project& p = project_;
+  ProblemBuilder builder(*this, release_block);
+  builder.Reset();
+  for (size_t b = 0; b < p.blocks.size(); ++b) {
+    if (p.blocks[b].circular) builder.AddBlock(b);
+    for (size_t i = 0; i < p.blocks[b].images.size(); ++i) builder.AddImage(b, i);
+  }
+  if (!p.camera_estimate.empty()) builder.AddCamera();
+  builder.AddInterface();
+  for (size_t b = 0; b < p.blocks.size(); ++b)
+    for (size_t i = 0; i < p.blocks[b].images.size(); ++i) builder.AddImageWaves(b, i);
+  for (size_t k = 0; k < p.points.size(); ++k) builder.AddPoint(k);
+  for (const ParamBlock& pb : params_) builder.Parameterize(pb);
+  builder.FindCoupledPoints();
+  builder.LayOutColumns();
+  for (size_t o = 0; o < p.observations.size(); ++o) builder.AddObservation(o);
+  for (size_t d = 0; d < p.distances.size(); ++d) builder.AddDistance(d);
+  for (size_t b = 0; b < p.blocks.size(); ++b)
+    if (p.blocks[b].circular) builder.AddBlockPriors(b);
+  builder.AddAmplitudeConstraints();
+  for (size_t k = 0; k < p.points.size(); ++k) builder.AddControlPriors(k);
+  builder.AddInnerConstraints();
 }
 
 }  // namespace cib::adjust
