@@ -31,3 +31,4 @@ if(CIB_WITH_STATION)
   cib_add_test_part(daemon)
   cib_add_test_part(e2e)
 endif()
+cib_add_test_part(cli)  # `cib` and its programs

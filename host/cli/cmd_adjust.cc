@@ -44,7 +44,7 @@ int RunAdjust(const std::string& project_path, const std::string& out_path, cons
 }
 
 cib::cli::CommandRegistrar reg("adjust", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("adjust", "adjust a cib-project/1 document, write cib-result/1");
+  auto* cmd = app.add_subcommand("adjust", cib::cli::Summary("adjust"));
   auto project = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto warm = std::make_shared<std::string>();

@@ -107,7 +107,7 @@ const std::map<std::string, std::function<int(const CalibrateArgs&)>>& Methods()
 
 cib::cli::CommandRegistrar reg("calibrate", [](CLI::App& app) -> cib::cli::RunFn {
   auto args = std::make_shared<CalibrateArgs>();
-  auto* cmd = app.add_subcommand("calibrate", "calibrate the camera from board, field (or plumb-line) photographs");
+  auto* cmd = app.add_subcommand("calibrate", cib::cli::Summary("calibrate"));
   cmd->add_option("method", args->method, "board, field or plumb")->required();
   cmd->add_option("dir", args->dir, "folder with calibration.json and the photographs")->required();
   cmd->add_option("--out", args->out, "output folder (default DIR/calibration)");

@@ -109,14 +109,14 @@ cib::station_command Blank(int8_t action) {
 }
 
 cib::cli::CommandRegistrar reg_home("home", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("home", "home the station's axis (through cibd)");
+  auto* cmd = app.add_subcommand("home", cib::cli::Summary("home"));
   auto o = std::make_shared<ClientOptions>();
   AddCommon(cmd, o.get());
   return [=]() -> int { return Ask("home", *o, Blank(cib::station_command::HOME)); };
 });
 
 cib::cli::CommandRegistrar reg_jog("jog", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("jog", "move the bar to an angle, or by an angle with --relative (through cibd)");
+  auto* cmd = app.add_subcommand("jog", cib::cli::Summary("jog"));
   auto o = std::make_shared<ClientOptions>();
   auto angle = std::make_shared<double>(0.0);
   auto relative = std::make_shared<bool>(false);
@@ -132,16 +132,16 @@ cib::cli::CommandRegistrar reg_jog("jog", [](CLI::App& app) {
 });
 
 cib::cli::CommandRegistrar reg_status("status", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("status", "one line of the station's state (from cibd)");
+  auto* cmd = app.add_subcommand("status", cib::cli::Summary("status"));
   auto o = std::make_shared<ClientOptions>();
   AddCommon(cmd, o.get());
   return [=]() -> int { return Ask("status", *o, Blank(cib::station_command::STATUS)); };
 });
 
 // Pause, continue and abort a running session (started by cibd's RUN_BLOCK, or by `cib run`).
-void SessionClient(const char* name, const char* help, int8_t action) {
+void SessionClient(const char* name, int8_t action) {
   cib::cli::CommandRegistrar(name, [=](CLI::App& app) {
-    auto* cmd = app.add_subcommand(name, help);
+    auto* cmd = app.add_subcommand(name, cib::cli::Summary(name));
     auto o = std::make_shared<ClientOptions>();
     AddCommon(cmd, o.get());
     return [=]() -> int { return Ask(name, *o, Blank(action)); };
@@ -149,16 +149,14 @@ void SessionClient(const char* name, const char* help, int8_t action) {
 }
 
 const bool session_clients = [] {
-  SessionClient("pause", "pause the running session after its current stop", cib::station_command::PAUSE);
-  SessionClient("continue", "continue a paused session", cib::station_command::RESUME);
-  SessionClient("abort", "stop the running session in a controlled way; `cib resume SESSION` continues it later",
-                cib::station_command::ABORT);
+  SessionClient("pause", cib::station_command::PAUSE);
+  SessionClient("continue", cib::station_command::RESUME);
+  SessionClient("abort", cib::station_command::ABORT);
   return true;
 }();
 
 cib::cli::CommandRegistrar reg_stop("stop", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("stop",
-                                 "stop the motion (controlled; a running session is aborted, resumable), or --estop");
+  auto* cmd = app.add_subcommand("stop", cib::cli::Summary("stop"));
   auto o = std::make_shared<ClientOptions>();
   auto estop = std::make_shared<bool>(false);
   AddCommon(cmd, o.get());

@@ -258,7 +258,7 @@ void WritePly(const ExportModel& m, const std::string& path) {
 }
 
 cib::cli::CommandRegistrar reg("export", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("export", "write a cib-result/1 as a COLMAP text model or a PLY of the points");
+  auto* cmd = app.add_subcommand("export", cib::cli::Summary("export"));
   auto result = std::make_shared<std::string>();
   auto project = std::make_shared<std::string>();
   auto colmap = std::make_shared<std::string>();

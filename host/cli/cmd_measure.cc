@@ -17,7 +17,7 @@ struct MeasureArgs {
 
 cib::cli::CommandRegistrar reg("measure", [](CLI::App& app) -> cib::cli::RunFn {
   auto args = std::make_shared<MeasureArgs>();
-  auto* cmd = app.add_subcommand("measure", "measure a session folder of frames into a cib-project/1 document");
+  auto* cmd = app.add_subcommand("measure", cib::cli::Summary("measure"));
   cmd->add_option("dir", args->dir, "session folder (session.json and frames)")->required();
   cmd->add_option("--out", args->out, "output project file (cib-project/1)")->required();
   cmd->add_option("--max-blur", args->max_blur, "frames with a larger edge spread (Gaussian sigma, px) are set aside; default 1.6");

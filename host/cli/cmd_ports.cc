@@ -13,7 +13,7 @@
 namespace {
 
 cib::cli::CommandRegistrar reg("ports", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("ports", "list serial ports (USB VID:PID, serial, description) and the station's");
+  auto* cmd = app.add_subcommand("ports", cib::cli::Summary("ports"));
   auto config = std::make_shared<std::string>();
   auto sel = std::make_shared<cib::link::PortSelector>();
   auto vid = std::make_shared<std::string>();

@@ -81,7 +81,7 @@ int RenderCalibration(const RenderArgs& args) {
 
 cib::cli::CommandRegistrar reg("render", [](CLI::App& app) -> cib::cli::RunFn {
   auto args = std::make_shared<RenderArgs>();
-  auto* cmd = app.add_subcommand("render", "render a two-block station session of a scene (frames + truth.json)");
+  auto* cmd = app.add_subcommand("render", cib::cli::Summary("render"));
   cmd->add_option("scene", args->scene_path, "scene file (cib-scene/1 JSON)");
   cmd->add_option("--out", args->out_dir, "output folder");
   cmd->add_option("--noise", args->noise, "sensor noise sigma (grey levels), overrides the scene");

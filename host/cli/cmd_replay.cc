@@ -140,7 +140,7 @@ std::string Line(int64_t t_us, int64_t t0_us, const std::string& channel, const 
 volatile std::sig_atomic_t g_stop = 0;
 
 cib::cli::CommandRegistrar reg("replay", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("replay", "print a session's bus messages decoded: from an LCM log, or --listen");
+  auto* cmd = app.add_subcommand("replay", cib::cli::Summary("replay"));
   auto log = std::make_shared<std::string>();
   auto listen = std::make_shared<bool>(false);
   auto url = std::make_shared<std::string>(cib::bus::kDefaultUrl);

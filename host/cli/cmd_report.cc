@@ -8,7 +8,7 @@
 namespace {
 
 cib::cli::CommandRegistrar reg("report", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("report", "adjust a cib-project/1 and write a text summary and PNG plots");
+  auto* cmd = app.add_subcommand("report", cib::cli::Summary("report"));
   auto project = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto result = std::make_shared<std::string>();

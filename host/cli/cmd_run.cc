@@ -74,7 +74,7 @@ void AddSessionOptions(CLI::App* cmd, cib::station::RunOptions* o) {
 }
 
 cib::cli::CommandRegistrar run_reg("run", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("run", "run a station session: home, block I, turn, block II, adjustment, report");
+  auto* cmd = app.add_subcommand("run", cib::cli::Summary("run"));
   auto o = std::make_shared<cib::station::RunOptions>();
   cmd->add_option("--config,-c", o->config_path, "station configuration (TOML; see docs/station.md)")->check(CLI::ExistingFile);
   cmd->add_option("--session", o->session_id, "session id (default: the date and time)");
@@ -84,7 +84,7 @@ cib::cli::CommandRegistrar run_reg("run", [](CLI::App& app) {
 });
 
 cib::cli::CommandRegistrar resume_reg("resume", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("resume", "continue a session that stopped, at the first stop without a good frame");
+  auto* cmd = app.add_subcommand("resume", cib::cli::Summary("resume"));
   auto o = std::make_shared<cib::station::RunOptions>();
   cmd->add_option("session", o->resume_dir, "the session folder")->required()->check(CLI::ExistingDirectory);
   AddSessionOptions(cmd, o.get());

@@ -146,7 +146,7 @@ int RunTank(const cib::adjust::refraction::TankSimulationOptions& o, const std::
 }
 
 cib::cli::CommandRegistrar reg("simulate", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("simulate", "Monte-Carlo simulation of a named scenario (heikkinen, okamoto, tank)");
+  auto* cmd = app.add_subcommand("simulate", cib::cli::Summary("simulate"));
   auto s = std::make_shared<HeikkinenScenario>();
   auto scenario = std::make_shared<std::string>();
   auto json_path = std::make_shared<std::string>();

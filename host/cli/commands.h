@@ -1,14 +1,18 @@
-// Subcommands of `cib`. Each part defines its subcommands in host/cli/cmd_<name>.cc and registers
-// them with a static CommandRegistrar, so cib_main.cc never changes when a part is added:
+// Subcommands of `cib`, inside the program that runs them. `cib` itself (cib_main.cc) only looks the
+// command up in commands.def and runs its program, cib-<program> beside it (as git and cargo run
+// theirs), so a command loads only the libraries of its program. In a program each command is
+// defined in host/cli/cmd_<name>.cc and registers itself with a static CommandRegistrar, so
+// program_main.cc never changes when a command is added:
 //
 //   static cib::cli::CommandRegistrar reg("adjust", [](CLI::App& app) {
-//     auto* cmd = app.add_subcommand("adjust", "adjust a cib-project/1 document");
+//     auto* cmd = app.add_subcommand("adjust", cib::cli::Summary("adjust"));
 //     ... options ...
 //     return [=]() -> int { ...; return exit_code; };
 //   });
 //
 // The setup function adds the subcommand and returns the function that runs it; its int result is
-// the process exit status. Invalid user input is reported as one line on stderr (see Fail below).
+// the process exit status. Invalid user input is reported as one line on stderr. A new command is a
+// line in commands.def and its cmd_<name>.cc in its program's sources (CMakeLists.txt).
 #ifndef CIB_CLI_COMMANDS_H
 #define CIB_CLI_COMMANDS_H
 
@@ -27,6 +31,9 @@ struct Command {
   std::string name;  // subcommand name, used to order the help text
   SetupFn setup;
 };
+
+// The summary of a command of commands.def (throws std::logic_error for a name not listed there).
+const char* Summary(const char* name);
 
 // All registered subcommands, in registration order.
 std::vector<Command>& Registry();

@@ -6,6 +6,7 @@ foreach(t residuals_test jacobian_test statistics_test adjustment_test refractio
   target_link_libraries(adjust_${t} PRIVATE cib_adjust GTest::gtest_main)
   gtest_discover_tests(adjust_${t} DISCOVERY_TIMEOUT 60)
 endforeach()
+target_link_libraries(adjust_adjustment_test PRIVATE cib_adjust_report)  # the report's text
 if(TARGET cib)
   add_executable(adjust_cli_test cli_test.cc)
   target_link_libraries(adjust_cli_test PRIVATE cib_adjust GTest::gtest_main)
