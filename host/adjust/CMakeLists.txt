@@ -1,11 +1,10 @@
-# cib_adjust: the adjustment engine (project I/O, circular and free blocks, Ceres solve, statistics,
-# simulation of thesis Chapter 4, report and its plots through cib_plot).
+# cib_adjust: the adjustment engine (circular and free blocks, Ceres solve, statistics,
+# simulation of thesis Chapter 4); cib_adjust_report: its report and plots (cib_plot).
 find_package(Ceres REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 
 add_library(cib_adjust STATIC
-  project_io.cc
   observation_costs.cc
   housing_costs.cc
   housing_engine.cc
@@ -16,16 +15,20 @@ add_library(cib_adjust STATIC
   statistics.cc
   result_io.cc
   self_calibration.cc
+  opencv_camera.cc       # OpenCV's rational model without OpenCV (COLMAP export)
   simulate_heikkinen.cc
   simulate_housing.cc
-  report.cc
-  report_plots.cc
 )
 target_include_directories(cib_adjust PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cib_adjust PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json cib_plot)
+target_link_libraries(cib_adjust PUBLIC cib_project cib_common Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json)
 # Ray models through a water surface (points with "medium": "water" and an `interface`);
 # host/CMakeLists.txt adds adjust/refraction before adjust.
 target_link_libraries(cib_adjust PUBLIC cib_refraction)
+
+# The report of an adjustment (text and its plots through cib_plot): its own library, so that
+# `cib adjust` loads neither PLplot nor OpenCV.
+add_library(cib_adjust_report STATIC report.cc report_plots.cc)
+target_link_libraries(cib_adjust_report PUBLIC cib_adjust cib_plot)
 
 # Speed benchmark (tools/bench/adjust, docs/benchmarks.md).
 if(EXISTS ${PROJECT_SOURCE_DIR}/tools/bench/adjust/CMakeLists.txt)

@@ -13,7 +13,7 @@
 //   * t = -(F R) C, quaternion (QW, QX, QY, QZ) of F R (Hamilton, as COLMAP and Eigen).
 //   * The camera is COLMAP's FULL_OPENCV (fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6): our model
 //     corrects the observation (eq. 17, 20), OpenCV's distorts the projection, so the parameters are
-//     a least-squares fit over the frame (calibrate/opencv_model.h, FitOpenCvToOurModel), exact to
+//     a least-squares fit over the frame (adjust/opencv_camera.h, FitOpenCvToOurModel), exact to
 //     well below 0.001 px for a real lens; cx' = cx + 0.5, cy' = cy + 0.5. A skew b has no
 //     counterpart in COLMAP: its effect (the fit's worst error) is given in a warning when it
 //     exceeds 0.01 px. The 2D points written are the observed ones, so COLMAP sees our residuals.
@@ -35,7 +35,7 @@
 #include <map>
 #include <sstream>
 
-#include "calibrate/opencv_model.h"
+#include "adjust/opencv_camera.h"
 #include "camera_model.h"
 #include "commands.h"
 #include "common/camera_json.h"
@@ -177,8 +177,8 @@ Eigen::Matrix3d ColmapRotation(const cib::adjust::Pose<double>& pose) {
 }
 
 // The COLMAP camera of the model, and a warning when it does not reproduce ours to 0.01 px.
-cib::calibrate::OpenCvCamera ColmapCamera(ExportModel* m) {
-  const cib::calibrate::OpenCvCamera fit = cib::calibrate::FitOpenCvToOurModel(m->camera);
+cib::adjust::OpenCvCamera ColmapCamera(ExportModel* m) {
+  const cib::adjust::OpenCvCamera fit = cib::adjust::FitOpenCvToOurModel(m->camera);
   if (!(fit.fit_max_px <= 0.01))
     m->warnings.push_back("camera: COLMAP's FULL_OPENCV reproduces the camera only to " +
                           cib::json_fields::Describe(fit.fit_max_px) + " px at worst over the frame" +
@@ -188,7 +188,7 @@ cib::calibrate::OpenCvCamera ColmapCamera(ExportModel* m) {
   return fit;
 }
 
-void WriteColmap(const ExportModel& m, const cib::calibrate::OpenCvCamera& o, const std::string& dir) {
+void WriteColmap(const ExportModel& m, const cib::adjust::OpenCvCamera& o, const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -281,7 +281,7 @@ void WritePly(const ExportModel& m, const std::string& path) {
 }
 
 cib::cli::CommandRegistrar reg("export", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("export", "write a cib-result/1 as a COLMAP text model or a PLY of the points");
+  auto* cmd = app.add_subcommand("export", cib::cli::Summary("export"));
   auto result = std::make_shared<std::string>();
   auto project = std::make_shared<std::string>();
   auto colmap = std::make_shared<std::string>();
@@ -300,7 +300,7 @@ cib::cli::CommandRegistrar reg("export", [](CLI::App& app) {
       ExportModel m;
       if (!colmap->empty()) {
         m = BuildModel(ReadText(*result, "result"), p.get());
-        const cib::calibrate::OpenCvCamera camera = ColmapCamera(&m);
+        const cib::adjust::OpenCvCamera camera = ColmapCamera(&m);
         for (const std::string& w : m.warnings) std::cerr << "cib export: warning: " << w << "\n";
         WriteColmap(m, camera, *colmap);
         std::cout << "wrote " << m.images.size() << " images and " << m.points.size() << " points to " << *colmap

@@ -58,7 +58,7 @@ int Measure(const MeasureArgs& args) {
     ++bad;
     PrintSetAside(q);
   }
-  const nlohmann::json project = m.Project();
+  const nlohmann::json project = m.ProjectDocument();
   if (project["blocks"].empty() || project["observations"].empty()) {
     std::cerr << "cib measure: nothing to adjust: " << (frames - bad) << " of " << frames
               << " frames usable, no target measured in two of them with rays that intersect; " << args.out
@@ -79,7 +79,7 @@ int Measure(const MeasureArgs& args) {
 
 cib::cli::CommandRegistrar reg("measure", [](CLI::App& app) -> cib::cli::RunFn {
   auto args = std::make_shared<MeasureArgs>();
-  auto* cmd = app.add_subcommand("measure", "measure a session folder of frames into a cib-project/1 document");
+  auto* cmd = app.add_subcommand("measure", cib::cli::Summary("measure"));
   cmd->add_option("dir", args->dir, "session folder (session.json and frames)")->required();
   cmd->add_option("--out", args->out, "output project file (cib-project/1)")->required();
   cmd->add_option("--max-blur", args->max_blur, "frames with a larger edge spread (Gaussian sigma, px) are set aside; default 1.6");

@@ -190,7 +190,7 @@ int ReplayLog(const std::string& path) {
 }
 
 cib::cli::CommandRegistrar reg("replay", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("replay", "print a session's bus messages decoded: from an LCM log, or --listen");
+  auto* cmd = app.add_subcommand("replay", cib::cli::Summary("replay"));
   auto log = std::make_shared<std::string>();
   auto listen = std::make_shared<bool>(false);
   auto url = std::make_shared<std::string>(cib::bus::kDefaultUrl);

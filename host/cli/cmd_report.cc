@@ -3,7 +3,6 @@
 // SVG; --format png,svg,pdf to choose).
 #include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "commands.h"
 #include "report.h"
@@ -11,7 +10,7 @@
 namespace {
 
 cib::cli::CommandRegistrar reg("report", [](CLI::App& app) {
-  auto* cmd = app.add_subcommand("report", "adjust a cib-project/1 and write a text summary and plots");
+  auto* cmd = app.add_subcommand("report", cib::cli::Summary("report"));
   auto project = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto result = std::make_shared<std::string>();
@@ -34,13 +33,7 @@ cib::cli::CommandRegistrar reg("report", [](CLI::App& app) {
     try {
       Project p = LoadProject(*project);
       for (const std::string& w : p.warnings) std::cerr << "cib report: warning: " << w << "\n";
-      if (!result->empty()) {
-        std::ifstream in(*result);
-        if (!in) throw InputError("--result", "cannot read " + *result);
-        std::stringstream ss;
-        ss << in.rdbuf();
-        Adjustment::ApplyWarmStart(&p, ss.str());
-      }
+      if (!result->empty()) cib::project::ApplyWarmStart(cib::project::LoadResult(*result, "--result"), &p);
       Adjustment adj(std::move(p));
       const SolveReport rep = adj.Solve();
       if (!rep.converged) {

@@ -15,6 +15,7 @@ add_library(cib_render
   render_budget.cc         # refuses a render that would not end in reasonable time
   calibration_board.cc     # the printed calibration boards (ChArUco, chessboard, circle grids)
   calibration_scenes.cc)  # calibration sessions: a board, 3D test field (issue 8)
-# camera_model.h is header-only and lives in host/adjust/: include it as "adjust/camera_model.h".
+# camera_model.h is header-only and lives in host/adjust/: include it as "adjust/camera_model.h";
+# the target field is cib_project's.
 target_include_directories(cib_render PUBLIC ${PROJECT_SOURCE_DIR}/host)
-target_link_libraries(cib_render PUBLIC cib_common ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_link_libraries(cib_render PUBLIC cib_common cib_project ${OpenCV_LIBS} nlohmann_json::nlohmann_json)

@@ -65,14 +65,14 @@ void PlanePoint(const FrameRenderer::Patch& p, double s, double t, double out[3]
 
 FrameRenderer::FrameRenderer(const Scene& scene) : scene_(scene) {
   CheckScene(scene_);
-  patterns_.reserve(scene_.targets.size());
-  for (const auto& t : scene_.targets) patterns_.emplace_back(t);
+  patterns_.reserve(scene_.field.targets.size());
+  for (const auto& t : scene_.field.targets) patterns_.emplace_back(t);
 }
 
 std::vector<FrameRenderer::Patch> FrameRenderer::Patches(const Pose<double>& pose) const {
   std::vector<Patch> patches;
-  for (size_t i = 0; i < scene_.targets.size(); ++i) {
-    const Target& t = scene_.targets[i];
+  for (size_t i = 0; i < scene_.field.targets.size(); ++i) {
+    const Target& t = scene_.field.targets[i];
     Patch p;
     for (int k = 0; k < 3; ++k) p.origin[k] = t.center[k], p.normal[k] = t.normal[k];
     TargetAxes(t, p.e1, p.e2);
@@ -239,8 +239,8 @@ std::vector<TargetTruth> FrameRenderer::Truth(const Pose<double>& pose) const {
   const CameraIntrinsics& cam = scene_.camera;
   const std::vector<Patch> patches = Patches(pose);
   std::vector<TargetTruth> out;
-  for (size_t i = 0; i < scene_.targets.size(); ++i) {
-    const Target& target = scene_.targets[i];
+  for (size_t i = 0; i < scene_.field.targets.size(); ++i) {
+    const Target& target = scene_.field.targets[i];
     TargetTruth tt;
     tt.target = static_cast<int>(i);
     if (!adjust::ProjectToPixel(cam, pose, target.center, &tt.u, &tt.v)) continue;
@@ -325,7 +325,7 @@ FrameConditions BlockFrameConditions(const Scene& scene, const BlockPlan& block,
   const Pose<double> from = BlockPose(block, alpha_deg - 0.5 * sweep), to = BlockPose(block, alpha_deg + 0.5 * sweep);
   const CameraIntrinsics& cam = scene.camera;
   std::vector<double> du, dv;
-  for (const Target& t : scene.targets) {
+  for (const Target& t : scene.field.targets) {
     double u0, v0, u1, v1;
     if (!adjust::ProjectToPixel(cam, from, t.center, &u0, &v0) || !adjust::ProjectToPixel(cam, to, t.center, &u1, &v1)) continue;
     if (u0 < 0 || v0 < 0 || u0 > cam.width - 1 || v0 > cam.height - 1) continue;

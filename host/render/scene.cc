@@ -12,15 +12,6 @@
 
 namespace cib::render {
 
-const char* TargetKindName(TargetKind kind) {
-  switch (kind) {
-    case TargetKind::kCoded: return "coded";
-    case TargetKind::kUncoded: return "uncoded";
-    case TargetKind::kRetro: return "retro";
-  }
-  return "?";
-}
-
 namespace {
 
 using json_fields::Bounds;
@@ -98,8 +89,8 @@ void CheckScene(const Scene& scene) {
   }
   ids.clear();
   std::map<int, std::string> codes;
-  for (size_t i = 0; i < scene.targets.size(); ++i) {
-    const auto& t = scene.targets[i];
+  for (size_t i = 0; i < scene.field.targets.size(); ++i) {
+    const auto& t = scene.field.targets[i];
     const std::string f = "targets[" + std::to_string(i) + "]";
     CheckTarget(t, f);
     const auto [it, fresh] = ids.emplace(t.id, f);
@@ -117,8 +108,8 @@ void CheckScene(const Scene& scene) {
     Require(p.radius_m, {0.0, 100.0, true, false}, f + ".radius");
     if (!(p.y_top > p.y_bottom)) throw SceneError(f + ".top", "must be above bottom (" + Describe(p.y_top) + " <= " + Describe(p.y_bottom) + ")");
   }
-  for (size_t i = 0; i < scene.distances.size(); ++i) {
-    const auto& d = scene.distances[i];
+  for (size_t i = 0; i < scene.field.distances.size(); ++i) {
+    const auto& d = scene.field.distances[i];
     const std::string f = "distances[" + std::to_string(i) + "]";
     if (!ids.count(d.from)) throw SceneError(f + ".from", "\"" + d.from + "\" is not one of the targets");
     if (!ids.count(d.to)) throw SceneError(f + ".to", "\"" + d.to + "\" is not one of the targets");
@@ -131,9 +122,9 @@ void CheckScene(const Scene& scene) {
 std::vector<std::string> SceneWarnings(const Scene& scene) {
   std::vector<std::string> w = json_fields::CameraWarnings(scene.camera, "camera");
   std::map<std::string, const Target*> by_id;
-  for (const Target& t : scene.targets) by_id[t.id] = &t;
-  for (size_t i = 0; i < scene.distances.size(); ++i) {
-    const Distance& d = scene.distances[i];
+  for (const Target& t : scene.field.targets) by_id[t.id] = &t;
+  for (size_t i = 0; i < scene.field.distances.size(); ++i) {
+    const project::DistanceSpec& d = scene.field.distances[i];
     const Target* a = by_id.at(d.from);
     const Target* b = by_id.at(d.to);
     const double true_m = std::sqrt(std::pow(a->center[0] - b->center[0], 2) + std::pow(a->center[1] - b->center[1], 2) +
@@ -151,6 +142,15 @@ adjust::Pose<double> BlockPose(const BlockPlan& block, double alpha_deg) {
   using adjust::DegToRad;
   return adjust::CircularPose<double>(DegToRad(block.omega_deg), DegToRad(block.phi_deg), DegToRad(block.kappa_deg),
                                       block.radius_m, block.height_m, DegToRad(alpha_deg), 0.0, 0.0);
+}
+
+project::SessionSubject SessionSubjectOf(const Scene& scene) {
+  project::SessionSubject s;
+  s.name = scene.name;
+  s.camera = scene.camera;
+  for (const BlockPlan& b : scene.blocks) s.blocks.push_back(b.nominal);
+  s.field = scene.field;
+  return s;
 }
 
 std::string ImageId(const BlockPlan& block, int stop) {

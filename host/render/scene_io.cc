@@ -99,13 +99,13 @@ Pole ReadPole(const json& j, const std::string& f, std::vector<std::string>* war
   return pole;
 }
 
-Distance ReadDistance(const json& j, const std::string& f, std::vector<std::string>* warnings) {
+project::DistanceSpec ReadDistance(const json& j, const std::string& f, std::vector<std::string>* warnings) {
   Fields r(j, f, warnings);
-  Distance d;
+  project::DistanceSpec d;
   d.from = r.String("from");
   d.to = r.String("to");
   d.d_m = r.Number("d");
-  d.sigma_m = r.Number("sigma", d.sigma_m);
+  d.sigma_m = r.Number("sigma", kDefaultDistanceSigmaM);
   r.WarnUnknown();
   return d;
 }
@@ -139,12 +139,12 @@ Scene SceneFromJson(const json& doc, std::vector<std::string>* warnings) {
     for (size_t i = 0; i < blocks.size(); ++i) s.blocks.push_back(ReadBlock(blocks[i], Indexed("blocks", i), warnings));
   }
   const json& targets = r.Array("targets", true);
-  for (size_t i = 0; i < targets.size(); ++i) s.targets.push_back(ReadTarget(targets[i], Indexed("targets", i), warnings));
+  for (size_t i = 0; i < targets.size(); ++i) s.field.targets.push_back(ReadTarget(targets[i], Indexed("targets", i), warnings));
   const json& poles = r.Array("poles", false);
   for (size_t i = 0; i < poles.size(); ++i) s.poles.push_back(ReadPole(poles[i], Indexed("poles", i), warnings));
   const json& distances = r.Array("distances", false);
   for (size_t i = 0; i < distances.size(); ++i)
-    s.distances.push_back(ReadDistance(distances[i], Indexed("distances", i), warnings));
+    s.field.distances.push_back(ReadDistance(distances[i], Indexed("distances", i), warnings));
   r.WarnUnknown();
   CheckScene(s);
   if (warnings)
@@ -177,7 +177,7 @@ json SceneToJson(const Scene& s) {
                              {"nominal", {{"omega", b.nominal.omega_deg}, {"phi", b.nominal.phi_deg},
                                           {"kappa", b.nominal.kappa_deg}, {"radius", b.nominal.radius_m}}}});
   doc["targets"] = json::array();
-  for (const auto& t : s.targets) {
+  for (const auto& t : s.field.targets) {
     json jt = {{"id", t.id}, {"kind", TargetKindName(t.kind)},
                {"center", {t.center[0], t.center[1], t.center[2]}},
                {"normal", {t.normal[0], t.normal[1], t.normal[2]}}, {"diameter", t.diameter_m}};
@@ -188,7 +188,7 @@ json SceneToJson(const Scene& s) {
   for (const auto& p : s.poles)
     doc["poles"].push_back({{"x", p.x}, {"z", p.z}, {"radius", p.radius_m}, {"bottom", p.y_bottom}, {"top", p.y_top}});
   doc["distances"] = json::array();
-  for (const auto& d : s.distances)
+  for (const auto& d : s.field.distances)
     doc["distances"].push_back({{"from", d.from}, {"to", d.to}, {"d", d.d_m}, {"sigma", d.sigma_m}});
   return doc;
 }

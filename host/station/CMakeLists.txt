@@ -28,5 +28,5 @@ if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_meas
   target_sources(cib_station PRIVATE session_plan.cc block_adjuster.cc configure_message.cc acquisition_link.cc acquisition.cc
                                      session_control.cc session_model.cc thumbnail.cc session_runner.cc session_report.cc
                                      bus_recorder.cc daemon.cc)
-  target_link_libraries(cib_station PUBLIC cib_link cib_bus cib_capture cib_measure cib_adjust cib_render cib_codes)
+  target_link_libraries(cib_station PUBLIC cib_link cib_bus cib_capture cib_measure cib_adjust cib_adjust_report cib_render cib_codes)
 endif()

@@ -662,21 +662,22 @@ void Acquisition::WriteDescription() {
 
 void Acquisition::AdjustCompleted(int block) {
   WriteDescription();
-  json project = measurer_->Project();
-  store_.WriteProject(project);
+  const project::Project measured = measurer_->Project();
+  const json document = measurer_->ProjectDocument();
+  store_.WriteProject(document);
   std::vector<std::string> ids;
   for (int b = 0; b <= block; ++b) ids.push_back(BlockName(b));
   Enter(Phase::kAdjust, "adjusting " + std::string(block == 0 ? "block I" : "blocks I and II"));
-  const json* warm = summary_.solutions.empty() ? nullptr : &summary_.solutions.back().result;
+  const project::Result* warm = summary_.solutions.empty() ? nullptr : &summary_.solutions.back().result;
   try {
     std::string label;
     for (const std::string& id : ids) label += (label.empty() ? "" : "+") + id;
     AdjustProgress progress;
     if (cb_.on_adjust_progress)
       progress = [&](int step, int steps, const std::string& what) { cb_.on_adjust_progress(label, step, steps, what); };
-    BlockSolution s =
-        AdjustBlocks(project, ids, warm, config_.drive.ResolutionDeg(), progress, store_.dir() + "/plots/" + label);
-    store_.WriteResult(s.blocks, s.result);
+    BlockSolution s = AdjustBlocks(measured, ids, warm, config_.drive.ResolutionDeg(), progress,
+                                   store_.dir() + "/plots/" + label, document.value("measurement", json()));
+    store_.WriteResult(s.blocks, project::ResultDocument(s.result));
     s.latency_s = std::chrono::duration<double>(Clock::now() - block_end_).count();
     if (cb_.on_solution) cb_.on_solution(s);
     summary_.solutions.push_back(std::move(s));

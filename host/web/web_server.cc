@@ -1,7 +1,6 @@
 // The operator's page: see web_server.h for the interface, web_auth.h for who may do what.
 #include "web_server.h"
 
-#include <httplib.h>
 #include <lcm/lcm-cpp.hpp>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -30,6 +29,10 @@ extern "C" {
 #include "cib/codes.h"
 extern char** environ;
 }
+
+// Last: httplib.h includes <resolv.h>, whose `_res` macro breaks Eigen headers included after it
+// (the station's headers reach Eigen through the typed project).
+#include <httplib.h>
 
 namespace cib::web {
 

@@ -1,11 +1,12 @@
 # Tests of the adjustment engine (host/adjust).
-foreach(t residuals_test jacobian_test project_io_test statistics_test adjustment_test refraction_adjust_test
+foreach(t residuals_test jacobian_test statistics_test adjustment_test refraction_adjust_test
           housing_adjust_test
           self_calibration_test datum_gauge_test inner_constraints_test)
   add_executable(adjust_${t} ${t}.cc)
   target_link_libraries(adjust_${t} PRIVATE cib_adjust GTest::gtest_main)
   gtest_discover_tests(adjust_${t} DISCOVERY_TIMEOUT 60)
 endforeach()
+target_link_libraries(adjust_adjustment_test PRIVATE cib_adjust_report)  # the report's text
 if(TARGET cib)
   add_executable(adjust_cli_test cli_test.cc)
   target_link_libraries(adjust_cli_test PRIVATE cib_adjust GTest::gtest_main)

@@ -134,7 +134,7 @@ TEST(SessionMeasurer, BadFramesAreReportedNotMeasured) {
   }
   for (const auto& o : m.Observations()) EXPECT_EQ(expect.count(o.image), 0u) << o.image;
   // The project names the set-aside frames and leaves them out of the block.
-  const nlohmann::json p = m.Project();
+  const nlohmann::json p = m.ProjectDocument();
   for (const auto& im : p["blocks"][0]["images"]) EXPECT_EQ(expect.count(im["id"]), 0u);
 }
 
@@ -158,7 +158,7 @@ TEST(SessionMeasurer, GuidedProcedureFindsUncodedTargets) {
   SessionMeasurer m(SessionMetaFromJson(meta));
   for (const auto& [id, img] : frames) m.AddFrame(id, img);
   std::set<std::string> uncoded;
-  for (const auto& t : scene.targets)
+  for (const auto& t : scene.field.targets)
     if (t.kind != render::TargetKind::kCoded) uncoded.insert(t.id);
   // Truth positions of every target in every image.
   std::map<std::string, std::vector<std::tuple<std::string, double, double>>> where;

@@ -117,7 +117,7 @@ TEST(SessionFolder, UnreadableFramesAreFlaggedNotMeasuredAsBlack) {
     ASSERT_EQ(q.notes.size(), 1u);
     EXPECT_EQ(q.notes[0], q.image + ".png (no such file)");
   }
-  EXPECT_TRUE(m.Project()["observations"].empty());
+  EXPECT_TRUE(m.Project().observations.empty());
   fs::remove_all(dir);
 }
 

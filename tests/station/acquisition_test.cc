@@ -55,7 +55,7 @@ class AcquisitionTest : public ::testing::Test {
       if (phases_.empty() || phases_.back() != s.phase) phases_.push_back(s.phase);
       last_ = s;
     };
-    const json description = SessionDescription(scene_, PlanFromConfig(config_), config_.drive);
+    const json description = SessionDescription(render::SessionSubjectOf(scene_), PlanFromConfig(config_), config_.drive);
     Acquisition acq(config_, link_, camera_, *store_, description, cb);
     acq.SetControl(control_.get());
     return acq.Run(resume);
