@@ -176,7 +176,7 @@ TEST(RoundTrip, FieldsSurviveCToCppThroughAFrame) {
   for (size_t i = 0; i < w; ++i) got += cib_deframer_push(&d, wire[i], &f);
   ASSERT_EQ(got, 1);
   EXPECT_EQ(cib_frame_fingerprint(&f), cib::trigger_event::getHash());
-  cib::trigger_event cpp;
+  cib::trigger_event cpp{};  // LCM types leave numbers uninitialised: value-initialise
   ASSERT_EQ(cpp.decode(f.payload, 0, f.len), n);
   EXPECT_EQ(cpp.mcu_time_us, e.mcu_time_us);
   EXPECT_EQ(cpp.block, 1);
@@ -196,7 +196,7 @@ TEST(RoundTrip, MalformedMessagesAreRefusedByBothDecoders) {
   // Truncated.
   cib_status c{};
   EXPECT_LT(cib_status_decode(buf, 0, n - 1, &c), 0);
-  cib::status cpp;
+  cib::status cpp{};  // LCM types leave numbers uninitialised: value-initialise
   EXPECT_LT(cpp.decode(buf, 0, n - 1), 0);
   // Wrong fingerprint (another type's bytes).
   buf[3] ^= 0x40;
@@ -205,7 +205,7 @@ TEST(RoundTrip, MalformedMessagesAreRefusedByBothDecoders) {
 }
 
 TEST(RoundTrip, BusTypesRoundTripInCpp) {
-  cib::frame_meta m;
+  cib::frame_meta m{};  // LCM types leave numbers uninitialised: value-initialise
   m.utime = 1765680000000000LL;
   m.session = "2026-12-14T03-00-00";
   m.image_id = "II-07";
@@ -221,31 +221,31 @@ TEST(RoundTrip, BusTypesRoundTripInCpp) {
   m.height = 1024;
   std::vector<uint8_t> buf(static_cast<size_t>(m.getEncodedSize()));
   ASSERT_EQ(m.encode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
-  cib::frame_meta back;
+  cib::frame_meta back{};  // LCM types leave numbers uninitialised: value-initialise
   ASSERT_EQ(back.decode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
   EXPECT_EQ(back.image_id, "II-07");
   EXPECT_EQ(back.path, "frames/II-07.png");
   EXPECT_DOUBLE_EQ(back.alpha_deg, 84.0);
 
-  cib::block_solution s;
+  cib::block_solution s{};  // LCM types leave numbers uninitialised: value-initialise
   s.session = "x";
   s.blocks = "I+II";
   s.sigma0 = 0.23;
   s.result_path = "results/I+II.json";
   buf.resize(static_cast<size_t>(s.getEncodedSize()));
   s.encode(buf.data(), 0, static_cast<int>(buf.size()));
-  cib::block_solution sb;
+  cib::block_solution sb{};  // LCM types leave numbers uninitialised: value-initialise
   ASSERT_GT(sb.decode(buf.data(), 0, static_cast<int>(buf.size())), 0);
   EXPECT_EQ(sb.blocks, "I+II");
   EXPECT_DOUBLE_EQ(sb.sigma0, 0.23);
 
-  cib::session_state st;
+  cib::session_state st{};  // LCM types leave numbers uninitialised: value-initialise
   st.session = "x";
   st.state = "block";
   st.message = "stop 3 re-shot";
   buf.resize(static_cast<size_t>(st.getEncodedSize()));
   st.encode(buf.data(), 0, static_cast<int>(buf.size()));
-  cib::session_state stb;
+  cib::session_state stb{};  // LCM types leave numbers uninitialised: value-initialise
   ASSERT_GT(stb.decode(buf.data(), 0, static_cast<int>(buf.size())), 0);
   EXPECT_EQ(stb.message, "stop 3 re-shot");
 }
