@@ -36,6 +36,12 @@ BusUrl ParseBusUrl(const std::string& url);
 // std::runtime_error naming the URL when LCM cannot open it or the sockets cannot be moved.
 std::unique_ptr<lcm::LCM> OpenBus(const std::string& url);
 
+// LCM drops a subscription's messages beyond its queue (30 by default) while the thread that handles
+// them waits for the CPU: a listener that must see every message (the session's bus log, the page's
+// live stream, `cib replay --listen`) sets its subscription's queue to this many messages (minutes
+// of a session's traffic): subscribe(...)->setQueueCapacity(kKeepEveryMessageQueue).
+inline constexpr int kKeepEveryMessageQueue = 100000;
+
 }  // namespace cib::bus
 
 #endif

@@ -247,7 +247,7 @@ cib::cli::CommandRegistrar reg("replay", [](CLI::App& app) {
         out->writeEvent(&e);
       }
     }};
-    lcm.subscribe(*channel, &Sink::On, &sink);
+    lcm.subscribe(*channel, &Sink::On, &sink)->setQueueCapacity(cib::bus::kKeepEveryMessageQueue);
     // On stderr, so a script (or lcm-logplayer started after it) knows nothing is missed from here on.
     std::cerr << "cib replay: listening on " << *url << std::endl;
     std::signal(SIGINT, [](int) { g_stop = 1; });

@@ -9,7 +9,8 @@ namespace cib::station {
 BusRecorder::BusRecorder(const std::string& url, const std::string& path) : lcm_(bus::OpenBus(url)) {
   log_ = std::make_unique<lcm::LogFile>(path, "w");
   if (!log_->good()) throw std::runtime_error("cannot write the bus log " + path);
-  lcm_->subscribe(".*", &BusRecorder::On, this);
+  // Every message, even while this thread waits for the CPU (bus_socket.h).
+  lcm_->subscribe(".*", &BusRecorder::On, this)->setQueueCapacity(bus::kKeepEveryMessageQueue);
   thread_ = std::thread([this] {
     while (!stop_) lcm_->handleTimeout(50);
   });

@@ -130,7 +130,7 @@ WebServer::WebServer(WebOptions options, WebBackend backend)
   bus_ = bus::OpenBus(o_.lcm_url);
   for (const char* ch : {bus::kSessionChannel, bus::kSolutionChannel, bus::kFrameChannel, "CIB_TRIGGER", "CIB_FAULT",
                          "CIB_STATUS", bus::kLinkChannel})
-    bus_->subscribe(ch, &WebServer::OnBus, this);
+    bus_->subscribe(ch, &WebServer::OnBus, this)->setQueueCapacity(bus::kKeepEveryMessageQueue);
   http_ = std::make_unique<httplib::Server>();
   // Each live stream holds a thread: room for every viewer and for the page's other requests.
   const size_t threads = static_cast<size_t>(o_.max_viewers) + 8;
