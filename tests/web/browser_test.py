@@ -65,7 +65,8 @@ def main():
         except Exception:
             shot("failed")
             raise AssertionError(f"not within {seconds} s: {what}; page phase "
-                                 f"{d.execute_script('return window.cib.session && window.cib.session.phase')}; "
+                                 f"{d.execute_script('return window.cib.session && window.cib.session.phase')} "
+                                 f"({d.execute_script('return window.cib.session && window.cib.session.message')}); "
                                  f"cibd: {st.output()[-2000:]}")
 
     phase = lambda: d.execute_script("return window.cib.session && window.cib.session.phase")  # noqa: E731
