@@ -114,6 +114,7 @@ __attribute__((noinline)) static void send_identify(void) {
   r.firmware_version = FIRMWARE_VERSION;
   r.build_id = (int64_t)CIB_BUILD_ID;
   r.boot_id = core_boot_id();
+  r.device_id = (int64_t)board_device_id();
   r.clock_hz = CIB_TIMER_HZ;
   r.capabilities = board_capabilities();
   r.port = (int8_t)board_port_id();

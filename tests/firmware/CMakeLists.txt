@@ -2,7 +2,7 @@
 # emulator's machine) and scenario tests against cibfw-sim (and QEMU, when its image is built).
 add_executable(fw_unit_tests
   planner_test.cc clock_config_test.cc motion_test.cc homing_test.cc trigger_test.cc block_test.cc
-  safety_test.cc link_test.cc settings_test.cc scheduler_test.cc)
+  safety_test.cc link_test.cc settings_test.cc scheduler_test.cc plant_test.cc)
 target_link_libraries(fw_unit_tests PRIVATE cibfw_sim GTest::gtest_main)
 target_compile_definitions(fw_unit_tests PRIVATE
   CIBFW_EXAMPLE_CONF="${CMAKE_SOURCE_DIR}/firmware/ports/host/example.conf")

@@ -26,6 +26,8 @@ void watchdog_kick(void);
 int board_reset_was_watchdog(void);
 /* A value that differs from boot to boot (boot id). */
 uint64_t board_entropy(void);
+/* A value fixed for the board, the same at every boot (identify_reply.device_id). */
+uint64_t board_device_id(void);
 /* Which port runs the core: identify_reply PORT_* value, and its capability bits (CAP_*). */
 int board_port_id(void);
 int32_t board_capabilities(void);

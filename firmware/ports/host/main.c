@@ -2,7 +2,14 @@
  *
  * Creates a pty (or opens --device), prints "pty: PATH" on stdout and runs the machine of sim.c.
  * Virtual time is paced against the wall clock by --speed (virtual seconds per wall second); bytes
- * from the host enter the virtual serial line when they are read. */
+ * from the host enter the virtual serial line when they are read. --truth-log FILE writes the
+ * simulated world's truth of every shutter press, one JSON line each (written and flushed at the
+ * press, before the firmware reports the trigger):
+ *   {"press": N, "t_ticks": T, "t32": T mod 2^32, "ticks_per_us": 72, "bar": B, "bar_error": E}
+ * B is the bar's true position and E = B - (where the firmware's step pulses put it), both in
+ * microsteps; t32 is the MCU timer at the press, which the trigger event's t_trigger_us ticks
+ * (floor(ticks / ticks_per_us)) match modulo 2^32 also across MCU resets. The synthetic camera of
+ * a simulated session renders each frame at the bar's true angle from it. */
 #define _DEFAULT_SOURCE
 #include <errno.h>
 #include <fcntl.h>
@@ -16,6 +23,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "board/timer.h" /* CIB_TICKS_PER_US */
 #include "settings.h"
 #include "sim.h"
 
@@ -23,6 +31,16 @@ static volatile sig_atomic_t stop_requested;
 static void on_signal(int sig) { (void)sig; stop_requested = 1; }
 
 static int fd_link = -1;
+static FILE *truth_log;
+static uint64_t truth_presses;
+
+static void log_press(uint64_t t_ticks, double bar, double bar_error) {
+  fprintf(truth_log,
+          "{\"press\": %llu, \"t_ticks\": %llu, \"t32\": %u, \"ticks_per_us\": %u, \"bar\": %.6f, \"bar_error\": %.6f}\n",
+          (unsigned long long)++truth_presses, (unsigned long long)t_ticks, (unsigned)(uint32_t)t_ticks,
+          (unsigned)CIB_TICKS_PER_US, bar, bar_error);
+  fflush(truth_log);
+}
 
 static void tx(void *ctx, const uint8_t *data, size_t len) {
   (void)ctx;
@@ -91,7 +109,15 @@ int main(int argc, char **argv) {
   printf("pty: %s\n", path);
   fflush(stdout);
 
+  if (p.truth_log[0]) {
+    truth_log = fopen(p.truth_log, "w");
+    if (!truth_log) {
+      fprintf(stderr, "cibfw-sim: cannot write the truth log %s: %s\n", p.truth_log, strerror(errno));
+      return 1;
+    }
+  }
   sim_init(&s, tx, NULL);
+  if (truth_log) plant_on_press(log_press);
   double wall0 = wall_s();
   uint64_t last_poll_us = 0;
   uint32_t resets = 0;
@@ -121,6 +147,7 @@ int main(int argc, char **argv) {
     }
   }
   if (p.link[0]) unlink(p.link);
+  if (truth_log) fclose(truth_log);
   if (slave >= 0) close(slave);
   close(fd_link);
   return 0;

@@ -28,6 +28,7 @@ static struct {
   uint64_t step_rise;        /* time of the last STEP rising edge (ticks) */
   double wrap;               /* multiple of rev subtracted from the bar position for the switch */
   double sin_table[SIN_TABLE + 1]; /* one period of the gear error, for cheap steps on the M3 port */
+  plant_press_fn on_press;
 } pl;
 
 void plant_defaults(struct plant_settings *s) {
@@ -35,6 +36,10 @@ void plant_defaults(struct plant_settings *s) {
   s->gear_ratio = 90;
   s->backlash = 24;
   s->periodic_error = 3;
+  s->periodic_phase_deg = 0;
+  s->periodic_error_2 = 0;
+  s->periodic_phase_2_deg = 0;
+  s->ratio_error = 0;
   s->start_position = 100000;
   s->switch_position = 0;
   s->switch_width = 8000;
@@ -72,17 +77,23 @@ static void set_input(uint8_t pin, uint8_t level, uint64_t t) {
   if (pl.input) pl.input(pin, level, t);
 }
 
-/* Bar position: the gear follows the motor through the backlash dead band; the wheel has a
- * sinusoidal error once per worm (motor) revolution. */
-static double bar_of_gear(double g) {
-  if (pl.s.periodic_error == 0) return g;
-  /* Table lookup with linear interpolation: the M3 port runs this in its step interrupt. */
-  double u = g / pl.s.microsteps_per_rev;
+/* sin(2 pi u) by table lookup with linear interpolation: the M3 port runs this in its step interrupt. */
+static double table_sin(double u) {
   u -= floor(u);
   double x = u * SIN_TABLE;
   int k = (int)x;
   double f = x - k;
-  return g + pl.s.periodic_error * (pl.sin_table[k] + f * (pl.sin_table[k + 1] - pl.sin_table[k]));
+  return pl.sin_table[k] + f * (pl.sin_table[k + 1] - pl.sin_table[k]);
+}
+
+/* Bar position: the gear follows the motor through the backlash dead band; the wheel turns the bar
+ * with the ratio error and a periodic error of two harmonics of the worm (motor) revolution. */
+static double bar_of_gear(double g) {
+  double b = g * (1 + pl.s.ratio_error);
+  double u = g / pl.s.microsteps_per_rev;
+  if (pl.s.periodic_error != 0) b += pl.s.periodic_error * table_sin(u + pl.s.periodic_phase_deg / 360.0);
+  if (pl.s.periodic_error_2 != 0) b += pl.s.periodic_error_2 * table_sin(2 * u + pl.s.periodic_phase_2_deg / 360.0);
+  return b;
 }
 
 /* Is bar position b (microsteps) inside the closed region, given the current state? */
@@ -139,12 +150,14 @@ void plant_init(const struct plant_settings *s, uint32_t tpu, plant_input_fn inp
   pl.wrap = 0;
   pl.gear_pos = s->start_position;
   pl.st.motor = (int64_t)s->start_position;
+  pl.st.commanded = pl.st.motor;
   pl.st.bar = bar_of_gear(pl.gear_pos);
   pl.edge_noise = 0;
   pl.dir_neg = 0;
   pl.chatter_on = 0;
   pl.rec = NULL;
   pl.rec_n = NULL;
+  pl.on_press = NULL;
   pl.contact = 0;
   pl.step_high = 0;
   switch_update(0);
@@ -161,8 +174,11 @@ void plant_record_steps(uint64_t *buf, uint32_t cap, uint32_t *count) {
   if (count) *count = 0;
 }
 
+void plant_on_press(plant_press_fn fn) { pl.on_press = fn; }
+
 static void step(uint64_t now) {
   pl.st.steps++;
+  pl.st.commanded += pl.dir_neg ? -1 : 1;
   pl.st.last_step_tick = now;
   if (pl.rec && *pl.rec_n < pl.rec_cap) pl.rec[(*pl.rec_n)++] = now;
   if (!pl.st.enabled) { pl.st.steps_lost++; return; }
@@ -182,6 +198,7 @@ static void step(uint64_t now) {
 
 static void press(uint64_t now) {
   pl.st.presses++;
+  if (pl.on_press) pl.on_press(now, pl.st.bar, pl.st.bar - (double)pl.st.commanded);
   int miss = pl.st.presses <= pl.s.miss_first;
   if (pl.s.miss_every > 0 && pl.st.presses % pl.s.miss_every == 0) miss = 1;
   if (pl.s.miss_probability > 0 && uniform() < pl.s.miss_probability) miss = 1;

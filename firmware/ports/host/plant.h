@@ -16,7 +16,13 @@ struct plant_settings {
   int32_t microsteps_per_rev;   /* motor microsteps per motor revolution */
   int32_t gear_ratio;           /* motor revolutions per bar revolution */
   double backlash;              /* dead band of the worm (motor microsteps) */
-  double periodic_error;        /* amplitude of the once-per-worm-revolution gear error (microsteps) */
+  /* The drive's angle error (bar microsteps): the bar is at g (1 + ratio_error) + A1 sin(2 pi u + p1)
+   * + A2 sin(4 pi u + p2), g the worm wheel's position, u = g / microsteps_per_rev the worm's turns. */
+  double periodic_error;        /* A1: amplitude once per worm revolution (microsteps) */
+  double periodic_phase_deg;    /* p1 (degrees of the worm's turn) */
+  double periodic_error_2;      /* A2: amplitude twice per worm revolution (microsteps) */
+  double periodic_phase_2_deg;  /* p2 */
+  double ratio_error;           /* relative error of the gear ratio (the bar turns 1 + this per turn) */
   double start_position;        /* bar position at power-on (microsteps) */
   /* home switch (on the bar) */
   double switch_position;       /* closing edge when moving positive (microsteps, bar frame) */
@@ -60,6 +66,8 @@ void plant_event(int kind, int arg, uint64_t now);
 /* Observations for tests and benchmarks. */
 struct plant_state {
   int64_t motor;                /* motor position (microsteps) */
+  int64_t commanded;            /* start_position + the signed STEP pulses received, lost ones too:
+                                   where the firmware believes the motor is (microsteps) */
   double bar;                   /* bar position (microsteps, after backlash and gear error) */
   int64_t steps;                /* step pulses received */
   int64_t steps_lost;           /* pulses that did not move the motor */
@@ -72,6 +80,10 @@ struct plant_state {
 const struct plant_state *plant_get(void);
 /* Step times recorder: every STEP rising edge time (ticks) is appended while enabled (benchmarks). */
 void plant_record_steps(uint64_t *buf, uint32_t cap, uint32_t *count);
+/* The truth of every shutter press, for the emulator's truth log: called at the press (time in ticks)
+ * with the bar's position and its error against the commanded one, bar - commanded (microsteps). */
+typedef void (*plant_press_fn)(uint64_t t_ticks, double bar, double bar_error);
+void plant_on_press(plant_press_fn fn);
 
 /* Test hook: the motor stalls for n pulses after pulse number at. */
 void plant_test_lose(int64_t at, int32_t n);

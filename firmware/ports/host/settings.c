@@ -24,10 +24,15 @@ static const struct knob knobs[] = {
   PROGK("speed", speed, T_DOUBLE, "virtual seconds per wall second (0 = as fast as possible)"),
   PROGK("exit-after-us", exit_after_us, T_DOUBLE, "exit after this much virtual time (us; <0 = never)"),
   PROGK("verbose", verbose, T_INT, "1 = log resets and injections to stderr"),
+  PROGK("truth-log", truth_log, T_STR, "write a JSON line per shutter press: the bar's true position and error (cibfw-sim only)"),
   SIMK("microsteps-per-rev", plant.microsteps_per_rev, T_INT, "motor microsteps per motor revolution"),
   SIMK("gear-ratio", plant.gear_ratio, T_INT, "motor revolutions per bar revolution (worm gear)"),
   SIMK("backlash", plant.backlash, T_DOUBLE, "worm gear backlash (motor microsteps)"),
   SIMK("periodic-error", plant.periodic_error, T_DOUBLE, "gear error amplitude once per worm revolution (microsteps)"),
+  SIMK("periodic-phase-deg", plant.periodic_phase_deg, T_DOUBLE, "its phase (degrees of the worm's turn)"),
+  SIMK("periodic-error-2", plant.periodic_error_2, T_DOUBLE, "gear error amplitude twice per worm revolution (microsteps)"),
+  SIMK("periodic-phase-2-deg", plant.periodic_phase_2_deg, T_DOUBLE, "its phase (degrees of the worm's turn)"),
+  SIMK("ratio-error", plant.ratio_error, T_DOUBLE, "relative gear ratio error: the bar turns 1 + this per nominal turn"),
   SIMK("start-position", plant.start_position, T_DOUBLE, "bar position at power-on (microsteps)"),
   SIMK("switch-position", plant.switch_position, T_DOUBLE, "home switch closing edge (bar microsteps)"),
   SIMK("switch-width", plant.switch_width, T_DOUBLE, "home switch closed region width (microsteps)"),
@@ -55,6 +60,7 @@ static const struct knob knobs[] = {
   SIMK("hang-at-us", hang_at_us, T_DOUBLE, "main loop hangs at this virtual time: watchdog reset (us; <0 = never)"),
   SIMK("baud", baud, T_U32, "serial line rate host->firmware (0 = unlimited)"),
   SIMK("boot-id", boot_id, T_I64, "mixed into the boot id (0 = new at every start of the process)"),
+  SIMK("device-id", device_id, T_I64, "the board's fixed identity (identify_reply.device_id)"),
 };
 #define N_KNOBS (sizeof knobs / sizeof knobs[0])
 

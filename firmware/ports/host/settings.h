@@ -18,6 +18,7 @@ struct sim_program {
   double speed;       /* virtual seconds per wall second (0 = as fast as possible) */
   double exit_after_us; /* stop after this much virtual time (<0 = never) */
   int verbose;
+  char truth_log[256]; /* append a JSON line per shutter press with the bar's truth ("" = none) */
 };
 
 /* Defaults for both. */

@@ -62,6 +62,7 @@ void sim_defaults(struct sim_settings *s) {
   s->reset_at_us = -1;
   s->hang_at_us = -1;
   s->baud = 115200;
+  s->device_id = 1;
 }
 
 /* ---- plant glue ---- */
@@ -176,6 +177,7 @@ void watchdog_init(uint32_t timeout_ms) {
 void watchdog_kick(void) { sim.wd_last = sim.now; }
 int board_reset_was_watchdog(void) { return sim.wd_reset; }
 uint64_t board_entropy(void) { return sim.boot_id; }
+uint64_t board_device_id(void) { return sim.s.device_id; }
 int board_port_id(void) { return CIB_IDENTIFY_REPLY_PORT_HOST; }
 
 int32_t board_capabilities(void) {

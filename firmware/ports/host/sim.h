@@ -30,9 +30,10 @@ struct sim_settings {
   double hang_at_us;        /* main loop stops (the watchdog must fire) at this time (us; <0 = never) */
   uint32_t baud;            /* bytes from the host arrive at this rate (0 = at once) */
   uint64_t boot_id;         /* first boot id (0 = random from the seed) */
+  uint64_t device_id;       /* the board's fixed identity (identify_reply.device_id) */
 };
 
-/* Defaults: no faults, 115200 baud. */
+/* Defaults: no faults, 115200 baud, device id 1. */
 void sim_defaults(struct sim_settings *s);
 /* Power on: plant, HAL and core_init(). tx: called with every byte the firmware sends. */
 void sim_init(const struct sim_settings *s, void (*tx)(void *ctx, const uint8_t *data, size_t len), void *ctx);

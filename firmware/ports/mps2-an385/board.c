@@ -234,6 +234,7 @@ void watchdog_init(uint32_t timeout_ms) {
 void watchdog_kick(void) { bd.wd_last_ms = bd.ms; }
 int board_reset_was_watchdog(void) { return persist.watchdog; }
 uint64_t board_entropy(void) { return bd.boot_id; }
+uint64_t board_device_id(void) { return bd.s.device_id; }
 int board_port_id(void) { return CIB_IDENTIFY_REPLY_PORT_MPS2_AN385; }
 int32_t board_capabilities(void) {
   return CIB_IDENTIFY_REPLY_CAP_SCURVE | CIB_IDENTIFY_REPLY_CAP_FLASH_SYNC | CIB_IDENTIFY_REPLY_CAP_FOCUS |
@@ -264,6 +265,7 @@ void sim_defaults(struct sim_settings *s) {
   s->reset_at_us = -1;
   s->hang_at_us = -1;
   s->baud = 115200;
+  s->device_id = 2;
 }
 
 void board_init(const struct sim_settings *s) {

@@ -232,6 +232,14 @@ uint64_t board_entropy(void) {
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
   return z ^ (z >> 31);
 }
+/* The 96-bit unique device id folded to 64 bits (splitmix64 finaliser): fixed for the chip. */
+uint64_t board_device_id(void) {
+  uint64_t z = ((uint64_t)UID0 << 32 | UID1) ^ ((uint64_t)UID2 * 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return (z ^ (z >> 31)) & 0x7fffffffffffffffULL;
+}
+
 int board_port_id(void) { return CIB_IDENTIFY_REPLY_PORT_STM32F103; }
 int32_t board_capabilities(void) {
   return CIB_IDENTIFY_REPLY_CAP_FLASH_SYNC | CIB_IDENTIFY_REPLY_CAP_FOCUS | CIB_IDENTIFY_REPLY_CAP_ESTOP_INPUT;
