@@ -19,8 +19,11 @@ void SyntheticCamera::OnShutter(const Shot& shot) {
   }
   const render::BlockPlan& block = scene_.blocks[static_cast<size_t>(shot.block)];
   // The bar is where the firmware says it is: alpha from the microsteps since homing (the same bar
-  // angle for both blocks; block II differs by its own R0, the camera turned on the bar).
-  const double alpha_deg = drive_.Degrees(shot.position);
+  // angle for both blocks; block II differs by its own R0, the camera turned on the bar), plus the
+  // simulated drive's error when the world says what it is.
+  double alpha_deg = drive_.Degrees(shot.position);
+  if (options_.bar_error_deg)
+    if (const std::optional<double> e = options_.bar_error_deg(shot)) alpha_deg += *e;
   render::FrameConditions conditions;
   conditions.noise_grey = scene_.imaging.noise_grey;
   conditions.blur_px = scene_.imaging.blur_px;

@@ -6,7 +6,9 @@
 #define CIB_CAPTURE_SYNTHETIC_CAMERA_H
 
 #include <deque>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <random>
 
 #include "camera_source.h"
@@ -20,6 +22,9 @@ struct SyntheticCameraOptions {
   int64_t lag_us = 60000;        // frame time after the exposure start (us)
   double drop_rate = 0.0;        // probability that an exposure delivers no frame
   uint64_t seed = 1;             // noise and drops
+  // The simulated world's error of the bar's angle at a shot (deg: true minus commanded), from the
+  // emulator's truth log; unset or nullopt: the bar is where the firmware says it is.
+  std::function<std::optional<double>(const Shot&)> bar_error_deg;
 };
 
 class SyntheticCamera : public CameraSource {

@@ -23,7 +23,9 @@
 #include "render/default_scene.h"
 #include "render/scene_io.h"
 #include "station/bus_recorder.h"
+#include "station/drive_model.h"
 #include "station/emulator_process.h"
+#include "station/emulator_truth.h"
 #include "station/progress.h"
 #include "station/session_plan.h"
 
@@ -124,11 +126,18 @@ RunResult RunSession(const RunOptions& o) {
     const double heartbeat_wall_ms = config.heartbeat_timeout_ms;
     config.heartbeat_timeout_ms *= speed;
 
+    std::unique_ptr<EmulatorTruthLog> truth;
     if (o.emulator) {
       std::vector<std::string> args = {"--microsteps-per-rev=" + std::to_string(config.drive.microsteps_per_rev),
                                        "--gear-ratio=" + std::to_string(config.drive.gear_ratio)};
       args.insert(args.end(), o.emulator_args.begin(), o.emulator_args.end());
       const std::string link = (fs::temp_directory_path() / ("cib-emulator-" + std::to_string(::getpid()))).string();
+      if (!o.qemu) {
+        // The simulated world's truth: the synthetic camera renders each frame where the bar really is.
+        truth = std::make_unique<EmulatorTruthLog>(link + ".truth.jsonl");
+        fs::remove(truth->path());
+        args.push_back("--truth-log=" + truth->path());
+      }
       if (o.qemu) {
         if (speed != 1.0) throw ConfigError("--emulator-arg", "--emulator-arg=--speed: QEMU runs the image in real time (--speed is cibfw-sim's)");
         emulator = EmulatorProcess::Qemu(o.qemu_program.empty() ? EmulatorProcess::DefaultQemu() : o.qemu_program,
@@ -187,6 +196,19 @@ RunResult RunSession(const RunOptions& o) {
     Inbox inbox;
     if (bridge)
       inbox.SetObserver([&](const link::Incoming& m) { bridge->RepublishFirmware(m.type, m.payload.data(), m.payload.size()); });
+    // Every identification of the firmware, for what learns from the session (which station's drive).
+    FirmwareRecord firmware(store->dir());
+    link::Link::Callbacks link_callbacks = inbox.Callbacks();
+    link_callbacks.on_identified = [&firmware](const link::IdentifyResult& r) {
+      if (r.status != CIB_OK) return;
+      FirmwareIdentity id;
+      id.device_id = r.reply.device_id;
+      id.boot_id = r.reply.boot_id;
+      id.build_id = r.reply.build_id;
+      id.port = r.reply.port;
+      id.firmware_version = r.reply.firmware_version;
+      firmware.Add(id);
+    };
     link::PortSelector sel;
     sel.path = config.port;
     sel.usb_vid = config.usb_vid;
@@ -194,7 +216,7 @@ RunResult RunSession(const RunOptions& o) {
     sel.serial = config.usb_serial;
     link::LinkOptions lo;
     if (heartbeat_wall_ms > 0) lo.heartbeat_period_ms = std::max(10, static_cast<int>(heartbeat_wall_ms / 10));
-    link::Link lnk([sel] { return link::OpenStationPort(sel); }, lo, inbox.Callbacks());
+    link::Link lnk([sel] { return link::OpenStationPort(sel); }, lo, link_callbacks);
     lnk.Start();
     // An emergency stop goes out at once from the thread that asks for it; the link is thread-safe.
     control->SetEmergencyStopper([&lnk] {
@@ -212,6 +234,12 @@ RunResult RunSession(const RunOptions& o) {
     if (config.camera_source == "synthetic") {
       capture::SyntheticCameraOptions co;
       co.drop_rate = o.camera_drop_rate;
+      if (truth)
+        co.bar_error_deg = [&truth, drive = config.drive](const capture::Shot& s) -> std::optional<double> {
+          const std::optional<double> e = truth->BarErrorSteps(s.t_trigger_mcu_us);
+          if (!e) return std::nullopt;
+          return *e * drive.ResolutionDeg();
+        };
       camera = std::make_unique<capture::SyntheticCamera>(scene, config.drive, co);
     } else {
       camera = capture::OpenCameraSource(config.camera_source);
@@ -303,6 +331,11 @@ RunResult RunSession(const RunOptions& o) {
     const link::ClockFit clock = lnk.clock();
     const link::LinkStats link_stats = lnk.stats();
     lnk.Stop();
+    if (truth && fs::exists(truth->path())) {
+      // Kept with the session: what the simulated drive really did at each press (benchmarks, tests).
+      std::error_code ec;
+      fs::copy_file(truth->path(), store->dir() + "/emulator-truth.jsonl", fs::copy_options::overwrite_existing, ec);
+    }
     recorder.reset();
     if (bridge) bridge->Stop();
     result.report_path = store->dir() + "/report.txt";

@@ -6,6 +6,8 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -243,6 +245,40 @@ bool SessionState::NextStop(int* block, int* stop) const {
         return true;
       }
   return false;
+}
+
+void FirmwareRecord::Add(const FirmwareIdentity& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "0x%016llx", static_cast<unsigned long long>(id.device_id));
+  doc_["identities"].push_back({{"device_id", hex}, {"boot_id", id.boot_id}, {"build_id", id.build_id},
+                                {"port", id.port}, {"firmware_version", id.firmware_version}});
+  WriteFileAtomic(path_, doc_.dump(1) + "\n");
+}
+
+std::vector<FirmwareIdentity> LoadFirmwareRecord(const std::string& session_dir) {
+  const std::string path = session_dir + "/firmware.json";
+  if (!fs::exists(path)) throw SessionError(path + ": missing (sessions record their firmware since issue 16)");
+  json doc;
+  try {
+    doc = json::parse(ReadFile(path));
+  } catch (const json::parse_error& e) {
+    throw SessionError(path + ": not JSON (" + e.what() + ")");
+  }
+  std::vector<FirmwareIdentity> out;
+  for (const json& j : doc.value("identities", json::array())) {
+    FirmwareIdentity id;
+    const std::string hex = j.value("device_id", "");
+    char* end = nullptr;
+    id.device_id = static_cast<int64_t>(std::strtoull(hex.c_str(), &end, 16));
+    if (hex.empty() || (end && *end)) throw SessionError(path + ": device_id: not a hex number (\"" + hex + "\")");
+    id.boot_id = j.value("boot_id", int64_t{0});
+    id.build_id = j.value("build_id", int64_t{0});
+    id.port = j.value("port", 0);
+    id.firmware_version = j.value("firmware_version", 0);
+    out.push_back(id);
+  }
+  return out;
 }
 
 }  // namespace cib::station

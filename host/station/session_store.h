@@ -9,6 +9,8 @@
 //   SESSION/events.jsonl      flagged stops, orphan frames, faults, resets (appended and fsync'ed)
 //   SESSION/project.json      cib-project/1 with the observations so far (replaced atomically)
 //   SESSION/results/*.json    cib-result/1 per adjustment (replaced atomically)
+//   SESSION/firmware.json     every identification of the firmware (replaced atomically): which
+//                             station's drive the session measured
 //
 // "Atomically" is write to NAME.tmp, fsync, rename over NAME, fsync the directory: a reader sees the
 // old or the new file, never half of one. A crash during an append leaves at most one partial last
@@ -18,6 +20,7 @@
 
 #include <cstdint>
 #include <map>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -94,6 +97,28 @@ class SessionStore {
   std::string dir_;
   nlohmann::json manifest_;
 };
+
+// What the firmware said of itself when it identified (identify_reply).
+struct FirmwareIdentity {
+  int64_t device_id = 0, boot_id = 0, build_id = 0;
+  int port = 0, firmware_version = 0;
+};
+
+// SESSION/firmware.json ("cib-firmware/1"): {"identities": [{"device_id": "0x...", "boot_id": ...,
+// "build_id": ..., "port": ..., "firmware_version": ...}, ...]}, one entry per identification (a
+// reset re-identifies). Add() may be called from the link's thread.
+class FirmwareRecord {
+ public:
+  explicit FirmwareRecord(std::string session_dir) : path_(std::move(session_dir) + "/firmware.json") {}
+  void Add(const FirmwareIdentity& identity);
+
+ private:
+  std::string path_;
+  std::mutex mu_;
+  nlohmann::json doc_ = {{"format", "cib-firmware/1"}, {"identities", nlohmann::json::array()}};
+};
+// The identities a session recorded; throws SessionError when the file is missing or damaged.
+std::vector<FirmwareIdentity> LoadFirmwareRecord(const std::string& session_dir);
 
 // Write bytes to path atomically (tmp, fsync, rename, fsync of the directory).
 void WriteFileAtomic(const std::string& path, const std::string& bytes);

@@ -3,8 +3,8 @@
  * Creates a pty (or opens --device), prints "pty: PATH" on stdout and runs the machine of sim.c.
  * Virtual time is paced against the wall clock by --speed (virtual seconds per wall second); bytes
  * from the host enter the virtual serial line when they are read. --truth-log FILE writes the
- * simulated world's truth of every shutter press, one JSON line each (written and flushed at the
- * press, before the firmware reports the trigger):
+ * simulated world's truth of every shutter press, one JSON line each, appended (written and flushed
+ * at the press, before the firmware reports the trigger):
  *   {"press": N, "t_ticks": T, "t32": T mod 2^32, "ticks_per_us": 72, "bar": B, "bar_error": E}
  * B is the bar's true position and E = B - (where the firmware's step pulses put it), both in
  * microsteps; t32 is the MCU timer at the press, which the trigger event's t_trigger_us ticks
@@ -110,7 +110,7 @@ int main(int argc, char **argv) {
   fflush(stdout);
 
   if (p.truth_log[0]) {
-    truth_log = fopen(p.truth_log, "w");
+    truth_log = fopen(p.truth_log, "a"); /* a restarted emulator goes on in the same log */
     if (!truth_log) {
       fprintf(stderr, "cibfw-sim: cannot write the truth log %s: %s\n", p.truth_log, strerror(errno));
       return 1;
