@@ -4,6 +4,7 @@
 #include "station_config.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -57,6 +58,14 @@ class Reader {
     Integer(section, name, -1, 1, &v);
     if (v == 0) Fail(section + "." + name, "must be +1 or -1 (got 0)");
     *out = v;
+  }
+
+  void Bool(const std::string& section, const std::string& name, bool* out) {
+    const toml::node* n = Find(section, name);
+    if (!n) return;
+    auto b = n->value_exact<bool>();
+    if (!b) Fail(section + "." + name, "must be true or false");
+    *out = *b;
   }
 
   void String(const std::string& section, const std::string& name, std::string* out) {
@@ -187,6 +196,11 @@ StationConfig ParseStationConfig(const std::string& toml_text, const std::string
   if (c.output_folder.empty()) r.Fail("output.folder", "must not be empty");
   r.String("bus", "url", &c.lcm_url);
 
+  r.String("drive", "models", &c.drive_models);
+  if (c.drive_models.empty()) r.Fail("drive.models", "must not be empty");
+  r.Number("drive", "alpha_prior_deg", 0.0, 10.0, &c.alpha_prior_deg);
+  r.Bool("drive", "correct_stops", &c.correct_stops);
+
   r.RejectUnknown();
   return c;
 }
@@ -196,7 +210,16 @@ StationConfig LoadStationConfig(const std::string& path) {
   if (!f) throw ConfigError("", path + ": cannot read the station configuration");
   std::stringstream ss;
   ss << f.rdbuf();
-  return ParseStationConfig(ss.str(), path);
+  StationConfig c = ParseStationConfig(ss.str(), path);
+  c.config_dir = std::filesystem::absolute(path).parent_path().string();
+  return c;
+}
+
+std::string DriveModelsDir(const StationConfig& config) {
+  const std::filesystem::path p(config.drive_models);
+  if (p.is_absolute()) return p.string();
+  if (config.config_dir.empty()) return "";
+  return (std::filesystem::path(config.config_dir) / p).string();
 }
 
 }  // namespace cib::station

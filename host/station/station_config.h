@@ -75,7 +75,20 @@ struct StationConfig {
 
   // [bus]
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+
+  // [drive] the learned drive model (`cib drive learn`, station/drive_model.h) and how sessions use it
+  std::string drive_models = "drive-models";  // its folder, relative to the folder of station.toml
+  double alpha_prior_deg = -1;   // sigma of alpha priors: -1 = the model's when there is one, else
+                                 // none; 0 = none; > 0 = this sigma (deg)
+  bool correct_stops = true;     // command the model's corrected stop targets when there is a model
+
+  // Not a key: the folder of the station.toml this came from ("" when parsed from text).
+  std::string config_dir;
 };
+
+// The station's models folder (absolute or relative to config_dir); "" when the configuration came
+// from no file (then no model is kept or used).
+std::string DriveModelsDir(const StationConfig& config);
 
 // Parse and validate a TOML document; `origin` names it in error messages (a file name).
 StationConfig ParseStationConfig(const std::string& toml_text, const std::string& origin);
