@@ -19,8 +19,6 @@ DEBIAN_PACKAGES=(
   libplplot-dev plplot-driver-cairo
   # command line, configuration, JSON, logging
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libspdlog-dev
-  # report plots: PLplot with its cairo devices (PNG, PDF; SVG is PLplot's own)
-  libplplot-dev plplot-driver-cairo
   # tests: unit tests, the libFuzzer harness with sanitizers
   libgtest-dev clang libclang-rt-14-dev
   # firmware images and hardware-in-the-loop

@@ -3,7 +3,6 @@ find_package(tomlplusplus CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
-pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 find_package(Eigen3 REQUIRED NO_MODULE)
 add_library(cib_station STATIC station_config.cc session_store.cc host_lines.cc emulator_process.cc progress.cc
                                drive_model.cc emulator_truth.cc)
@@ -25,5 +24,5 @@ if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_meas
   target_sources(cib_station PRIVATE session_plan.cc configure_message.cc block_adjuster.cc acquisition.cc session_control.cc session_runner.cc bus_recorder.cc daemon.cc
                                      drive_learning.cc drive_plot.cc)
   target_link_libraries(cib_station PUBLIC cib_link cib_bus cib_capture cib_measure cib_adjust cib_render cib_codes
-                                    PRIVATE Eigen3::Eigen PkgConfig::PLPLOT)
+                                    PRIVATE Eigen3::Eigen cib_plot)
 endif()

@@ -12,7 +12,7 @@
 
 namespace cib::station {
 
-// Writes png_path; throws std::runtime_error when PLplot cannot write it.
+// Writes png_path (".png" added when missing); throws plot::PlotError when it cannot.
 void PlotDriveLearning(const DriveLearning& learning, const std::string& png_path);
 
 }  // namespace cib::station
