@@ -102,7 +102,12 @@ std::string ReportText(const Adjustment& adj, const SolveReport& rep) {
     o << "\n";
     for (const std::string& w : cam.warnings) o << "  warning: " << w << "\n";
   }
-  // Residuals and reliability of the image observations (thesis Tables 15-18).
+  // Residuals and reliability of the image observations (thesis Tables 15-18): only with statistics
+  // (a solve without them, e.g. a block seen in too few images, has no residual rows to read).
+  if (!st.valid || st.e.size() < adj.terms().size()) {
+    o << "residuals and reliability: no statistics for this solve\n";
+    return o.str();
+  }
   RowStats vx, vy, wx, wy, ctrl, sens, red;
   int rejected = 0;
   for (size_t t = 0; t < adj.terms().size(); ++t) {
@@ -144,6 +149,9 @@ std::vector<std::string> WriteReport(const Adjustment& adj, const SolveReport& r
   std::vector<std::string> files;
   std::ofstream(dir + "/summary.txt") << ReportText(adj, rep);
   files.push_back(dir + "/summary.txt");
+  // The plots draw residuals and sigma: a solve without statistics has none to draw.
+  const Statistics& st = adj.statistics();
+  if (!st.valid || st.e.size() < adj.terms().size()) return files;
   for (const std::string& f : WriteReportPlots(adj, dir, plot_formats)) files.push_back(f);
   return files;
 }
