@@ -29,8 +29,8 @@ json Restrict(const json& project, const std::vector<std::string>& block_ids, do
     if (b.value("images", json::array()).empty()) continue;
     for (const json& im : b.at("images")) images.insert(im.at("id").get<std::string>());
     out["blocks"].push_back(b);
-    if (alpha_prior_deg > 0 && b.value("type", "circular") == "circular") out["blocks"].back()["prior"]["alpha"] = alpha_prior_deg;
   }
+  out = WithAlphaPriors(std::move(out), alpha_prior_deg);
   out["observations"] = json::array();
   std::set<std::string> points;
   for (const json& o : project.value("observations", json::array()))
@@ -59,8 +59,22 @@ json Restrict(const json& project, const std::vector<std::string>& block_ids, do
 
 }  // namespace
 
+json WithoutAlphaPriors(json project) {
+  for (json& b : project["blocks"])
+    if (b.contains("prior") && b["prior"].is_object()) b["prior"].erase("alpha");
+  return project;
+}
+
+json WithAlphaPriors(json project, double sigma_deg) {
+  if (sigma_deg <= 0) return project;
+  for (json& b : project["blocks"])
+    if (b.value("type", "circular") == "circular") b["prior"]["alpha"] = sigma_deg;
+  return project;
+}
+
 BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& block_ids, const json* warm_start,
-                           double alpha_prior_deg, const AdjustProgress& progress, const std::string& report_dir) {
+                           double alpha_prior_deg, const AdjustProgress& progress, const std::string& report_dir,
+                           bool alpha_covariance) {
   using namespace cib::adjust;
   const auto t0 = std::chrono::steady_clock::now();
   const int kSteps = report_dir.empty() ? 4 : 5;
@@ -88,6 +102,20 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
   if (rep.converged) adj.Snoop();
   step(3, "statistics and result");
   s.result = json::parse(adj.ResultJson(rep));
+  if (alpha_covariance) {
+    std::vector<std::pair<const double*, int>> coords;
+    const Project& pr = adj.project();
+    for (size_t b = 0; b < pr.blocks.size(); ++b)
+      if (pr.blocks[b].circular)
+        for (size_t i = 0; i < pr.blocks[b].images.size(); ++i) {
+          s.alpha_images.push_back(pr.blocks[b].images[i].id);
+          coords.push_back({adj.image_params(static_cast<int>(b), static_cast<int>(i)), 0});
+        }
+    const Eigen::MatrixXd c = adj.ReducedCovariance(coords) * (RadToDeg(1.0) * RadToDeg(1.0));
+    s.alpha_covariance_deg2.assign(coords.size(), std::vector<double>(coords.size()));
+    for (size_t i = 0; i < coords.size(); ++i)
+      for (size_t j = 0; j < coords.size(); ++j) s.alpha_covariance_deg2[i][j] = c(static_cast<int>(i), static_cast<int>(j));
+  }
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.converged = s.result.value("converged", false);
   s.iterations = s.result.value("iterations", 0);

@@ -26,22 +26,33 @@ struct BlockSolution {
   std::string report_error;         // why the plots could not be drawn ("" = they were)
   double report_seconds = 0.0;      // writing them (wall time)
   std::string message;              // one line: "I+II: converged, sigma0 0.231, 1644 obs, 3 rejected"
+  // With alpha_covariance asked: the a-posteriori covariance of the circular images' alpha (deg^2),
+  // rows in the order of alpha_images (blocks and images as in the result). The alpha of one
+  // adjustment are correlated (a block's common rotation, its link with phi0): a fit to them needs it.
+  std::vector<std::string> alpha_images;
+  std::vector<std::vector<double>> alpha_covariance_deg2;
 };
 
 // Adjust the blocks `block_ids` of a cib-project/1 document (other blocks and their observations
 // are left out; points seen only there too). warm_start, if not null, is a cib-result/1 whose values
-// become the initial values. alpha_prior_deg > 0 adds every image's alpha (known from the drive's
-// microsteps) as a weighted observation with that sigma, as the station knows it to the drive's
-// resolution. Data snooping rejects gross errors. Throws adjust::InputError for a project the engine
+// become the initial values. alpha_prior_deg > 0 adds every image's alpha (its initial value, from
+// the drive) as a weighted observation with that sigma (WithAlphaPriors). Data snooping rejects
+// gross errors. Throws adjust::InputError for a project the engine
 // refuses (e.g. no scale), with the engine's one-line message.
 // progress, if given, is told of each step as it starts: (step 0 .. steps-1, steps, what), and
 // (steps, steps, "done") at the end. report_dir, if not empty, gets the adjustment's report
 // (adjust/report.h: summary.txt and the plots, PNG and SVG); a plot that cannot be drawn is
 // reported in report_error, not thrown: the solution stands.
 using AdjustProgress = std::function<void(int step, int steps, const std::string& what)>;
+// The project with every circular block's alpha as a weighted observation of sigma (cib-project/1
+// block "prior": {"alpha": sigma}); sigma <= 0 leaves the project as it is.
+nlohmann::json WithAlphaPriors(nlohmann::json project, double sigma_deg);
+// The project with every block's alpha prior removed (to see the alpha the images alone give).
+nlohmann::json WithoutAlphaPriors(nlohmann::json project);
 BlockSolution AdjustBlocks(const nlohmann::json& project, const std::vector<std::string>& block_ids,
                            const nlohmann::json* warm_start, double alpha_prior_deg,
-                           const AdjustProgress& progress = nullptr, const std::string& report_dir = "");
+                           const AdjustProgress& progress = nullptr, const std::string& report_dir = "",
+                           bool alpha_covariance = false);
 
 }  // namespace cib::station
 

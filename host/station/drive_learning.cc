@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "station/block_adjuster.h"
+#include "station/emulator_truth.h"
 #include "station/session_store.h"
 #include "station/station_config.h"
 
@@ -70,18 +71,12 @@ void RefuseLostSteps(const fs::path& events) {
   }
 }
 
-// The project without alpha priors (learning must see the drive's error, not the priors' pull).
-json WithoutAlphaPriors(json project) {
-  for (json& b : project["blocks"])
-    if (b.contains("prior") && b["prior"].is_object()) b["prior"].erase("alpha");
-  return project;
-}
-
 struct SessionData {
   StationConfig config;
   int64_t device_id = 0;
   std::string datum_block;  // the block of the image whose alpha the adjustment held
   std::vector<DriveObservation> observations;
+  Eigen::MatrixXd covariance;  // of the observations' alpha (deg^2), from the adjustment
 };
 
 SessionData ReadSession(const std::string& dir, const std::string& label) {
@@ -108,6 +103,7 @@ SessionData ReadSession(const std::string& dir, const std::string& label) {
       auto it = position_of_file.find(im.value("file", ""));
       if (it != position_of_file.end()) position_of_image[im.value("id", "")] = it->second;
     }
+  // Without alpha priors: learning must see the drive's error, not the priors' pull to the nominal.
   const json project = WithoutAlphaPriors(ReadJson(d / "project.json"));
   std::vector<std::string> ids;
   for (const json& b : project.value("blocks", json::array()))
@@ -116,7 +112,7 @@ SessionData ReadSession(const std::string& dir, const std::string& label) {
   if (ids.empty()) throw Refused("project.json has no circular block with images");
   BlockSolution sol;
   try {
-    sol = AdjustBlocks(project, ids, nullptr, 0.0);
+    sol = AdjustBlocks(project, ids, nullptr, 0.0, nullptr, "", /*alpha_covariance=*/true);
   } catch (const std::exception& e) {
     throw Refused(std::string("its adjustment failed: ") + e.what());
   }
@@ -147,12 +143,21 @@ SessionData ReadSession(const std::string& dir, const std::string& label) {
       o.position = it->second;
       o.datum = datum;
       o.side = o.datum_side = side;
+      o.datum_block = o.block == s.datum_block;
       o.y_deg = std::remainder(im.value("alpha", 0.0) - (drive.Degrees(o.position) - drive.Degrees(datum)), 360.0);
       o.sigma_deg = sigma;
       s.observations.push_back(o);
     }
   }
   if (s.observations.size() < 3) throw Refused("fewer than 3 adjusted alpha with a stored frame");
+  std::map<std::string, size_t> row;
+  for (size_t i = 0; i < sol.alpha_images.size(); ++i) row[sol.alpha_images[i]] = i;
+  const int n = static_cast<int>(s.observations.size());
+  s.covariance.resize(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      s.covariance(i, j) = sol.alpha_covariance_deg2.at(row.at(s.observations[static_cast<size_t>(i)].image))
+                               .at(row.at(s.observations[static_cast<size_t>(j)].image));
   return s;
 }
 
@@ -173,7 +178,7 @@ struct Design {
   int Unknowns() const { return static_cast<int>(names.size()); }
 };
 
-Design MakeDesign(const std::vector<DriveObservation>& obs, int harmonics, const std::map<std::string, std::string>& datum_block) {
+Design MakeDesign(const std::vector<DriveObservation>& obs, int harmonics) {
   Design d;
   d.harmonics = harmonics;
   d.names.push_back("scale");
@@ -184,7 +189,7 @@ Design MakeDesign(const std::vector<DriveObservation>& obs, int harmonics, const
   for (const DriveObservation& o : obs) d.backlash |= o.side != o.datum_side;
   if (d.backlash) d.names.push_back("backlash");
   for (const DriveObservation& o : obs) {
-    if (o.block == datum_block.at(o.session)) continue;
+    if (o.datum_block) continue;
     const auto key = std::make_pair(o.session, o.block);
     if (d.offset_column.count(key)) continue;
     d.offset_column[key] = static_cast<int>(d.names.size());
@@ -221,6 +226,9 @@ size_t DistinctPhases(const std::vector<DriveObservation>& obs, int32_t m) {
   return phases.size();
 }
 
+DriveModel Fit(std::vector<DriveObservation>* observations, const Drive& drive, int harmonics, const Eigen::MatrixXd& weight,
+               std::vector<std::string>* notes);
+
 }  // namespace
 
 int64_t SessionDeviceId(const std::string& session_dir) {
@@ -245,7 +253,6 @@ DriveLearning LearnDrive(const std::vector<std::string>& session_dirs, const Dri
   if (options.harmonics < 1 || options.harmonics > 6) throw DriveLearningError("harmonics: must be 1 .. 6");
   DriveLearning out;
   std::vector<SessionData> used;
-  std::map<std::string, std::string> datum_block;  // per session
   for (const std::string& dir : session_dirs) {
     DriveLearningSession s;
     s.dir = dir;
@@ -263,7 +270,6 @@ DriveLearning LearnDrive(const std::vector<std::string>& session_dirs, const Dri
       }
       s.used = true;
       s.images = static_cast<int>(data.observations.size());
-      datum_block[dir] = data.datum_block;
       used.push_back(std::move(data));
     } catch (const Refused& e) {
       s.refused = e.what();
@@ -275,31 +281,64 @@ DriveLearning LearnDrive(const std::vector<std::string>& session_dirs, const Dri
     for (const DriveLearningSession& s : out.sessions) why += "\n  " + s.dir + ": " + s.refused;
     throw DriveLearningError("no session to learn from:" + why);
   }
-  for (const SessionData& s : used)
+  // Weights: the inverse of each session's covariance of its alpha (one adjustment's alpha are
+  // correlated); sessions are independent of each other.
+  size_t n = 0;
+  for (const SessionData& s : used) n += s.observations.size();
+  Eigen::MatrixXd weight = Eigen::MatrixXd::Zero(static_cast<int>(n), static_cast<int>(n));
+  int at = 0;
+  for (const SessionData& s : used) {
+    const int k = static_cast<int>(s.observations.size());
+    Eigen::LDLT<Eigen::MatrixXd> ldlt(s.covariance);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0).all())
+      throw DriveLearningError(s.observations.front().session + ": the covariance of its adjusted alpha is not regular");
+    weight.block(at, at, k, k) = ldlt.solve(Eigen::MatrixXd::Identity(k, k));
+    at += k;
     for (const DriveObservation& o : s.observations) out.observations.push_back(o);
+  }
   const Drive drive = used.front().config.drive;
+  out.model = Fit(&out.observations, drive, options.harmonics, weight, &out.notes);
+  out.model.device_id = used.front().device_id;
+  for (const SessionData& s : used) out.model.sessions.push_back(s.observations.front().session);
+  return out;
+}
+
+DriveModel FitDriveModel(std::vector<DriveObservation>* observations, const Drive& drive, int harmonics,
+                         std::vector<std::string>* notes) {
+  const int n = static_cast<int>(observations->size());
+  Eigen::MatrixXd weight = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    const double s = (*observations)[static_cast<size_t>(i)].sigma_deg;
+    weight(i, i) = 1.0 / (s * s);
+  }
+  return Fit(observations, drive, harmonics, weight, notes);
+}
+
+namespace {
+
+// Generalised least squares: x = (A' W A)^-1 A' W y, Q = sigma0^2 (A' W A)^-1, v = A x - y.
+DriveModel Fit(std::vector<DriveObservation>* observations, const Drive& drive, int harmonics, const Eigen::MatrixXd& weight,
+               std::vector<std::string>* notes) {
+  std::vector<DriveObservation>& obs = *observations;
   const int32_t m = drive.microsteps_per_rev;
-  const size_t phases = DistinctPhases(out.observations, m);
-  if (phases < static_cast<size_t>(2 * options.harmonics + 1))
+  const size_t phases = DistinctPhases(obs, m);
+  if (phases < static_cast<size_t>(2 * harmonics + 1))
     throw DriveLearningError("the stops of these sessions sample the worm's turn (" + std::to_string(m) +
                              " microsteps) at " + std::to_string(phases) + " distinct phase(s); " +
-                             std::to_string(options.harmonics) + " harmonics need at least " +
-                             std::to_string(2 * options.harmonics + 1) +
+                             std::to_string(harmonics) + " harmonics need at least " + std::to_string(2 * harmonics + 1) +
                              " (equal stops a whole number of worm turns apart all sit at one phase: shoot a "
                              "number of stops that does not divide the worm's turns per revolution, e.g. 32 at 1:90)");
-  const Design d = MakeDesign(out.observations, options.harmonics, datum_block);
-  const int n = static_cast<int>(out.observations.size()), u = d.Unknowns();
-  if (n <= u)
-    throw DriveLearningError(std::to_string(n) + " alpha for " + std::to_string(u) + " unknowns: nothing to learn from");
+  const Design d = MakeDesign(obs, harmonics);
+  const int n = static_cast<int>(obs.size()), u = d.Unknowns();
+  if (n <= u) throw DriveLearningError(std::to_string(n) + " alpha for " + std::to_string(u) + " unknowns: nothing to learn from");
   Eigen::MatrixXd A(n, u);
-  Eigen::VectorXd y(n), w(n);
+  Eigen::VectorXd y(n);
   for (int i = 0; i < n; ++i) {
-    const DriveObservation& o = out.observations[static_cast<size_t>(i)];
+    const DriveObservation& o = obs[static_cast<size_t>(i)];
     A.row(i) = Row(d, o, drive);
     y(i) = o.y_deg;
-    w(i) = 1.0 / (o.sigma_deg * o.sigma_deg);
   }
-  const Eigen::MatrixXd N = A.transpose() * w.asDiagonal() * A;
+  const Eigen::MatrixXd N = A.transpose() * weight * A;
   // Regularity on the scaled normal matrix (unit diagonal): a parameter the data cannot see.
   const Eigen::VectorXd scale_n = N.diagonal().cwiseSqrt().cwiseInverse();
   const Eigen::MatrixXd Ns = scale_n.asDiagonal() * N * scale_n.asDiagonal();
@@ -308,29 +347,25 @@ DriveLearning LearnDrive(const std::vector<std::string>& session_dirs, const Dri
     throw DriveLearningError("the stops of these sessions cannot separate the drive's parameters (" +
                              std::to_string(phases) + " distinct worm phases); shoot more, or different, stops");
   const Eigen::MatrixXd Ninv = N.inverse();
-  const Eigen::VectorXd x = Ninv * (A.transpose() * w.asDiagonal() * y);
+  const Eigen::VectorXd x = Ninv * (A.transpose() * weight * y);
   const Eigen::VectorXd v = A * x - y;
-  const double vtpv = v.dot(w.asDiagonal() * v);
-  const double sigma0 = std::sqrt(vtpv / (n - u));
+  const double sigma0 = std::sqrt(v.dot(weight * v) / (n - u));
   const Eigen::MatrixXd Q = sigma0 * sigma0 * Ninv;
   auto sig = [&](int j) { return std::sqrt(Q(j, j)); };
 
-  DriveModel& model = out.model;
-  model.device_id = used.front().device_id;
+  DriveModel model;
   model.drive = drive;
   model.scale = x(0);
   model.sigma_scale = sig(0);
-  for (int k = 1; k <= options.harmonics; ++k)
-    model.harmonics.push_back({k, x(2 * k - 1), x(2 * k), sig(2 * k - 1), sig(2 * k)});
-  int c = 1 + 2 * options.harmonics;
+  for (int k = 1; k <= harmonics; ++k) model.harmonics.push_back({k, x(2 * k - 1), x(2 * k), sig(2 * k - 1), sig(2 * k)});
+  const int c = 1 + 2 * harmonics;
   if (d.backlash) {
     model.backlash_estimated = true;
     model.backlash_deg = x(c);
     model.sigma_backlash_deg = sig(c);
-    ++c;
-  } else {
-    out.notes.push_back("backlash: not observable (every stop was approached from the same side, as the firmware's "
-                        "backlash take-up makes it, so it is a constant that the datum absorbs)");
+  } else if (notes) {
+    notes->push_back("backlash: not observable (every stop was approached from the same side, as the firmware's "
+                     "backlash take-up makes it, so it is a constant that the datum absorbs)");
   }
   for (const auto& key : d.offsets) {
     const int j = d.offset_column.at(key);
@@ -338,10 +373,10 @@ DriveLearning LearnDrive(const std::vector<std::string>& session_dirs, const Dri
   }
   double ss_before = 0, ss_after = 0, sum_sigma = 0;
   for (int i = 0; i < n; ++i) {
-    out.observations[static_cast<size_t>(i)].residual_deg = v(i);
+    obs[static_cast<size_t>(i)].residual_deg = v(i);
     ss_before += y(i) * y(i);
     ss_after += v(i) * v(i);
-    sum_sigma += out.observations[static_cast<size_t>(i)].sigma_deg;
+    sum_sigma += obs[static_cast<size_t>(i)].sigma_deg;
   }
   model.rms_before_deg = std::sqrt(ss_before / n);
   model.rms_after_deg = std::sqrt(ss_after / n);
@@ -351,12 +386,47 @@ DriveLearning LearnDrive(const std::vector<std::string>& session_dirs, const Dri
   model.observations = n;
   model.unknowns = u;
   model.learned_utc = UtcNow();
-  for (const SessionData& s : used) model.sessions.push_back(s.observations.front().session);
   model.parameter_names = d.names;
   model.correlation.assign(static_cast<size_t>(u), std::vector<double>(static_cast<size_t>(u), 0.0));
   for (int i = 0; i < u; ++i)
     for (int j = 0; j < u; ++j) model.correlation[static_cast<size_t>(i)][static_cast<size_t>(j)] = Q(i, j) / (sig(i) * sig(j));
-  return out;
+  return model;
+}
+
+}  // namespace
+
+DriveModel TruthDriveModel(const std::vector<std::string>& session_dirs, const Drive& drive, int harmonics) {
+  std::vector<DriveObservation> obs;
+  for (const std::string& dir : session_dirs) {
+    const std::string log_path = dir + "/emulator-truth.jsonl";
+    if (!fs::exists(log_path)) throw DriveLearningError(dir + ": no emulator-truth.jsonl (not a session against cibfw-sim)");
+    EmulatorTruthLog log(log_path);
+    const SessionState st = SessionStore::Load(dir);
+    const FrameRecord* datum = st.FrameOf(0, 0);
+    if (!datum) throw DriveLearningError(dir + ": no frame of stop I-00, the datum");
+    auto error_deg = [&](const FrameRecord& f) {
+      const std::optional<double> e = log.BarErrorSteps(f.t_trigger_mcu_us);
+      if (!e) throw DriveLearningError(dir + ": no press in the truth log for " + f.file);
+      return *e * drive.ResolutionDeg();
+    };
+    const double e_datum = error_deg(*datum);
+    for (size_t b = 0; b < st.plan.stops.size(); ++b)
+      for (size_t k = 0; k < st.plan.stops[b].size(); ++k) {
+        const FrameRecord* f = st.FrameOf(static_cast<int>(b), static_cast<int>(k));
+        if (!f || f == datum) continue;
+        DriveObservation o;
+        o.session = dir;
+        o.block = b == 0 ? "I" : "II";
+        o.image = f->image_id;
+        o.position = f->position;
+        o.datum = datum->position;
+        o.datum_block = b == 0;
+        o.y_deg = error_deg(*f) - e_datum;
+        o.sigma_deg = 1e-4;  // noise-free: equal weights
+        obs.push_back(o);
+      }
+  }
+  return FitDriveModel(&obs, drive, harmonics);
 }
 
 }  // namespace cib::station

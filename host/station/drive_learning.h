@@ -46,6 +46,7 @@ struct DriveObservation {
   std::string session, block, image;
   int64_t position = 0, datum = 0;  // microsteps
   int side = 1, datum_side = 1;     // the sides the stop and the datum were approached from (+1 / -1)
+  bool datum_block = true;          // in the datum's block (no offset of its own)
   double y_deg = 0;                 // alpha - (deg(p) - deg(p_d))
   double sigma_deg = 0;             // sigma of the adjusted alpha
   double residual_deg = 0;          // v after the fit
@@ -68,6 +69,18 @@ struct DriveLearning {
 // Fit the drive model to the sessions (directories). Throws DriveLearningError when no session is
 // usable or the stops cannot determine the harmonics.
 DriveLearning LearnDrive(const std::vector<std::string>& session_dirs, const DriveLearningOptions& options);
+
+// The least-squares fit itself, on given observations (sets their residual_deg): what LearnDrive
+// does after reading the sessions, and what a truth comparison does with the emulator's truth.
+// The model's device_id and sessions are left empty. notes gets what could not be estimated.
+DriveModel FitDriveModel(std::vector<DriveObservation>* observations, const Drive& drive, int harmonics,
+                         std::vector<std::string>* notes = nullptr);
+
+// The truth a learning is tested against, for simulated sessions: the same fit to the bar's true
+// errors at each stored frame's shutter press (SESSION/emulator-truth.jsonl, noise-free), relative
+// to the datum stop I-00 as the adjustment measures them. Throws DriveLearningError when a session
+// has no truth log or a frame has no press in it.
+DriveModel TruthDriveModel(const std::vector<std::string>& session_dirs, const Drive& drive, int harmonics);
 
 // The firmware identity a session recorded (SESSION/firmware.json, written by the session when the
 // firmware identified itself); throws DriveLearningError naming the file when it is absent or names
