@@ -5,7 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 find_package(Eigen3 REQUIRED NO_MODULE)
 add_library(cib_station STATIC station_config.cc session_store.cc host_lines.cc emulator_process.cc progress.cc
-                               drive_model.cc emulator_truth.cc)
+                               drive_model.cc drive_application.cc emulator_truth.cc)
 if(TARGET cibfw-sim)
   target_compile_definitions(cib_station PRIVATE CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>")
 endif()

@@ -330,8 +330,8 @@ void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image, int
   r.stop = stop;
   r.attempt = s.stored++;
   r.position = p.shot.position;
-  r.alpha_deg = config_.drive.Degrees(p.shot.position);
-  r.alpha_sigma_deg = config_.drive.ResolutionDeg();
+  r.alpha_deg = config_.applied_drive.AlphaDeg(config_.drive, p.shot.position);
+  r.alpha_sigma_deg = config_.applied_drive.alpha_prior_deg;
   r.t_trigger_mcu_us = p.shot.t_trigger_mcu_us;
   r.t_exposure_mcu_us = p.shot.t_exposure_mcu_us;
   r.t_exposure_host_us = (p.shot.t_exposure_us ? p.shot.t_exposure_us : p.shot.t_trigger_us) + epoch_offset_us_;
@@ -624,7 +624,7 @@ void Acquisition::WriteDescription() {
 
 void Acquisition::AdjustCompleted(int block) {
   WriteDescription();
-  json project = measurer_->Project();
+  json project = WithAlphaPriors(measurer_->Project(), config_.applied_drive.alpha_prior_deg);
   store_.WriteProject(project);
   std::vector<std::string> ids;
   for (int b = 0; b <= block; ++b) ids.push_back(BlockName(b));
@@ -637,7 +637,7 @@ void Acquisition::AdjustCompleted(int block) {
     if (cb_.on_adjust_progress)
       progress = [&](int step, int steps, const std::string& what) { cb_.on_adjust_progress(label, step, steps, what); };
     BlockSolution s =
-        AdjustBlocks(project, ids, warm, config_.drive.ResolutionDeg(), progress, store_.dir() + "/plots/" + label);
+        AdjustBlocks(project, ids, warm, config_.applied_drive.alpha_prior_deg, progress, store_.dir() + "/plots/" + label);
     store_.WriteResult(s.blocks, s.result);
     s.latency_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - block_end_).count();
     if (cb_.on_solution) cb_.on_solution(s);

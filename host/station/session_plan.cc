@@ -5,7 +5,7 @@
 namespace cib::station {
 using nlohmann::json;
 
-SessionPlan PlanFromConfig(const StationConfig& config) {
+SessionPlan NominalPlanFromConfig(const StationConfig& config) {
   SessionPlan plan;
   for (int b = 0; b < config.blocks; ++b) {
     std::vector<int32_t> stops;
@@ -21,13 +21,23 @@ SessionPlan PlanFromConfig(const StationConfig& config) {
   return plan;
 }
 
+SessionPlan PlanFromConfig(const StationConfig& config) {
+  SessionPlan plan = NominalPlanFromConfig(config);
+  const AppliedDrive& a = config.applied_drive;
+  if (!a.model || !a.correct_stops) return plan;
+  // Each stop's nominal angle from the datum, reached through the model.
+  for (auto& block : plan.stops)
+    for (int32_t& p : block) p = a.Target(config.drive, config.drive.Degrees(p) - config.drive.Degrees(a.datum));
+  return plan;
+}
+
 std::string StationImageId(int block, int stop) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%s-%02d", block == 0 ? "I" : block == 1 ? "II" : "III", stop);
   return buf;
 }
 
-nlohmann::json SessionDescription(const render::Scene& scene, const SessionPlan& plan, const Drive& drive) {
+nlohmann::json SessionDescription(const render::Scene& scene, const SessionPlan& plan, const StationConfig& config) {
   const adjust::CameraIntrinsics& c = scene.camera;
   json meta = {{"format", "cib-session/1"},
                {"scene", scene.name},
@@ -50,7 +60,7 @@ nlohmann::json SessionDescription(const render::Scene& scene, const SessionPlan&
       const std::string id = StationImageId(static_cast<int>(b), static_cast<int>(k));
       jb["images"].push_back({{"id", id},
                               {"stop", k},
-                              {"alpha", drive.Degrees(plan.stops[b][k])},
+                              {"alpha", config.applied_drive.AlphaDeg(config.drive, plan.stops[b][k])},
                               {"file", "frames/" + id + ".png"}});
     }
     meta["blocks"].push_back(jb);

@@ -17,14 +17,18 @@ namespace cib::station {
 
 // Stop positions (microsteps) of every block: the explicit list of the configuration, or
 // stops_per_block equal steps over one bar revolution in the block direction.
+SessionPlan NominalPlanFromConfig(const StationConfig& config);
+// The stops the session commands: the nominal ones, or, with a learned drive model that corrects
+// stops (config.applied_drive), the microsteps that land nearest their nominal angles.
 SessionPlan PlanFromConfig(const StationConfig& config);
 
 // Image id of stop k of block b ("I-00", "II-29"): the same ids as the renderer and the measurement.
 std::string StationImageId(int block, int stop);
 
 // The session description for the measurement, for a session shot by the synthetic camera of
-// `scene` (its camera, nominal block values, targets and distances) with the stops of `plan`.
-nlohmann::json SessionDescription(const render::Scene& scene, const SessionPlan& plan, const Drive& drive);
+// `scene` (its camera, nominal block values, targets and distances) with the stops of `plan`; each
+// image's alpha is the drive's angle of its stop (the learned model's, when the session applies one).
+nlohmann::json SessionDescription(const render::Scene& scene, const SessionPlan& plan, const StationConfig& config);
 
 }  // namespace cib::station
 

@@ -8,6 +8,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -53,9 +54,31 @@ std::string ReadText(const std::string& path) {
   return ss.str();
 }
 
+// The drive the session applied: which model, how far it moved the stops, which alpha priors.
+void ReportDrive(std::ostream& r, const StationConfig& config) {
+  const AppliedDrive& a = config.applied_drive;
+  r << "drive\n  model: " << a.model_source << "\n";
+  if (a.model && a.correct_stops) {
+    const SessionPlan nominal = NominalPlanFromConfig(config), corrected = PlanFromConfig(config);
+    int64_t largest = 0;
+    for (size_t b = 0; b < nominal.stops.size(); ++b)
+      for (size_t k = 0; k < nominal.stops[b].size(); ++k)
+        largest = std::max<int64_t>(largest, std::abs(int64_t{corrected.stops[b][k]} - nominal.stops[b][k]));
+    r << "  stops: corrected through the model to land on their nominal angles (largest correction " << largest
+      << " microsteps = " << config.drive.Degrees(largest) * 60.0 << "'), approached from the same side\n";
+  } else {
+    r << "  stops: at their nominal microsteps\n";
+  }
+  r << "  initial alpha: " << (a.model ? "the model's angle of each stop" : "the nominal angle of each stop") << "\n";
+  if (a.alpha_prior_deg > 0)
+    r << "  alpha priors: sigma " << a.alpha_prior_deg << " deg, from " << a.prior_source << "\n\n";
+  else
+    r << "  alpha priors: " << a.prior_source << "\n\n";
+}
+
 void WriteReport(const std::string& path, const std::string& session_dir, const AcquisitionSummary& s,
                  const std::string& outcome, double speed, const link::ClockFit& clock,
-                 const link::LinkStats& link_stats) {
+                 const link::LinkStats& link_stats, const StationConfig& config) {
   std::ostringstream r;
   r << "CIB Station session report\n"
     << "session: " << session_dir << "\n"
@@ -79,8 +102,9 @@ void WriteReport(const std::string& path, const std::string& session_dir, const 
     << "  frames: " << link_stats.frames_ok << " good, " << link_stats.crc_errors << " CRC errors, "
     << link_stats.cobs_errors << " COBS errors; commands " << link_stats.commands_sent << ", retransmits "
     << link_stats.retransmits << "; event gaps " << link_stats.gaps << ", resend requests " << link_stats.resend_requests
-    << "\n\n"
-    << "adjustments\n";
+    << "\n\n";
+  ReportDrive(r, config);
+  r << "adjustments\n";
   for (const BlockSolution& b : s.solutions) {
     r << "  " << b.message << " (solve " << b.seconds << " s, " << b.latency_s
       << " s after the block's last frame) -> results/" << b.blocks << ".json";
@@ -89,6 +113,34 @@ void WriteReport(const std::string& path, const std::string& session_dir, const 
   }
   if (s.solutions.empty()) r << "  none\n";
   WriteFileAtomic(path, r.str());
+}
+
+// The station's learned drive model, chosen by the firmware's identity before the first stop: with
+// one, the plan becomes the corrected stop targets and the images' alpha the model's angles; a new
+// session keeps a copy (drive-model.json) so that `cib resume` goes on with the same model.
+void ApplyDriveModel(StationConfig* config, link::Link& lnk, SessionStore& store, bool resumed, const render::Scene& scene,
+                     SessionPlan* plan, json* description, TerminalProgress& progress) {
+  const std::string saved_path = store.dir() + "/drive-model.json";
+  std::optional<DriveModel> saved;
+  if (resumed && fs::exists(saved_path)) saved = DriveModel::FromJson(json::parse(ReadText(saved_path)), saved_path);
+  std::optional<int64_t> device;
+  const std::string dir = DriveModelsDir(*config);
+  std::error_code ec;
+  if (!saved && !dir.empty() && fs::is_directory(dir, ec)) {
+    const link::IdentifyResult id = lnk.WaitIdentified(std::chrono::seconds(20));
+    if (id.status == CIB_OK) device = id.reply.device_id;
+  }
+  const int64_t datum = NominalPlanFromConfig(*config).stops.at(0).at(0);
+  config->applied_drive = ChooseAppliedDrive(*config, device, saved, datum);
+  const AppliedDrive& a = config->applied_drive;
+  progress.Line("drive model: " + a.model_source);
+  progress.Line("alpha priors: " + a.prior_source);
+  if (!a.model) return;
+  if (!resumed) WriteFileAtomic(saved_path, a.model->ToJson().dump(1) + "\n");
+  *plan = PlanFromConfig(*config);
+  *description = SessionDescription(scene, *plan, *config);
+  if (!resumed) store.SetPlan(*plan);
+  WriteFileAtomic(store.dir() + "/session.json", description->dump(1) + "\n");
 }
 
 }  // namespace
@@ -112,8 +164,8 @@ RunResult RunSession(const RunOptions& o) {
 
     // The synthetic camera's scene (and what the measurement knows of the targets).
     render::Scene scene = config.scene.empty() ? render::DefaultScene() : render::ReadSceneFile(config.scene);
-    const SessionPlan plan = PlanFromConfig(config);
-    const json description = SessionDescription(scene, plan, config.drive);
+    SessionPlan plan = PlanFromConfig(config);  // nominal until the firmware identifies (below)
+    json description = SessionDescription(scene, plan, config);
 
     // The emulator may run its clock `--speed` times faster than the wall; the host's heartbeats come
     // in wall time, so the firmware's heartbeat timeout, which runs on the MCU clock, is scaled up.
@@ -221,6 +273,7 @@ RunResult RunSession(const RunOptions& o) {
     if (heartbeat_wall_ms > 0) lo.heartbeat_period_ms = std::max(10, static_cast<int>(heartbeat_wall_ms / 10));
     link::Link lnk([sel] { return link::OpenStationPort(sel); }, lo, link_callbacks);
     lnk.Start();
+    ApplyDriveModel(&config, lnk, *store, !o.resume_dir.empty(), scene, &plan, &description, progress);
     // An emergency stop goes out at once from the thread that asks for it; the link is thread-safe.
     control->SetEmergencyStopper([&lnk] {
       cib::emergency_stop m{};
@@ -237,6 +290,9 @@ RunResult RunSession(const RunOptions& o) {
     if (config.camera_source == "synthetic") {
       capture::SyntheticCameraOptions co;
       co.drop_rate = o.camera_drop_rate;
+      // Each session its own sensor noise (two sessions of one station are not the same pictures),
+      // reproducible from its id.
+      co.seed = std::hash<std::string>{}(fs::path(store->dir()).filename().string());
       if (truth)
         co.bar_error_deg = [&truth, drive = config.drive](const capture::Shot& s) -> std::optional<double> {
           const std::optional<double> e = truth->BarErrorSteps(s.t_trigger_mcu_us);
@@ -342,11 +398,14 @@ RunResult RunSession(const RunOptions& o) {
     recorder.reset();
     if (bridge) bridge->Stop();
     result.report_path = store->dir() + "/report.txt";
-    WriteReport(result.report_path, store->dir(), result.summary, outcome, speed, clock, link_stats);
+    WriteReport(result.report_path, store->dir(), result.summary, outcome, speed, clock, link_stats, config);
     const bool converged = !result.summary.solutions.empty() && result.summary.solutions.back().converged;
     if (result.exit_code == 0 && !converged) result.exit_code = 1;
     result.message = outcome;
     if (!result.summary.solutions.empty()) result.message += "; " + result.summary.solutions.back().message;
+  } catch (const DriveModelError& e) {
+    result.exit_code = 2;
+    result.message = std::string("drive model: ") + e.what();
   } catch (const ConfigError& e) {
     result.exit_code = 2;
     result.message = e.what();

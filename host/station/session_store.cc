@@ -173,6 +173,11 @@ void SessionStore::SetState(const std::string& state) {
   WriteManifest();
 }
 
+void SessionStore::SetPlan(const SessionPlan& plan) {
+  manifest_["plan"] = {{"stops", plan.stops}};
+  WriteManifest();
+}
+
 void SessionStore::StoreFrame(FrameRecord record, const std::vector<uint8_t>& image, const std::string& ext) {
   record.file = "frames/" + record.image_id + (record.attempt ? "-a" + std::to_string(record.attempt) : "") + "." + ext;
   WriteFileAtomic((fs::path(dir_) / record.file).string(), std::string(image.begin(), image.end()));

@@ -40,8 +40,8 @@ struct FrameRecord {
   int stop = 0;                // stop index in the block
   int attempt = 0;             // shot attempt at this stop (0 first)
   int32_t position = 0;        // microsteps at exposure
-  double alpha_deg = 0.0;      // alpha initial value from the microsteps (deg)
-  double alpha_sigma_deg = 0;  // its prior sigma from the drive resolution (deg)
+  double alpha_deg = 0.0;      // alpha initial value: the drive's angle of the microsteps (deg)
+  double alpha_sigma_deg = 0;  // the sigma of its prior (deg; 0 = no prior: drive_application.h)
   int64_t t_trigger_mcu_us = 0, t_exposure_mcu_us = 0;  // MCU times (us)
   int64_t t_exposure_host_us = 0;                       // exposure mapped to host time (us since epoch)
   std::string file;            // relative to the session directory, e.g. "frames/I-07.png"
@@ -86,6 +86,8 @@ class SessionStore {
   void RecordEvent(const std::string& kind, nlohmann::json fields);
   // Replace the manifest's state.
   void SetState(const std::string& state);
+  // Replace the manifest's plan (the stops corrected through the drive model, before the first one).
+  void SetPlan(const SessionPlan& plan);
   // Replace project.json / results/<name>.json.
   void WriteProject(const nlohmann::json& project);
   void WriteResult(const std::string& name, const nlohmann::json& result);

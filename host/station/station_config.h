@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "drive_application.h"
 #include "units.h"
 
 namespace cib::station {
@@ -84,6 +85,9 @@ struct StationConfig {
 
   // Not a key: the folder of the station.toml this came from ("" when parsed from text).
   std::string config_dir;
+  // Not a key: what the session applies of the learned drive model, chosen once the firmware has
+  // identified itself (RunSession; drive_application.h). Default: the nominal drive, no priors.
+  AppliedDrive applied_drive;
 };
 
 // The station's models folder (absolute or relative to config_dir); "" when the configuration came
