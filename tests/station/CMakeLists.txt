@@ -29,3 +29,10 @@ endif()
 add_executable(progress_test progress_test.cc)
 target_link_libraries(progress_test PRIVATE cib_station GTest::gtest_main)
 gtest_discover_tests(progress_test)
+
+if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_measure AND TARGET cib_adjust AND TARGET cib_render)
+  # The drive model, its fit and its application (no emulator: about a second).
+  add_executable(drive_model_test drive_model_test.cc)
+  target_link_libraries(drive_model_test PRIVATE cib_station GTest::gtest_main)
+  gtest_discover_tests(drive_model_test)
+endif()
