@@ -19,3 +19,14 @@ if(TARGET cibfw-sim AND TARGET cib)
   # The sessions are long (tens of seconds each): one ctest entry per case, run in parallel.
   gtest_discover_tests(station_session_test PROPERTIES TIMEOUT 600)
 endif()
+
+# Issue 16: the drive learned from two emulator sessions and applied in a third (one ctest entry:
+# the four tests share the sessions their suite runs once, about 3 minutes).
+if(TARGET cibfw-sim AND TARGET cib_station)
+  add_executable(drive_learning_test drive_learning_test.cc)
+  target_link_libraries(drive_learning_test PRIVATE cib_station GTest::gtest_main)
+  target_compile_definitions(drive_learning_test PRIVATE CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>")
+  add_dependencies(drive_learning_test cibfw-sim)
+  add_test(NAME DriveLearningE2e COMMAND drive_learning_test)
+  set_tests_properties(DriveLearningE2e PROPERTIES TIMEOUT 1200)
+endif()
