@@ -9,14 +9,20 @@ DEBIAN_PACKAGES=(
   cmake ninja-build g++ pkg-config git
   # adjustment and geometry
   libceres-dev libeigen3-dev
-  # image capture, rendering and measurement (aruco lives in contrib)
-  libopencv-dev libopencv-contrib-dev
+  # image capture, rendering and measurement (aruco lives in contrib); opencv-doc ships OpenCV's
+  # real chessboard photographs (examples/data/left01..14.jpg), used in place by the calibration
+  # test and benchmark against OpenCV (tools/bench/calibrate/opencv_samples.sh)
+  libopencv-dev libopencv-contrib-dev opencv-doc
   # serial ports and host GPIO lines
   libserialport-dev libgpiod-dev
   # the protocol and the bus (lcm.pc needs glib's pkg-config file)
   liblcm-dev liblcm-bin libglib2.0-dev
+  # who may command the station: HMAC-SHA256 of the bus commands
+  libssl-dev
   # report plots: PLplot with its cairo devices (PNG, PDF; SVG is PLplot's own)
   libplplot-dev plplot-driver-cairo
+  # the operator's page: HTTP server, the charting library it serves; its browser test
+  libcpp-httplib-dev libjs-dygraphs chromium chromium-driver python3-selenium
   # command line, configuration, JSON, logging
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libspdlog-dev
   # tests: unit tests, the libFuzzer harness with sanitizers
@@ -44,15 +50,16 @@ fi
 
 # The Python tools' PyPI packages (tools/requirements.txt) in a virtualenv at .venv/ of the tree
 # (Debian 12's pip refuses system-wide installs, PEP 668); tests/daemon runs tools/scripts/acquire.py
-# with .venv/bin/python. Idempotent: nothing is installed when the packages import already. A pip
-# that cannot reach PyPI is a warning, not a failure: the test that needs `lcm` then skips, saying so.
+# with .venv/bin/python, tests/daemon/export_test the colmap_*.py scripts. Idempotent: nothing is
+# installed when the packages import already. A pip that cannot reach PyPI is a warning, not a
+# failure: the tests that need `lcm` or `pycolmap` then skip, saying so.
 root=$(cd "$(dirname "$0")/.." && pwd)
 venv="$root/.venv"
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
-if "$venv/bin/python" -c 'import lcm' 2>/dev/null; then
+if "$venv/bin/python" -c 'import lcm, pycolmap' 2>/dev/null; then
   echo "setup: Python packages present in $venv"
 elif "$venv/bin/python" -m pip install -q --disable-pip-version-check -r "$root/tools/requirements.txt"; then
   echo "setup: Python packages installed in $venv ($(grep -v '^#' "$root/tools/requirements.txt" | cut -d'#' -f1 | xargs))"
 else
-  echo "setup: warning: pip could not install tools/requirements.txt into $venv (no PyPI?); the acquire.py test will skip"
+  echo "setup: warning: pip could not install tools/requirements.txt into $venv (no PyPI?); the acquire.py and pycolmap tests will skip"
 fi

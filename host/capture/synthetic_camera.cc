@@ -24,10 +24,7 @@ void SyntheticCamera::OnShutter(const Shot& shot) {
   double alpha_deg = drive_.Degrees(shot.position);
   if (options_.bar_error_deg)
     if (const std::optional<double> e = options_.bar_error_deg(shot)) alpha_deg += *e;
-  render::FrameConditions conditions;
-  conditions.noise_grey = scene_.imaging.noise_grey;
-  conditions.blur_px = scene_.imaging.blur_px;
-  conditions.motion_blur_px = scene_.imaging.motion_blur_px;
+  render::FrameConditions conditions = render::BlockFrameConditions(scene_, block, alpha_deg);
   std::normal_distribution<double> gain(1.0, scene_.imaging.exposure_sigma);
   conditions.gain = gain(rng_);
   conditions.seed = rng_();

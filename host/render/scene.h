@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "adjust/camera_model.h"
+#include "render/imaging_effects.h"
 
 namespace cib::render {
 
@@ -71,6 +72,7 @@ struct Imaging {
   double exposure_sigma = 0.05;    // relative sigma of the exposure (gain) between frames
   double background = 0.42;        // reflectance of the background (0..1)
   double white_grey = 235.0;       // grey level of reflectance 1 at gain 1
+  ImagingEffects effects;          // what real cameras do: exposure, vignetting, photon noise, bar motion, JPEG
 };
 
 struct Distance {
@@ -89,8 +91,14 @@ struct Scene {
   std::vector<Distance> distances;
 };
 
-// Throws SceneError naming the first invalid field.
+constexpr int kMaxStops = 1000;  // stops per block
+
+// Every value of a scene against what it can physically be; throws SceneError naming the first
+// invalid field and its value ("blocks[0].radius: must be > 0 and <= 100 (got 0)").
 void CheckScene(const Scene& scene);
+// Legal but suspicious values (camera_json.h's camera warnings; a distance far from the distance
+// of its targets), one line each naming the field.
+std::vector<std::string> SceneWarnings(const Scene& scene);
 
 // Nominal alpha of stop k of a block (deg).
 double NominalAlphaDeg(const BlockPlan& block, int stop);

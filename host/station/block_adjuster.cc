@@ -1,5 +1,6 @@
 #include "block_adjuster.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <set>
@@ -55,6 +56,23 @@ json Restrict(const json& project, const std::vector<std::string>& block_ids, do
       if (b.value("type", "circular") == "circular" && !(b.contains("prior") && b["prior"].contains("radius")))
         b["prior"]["radius"] = kRadiusPriorSigmaM;
   return out;
+}
+
+// Why a block adjusted alone has few points, in words: its camera moves along its own lines of sight
+// (the bar turns it tangentially and it looks tangentially), so the rays of a target farther than a
+// few metres meet at a fraction of a degree, and the measurement left those targets out (its
+// points_left_out); the other block sees them from across the station.
+std::string WeakIntersections(const json& project, const std::vector<std::string>& block_ids) {
+  if (block_ids.size() != 1 || !project.contains("measurement")) return "";
+  int weak = 0;
+  for (const json& p : project["measurement"].value("points_left_out", json::array()))
+    weak += p.value("why", "").rfind("rays meet at less than", 0) == 0;
+  if (weak == 0) return "";
+  std::ostringstream m;
+  m << "; block " << block_ids[0] << " alone cannot fix the scene: its camera moves along its own lines of sight, so "
+    << "the rays of " << weak << " farther targets meet at less than 1 deg and wait for the other block, which sees "
+    << "them from across the station";
+  return m.str();
 }
 
 }  // namespace
@@ -128,6 +146,7 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
       double q = 0;
       for (const json& v : pt["sigma"]) q += v.get<double>() * v.get<double>();
       sum += std::sqrt(q);
+      s.max_point_sigma_m = std::max(s.max_point_sigma_m, std::sqrt(q));
     }
   }
   if (s.n_points) s.mean_point_sigma_m = sum / s.n_points;
@@ -139,7 +158,7 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
   m << s.blocks << ": " << (s.converged ? "converged" : "NOT converged") << " in " << s.iterations << " iterations, sigma0 "
     << s.sigma0 << ", " << s.n_points << " points, " << s.n_observations << " observations, " << s.n_rejected
     << " rejected, mean point sigma " << s.mean_point_sigma_m * 1000.0 << " mm"
-    << (scale_from_radius ? " (scale from the radius prior: no distance seen)" : "");
+    << (scale_from_radius ? " (scale from the radius prior: no distance seen)" : "") << WeakIntersections(project, block_ids);
   if (!report_dir.empty()) {
     step(4, "report and plots");
     const auto t_report = std::chrono::steady_clock::now();

@@ -3,7 +3,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -17,18 +19,14 @@ extern "C" {
 #include "cib/home.hpp"
 #include "cib/move.hpp"
 #include "cib/session_state.hpp"
+#include "bus/command_auth.h"  // EpochNowUs
 #include "link/open_port.h"
-#include "station/acquisition.h"
 #include "station/configure_message.h"
+#include "station/session_model.h"
 
 namespace cib::station {
 
 namespace {
-
-int64_t EpochNowUs() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 const char* FirmwareStateName(int s) {
   switch (s) {
@@ -56,6 +54,10 @@ Daemon::~Daemon() { Stop(); }
 void Daemon::Start() {
   // Under QEMU the image's virtual time skips idle periods: host heartbeats cannot keep pace with it.
   if (options_.qemu) config_.heartbeat_timeout_ms = 0;
+  // The emulator's clock may run --speed times the wall's: the heartbeat timeout (MCU time) is
+  // scaled up as a session does it (session_runner.cc), the host's period stays in wall time.
+  for (const std::string& a : options_.emulator_args)
+    if (a.rfind("--speed=", 0) == 0) heartbeat_speed_ = std::max(1.0, std::atof(a.c_str() + 8));
   if (options_.emulator) {
     std::vector<std::string> args = {"--microsteps-per-rev=" + std::to_string(config_.drive.microsteps_per_rev),
                                      "--gear-ratio=" + std::to_string(config_.drive.gear_ratio)};
@@ -73,9 +75,11 @@ void Daemon::Start() {
     emulator_->Start();
     config_.port = emulator_->link_path();
   }
+  bus::BridgeOptions bo;
+  bo.key = LoadStationKey(config_);
   bridge_ = std::make_unique<bus::Bridge>(
       url_, [this](const cib::station_command& c, bus::Bridge::Reply reply) { OnCommand(c, std::move(reply)); },
-      [](const std::string& e) { std::fprintf(stderr, "cibd: bus: %s\n", e.c_str()); });
+      [](const std::string& e) { std::fprintf(stderr, "cibd: bus: %s\n", e.c_str()); }, bo);
   StartLink();
   bridge_->Start();
 }
@@ -162,7 +166,9 @@ void Daemon::StopLink() {
 void Daemon::Configure() {
   std::lock_guard<std::mutex> l(mu_);
   if (!link_) return;  // being stopped or released to a session
-  link_->Send(ConfigureMessage(config_), [this](const link::CommandResult& r) {
+  StationConfig firmware = config_;
+  firmware.heartbeat_timeout_ms *= heartbeat_speed_;
+  link_->Send(ConfigureMessage(firmware), [this](const link::CommandResult& r) {
     if (r.ok())
       configured_ = true;
     else
@@ -256,12 +262,14 @@ void Daemon::OnCommand(const cib::station_command& c, bus::Bridge::Reply reply) 
       return;
     }
     case cib::station_command::RUN_BLOCK:
-      if (refuse_in_session("run-block")) return;
+    case cib::station_command::RESUME_SESSION:
+      if (refuse_in_session(c.action == cib::station_command::RUN_BLOCK ? "run-block" : "resume-session")) return;
       StartSession(c, reply);
       return;
     case cib::station_command::PAUSE:
     case cib::station_command::RESUME:
     case cib::station_command::ABORT:
+    case cib::station_command::TURNED:
       reply(CIB_ERR_NOT_RUNNING, "action", bus::ActionName(c.action) + " refused: no session is running");
       return;
     default:
@@ -272,14 +280,21 @@ void Daemon::OnCommand(const cib::station_command& c, bus::Bridge::Reply reply) 
 }
 
 void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply reply) {
-  if (c.block != 0 || c.stop != 0) {
+  std::string resume_dir;
+  if (c.action == cib::station_command::RESUME_SESSION) {
+    resume_dir = (std::filesystem::path(config_.output_folder) / c.session).string();
+    if (!std::filesystem::is_regular_file(resume_dir + "/manifest.json")) {
+      reply(CIB_ERR_BAD_ARGUMENT, "session", "resume-session: no session \"" + c.session + "\" in " + config_.output_folder);
+      return;
+    }
+  } else if (c.block != 0 || c.stop != 0) {
     reply(CIB_ERR_BAD_ARGUMENT, c.block != 0 ? "block" : "stop",
           "run-block starts a whole session from block 0, stop 0 (resume with `cib resume`)");
     return;
   }
   // The block plan comes from the station configuration (RunOptions has no field to override it):
   // a different n_stops is refused rather than silently ignored.
-  if (c.n_stops != config_.stops_per_block) {
+  if (resume_dir.empty() && c.n_stops != config_.stops_per_block) {
     reply(CIB_ERR_BAD_ARGUMENT, "n_stops",
           "run-block: n_stops = " + std::to_string(c.n_stops) + " but the station configuration plans " +
               std::to_string(config_.stops_per_block) + " stops per block");
@@ -298,12 +313,19 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
   ro.emulator_args = options_.emulator_args;  // the emulator's --speed scales the heartbeat timeout
   ro.qemu = options_.qemu;                    // no heartbeat under QEMU
   ro.wait_for_operator = false;  // no terminal: the camera is turned between blocks by the block plan
-  ro.progress = false;
+  ro.progress = options_.progress;
   ro.bus = true;
   ro.answer_commands = false;  // this daemon answers them
+  ro.resume_dir = resume_dir;
+  ro.turn_by_command = c.operator_turn != 0;  // the operator's page says when the camera is turned
+  ro.on_state = [this](const cib::session_state& st) {
+    std::lock_guard<std::mutex> l(mu_);
+    session_state_ = st;
+  };
   session_control_ = std::make_unique<SessionControl>();
   ro.control = session_control_.get();
-  reply(CIB_OK, "", "session started (its progress is on " + std::string(bus::kSessionChannel) + ")");
+  reply(CIB_OK, "", std::string(resume_dir.empty() ? "session started" : "session resumed") + " (its progress is on " +
+                        std::string(bus::kSessionChannel) + ")");
   session_thread_ = std::thread([this, ro] {
     const RunResult r = RunSession(ro);
     {
@@ -312,18 +334,16 @@ void Daemon::StartSession(const cib::station_command& c, bus::Bridge::Reply repl
                       (r.session_dir.empty() ? "" : " (" + r.session_dir + ")");
     }
     // The end of the session on the bus: "ended", with the outcome, for scripts that started it.
-    if (bridge_) {
-      cib::session_state st{};
-      st.utime = EpochNowUs();
-      st.session = r.session_dir;
-      st.state = "ended";
-      st.block = -1;
-      st.stops_done = static_cast<int16_t>(r.summary.good_stops);
-      st.frames = r.summary.frames_stored;
-      st.reshoots = r.summary.reshoots;
-      st.message = "exit " + std::to_string(r.exit_code) + ": " + r.message;
-      bridge_->Publish(bus::kSessionChannel, st);
+    cib::session_state st = r.state;
+    st.utime = bus::EpochNowUs();
+    if (st.session.empty()) st.session = r.session_dir;
+    st.state = "ended";
+    st.message = "exit " + std::to_string(r.exit_code) + ": " + r.message;
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      session_state_ = st;
     }
+    if (bridge_) bridge_->Publish(bus::kSessionChannel, st);
     if (!stopping_) StartLink();
     session_running_ = false;
   });
@@ -343,7 +363,25 @@ DaemonSnapshot Daemon::Snapshot() const {
   s.session_running = session_running_;
   s.last_session = last_session_;
   s.commands = commands_;
+  s.session = session_state_;
   return s;
+}
+
+nlohmann::json Daemon::StationJson() const {
+  const DaemonSnapshot s = Snapshot();
+  nlohmann::json faults = nlohmann::json::array();
+  for (int k = 0; k < CIB_FAULT_BITS; ++k)
+    if (s.have_status && (static_cast<uint32_t>(s.status.faults) >> k) & 1u) faults.push_back(CodeName(CIB_FAULT_BASE + k));
+  return {{"link", s.session_running ? "released to the session" : link::LinkStateName(s.link_state)},
+          {"firmware", s.have_status ? FirmwareStateName(s.status.state) : "unknown"},
+          {"homed", s.have_status && s.status.homed},
+          {"position_deg", s.have_status ? config_.drive.Degrees(s.status.position) : 0.0},
+          {"faults", faults},
+          {"session_running", s.session_running},
+          {"paused", s.session_running && session_control_ && session_control_->holding()},
+          {"last_session", s.last_session},
+          {"bus_refused", bridge_ ? bridge_->stats().unauthorized : 0},
+          {"line", StatusLine()}};
 }
 
 std::string Daemon::StatusLine() const {
@@ -360,8 +398,18 @@ std::string Daemon::StatusLine() const {
   } else {
     o << ", no firmware status yet";
   }
+  if (bridge_ && bridge_->stats().unauthorized > 0)
+    o << ", " << bridge_->stats().unauthorized << " bus command(s) refused without the station's key";
   const bool paused = s.session_running && session_control_ && session_control_->holding();
   o << (paused ? ", session paused" : s.session_running ? ", session running" : ", no session");
+  if (s.session_running && !s.session.session.empty()) {
+    const cib::session_state& st = s.session;  // the session's model: the page shows the same
+    o << " (" << st.state;
+    if (st.block >= 0) o << ", block " << (st.block == 0 ? "I" : "II") << " stop " << st.stops_done << "/" << st.stops_total;
+    o << ", " << st.frames << " frames, " << st.reshoots << " re-shot";
+    if (st.eta_s >= 0) o << ", " << static_cast<int>(st.eta_s + 0.5) << " s left";
+    o << ")";
+  }
   if (!s.last_session.empty()) o << ", last session " << s.last_session;
   return o.str();
 }

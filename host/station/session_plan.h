@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <vector>
 
 #include "render/scene.h"
 #include "station/session_store.h"
@@ -21,6 +22,10 @@ SessionPlan NominalPlanFromConfig(const StationConfig& config);
 // The stops the session commands: the nominal ones, or, with a learned drive model that corrects
 // stops (config.applied_drive), the microsteps that land nearest their nominal angles.
 SessionPlan PlanFromConfig(const StationConfig& config);
+
+// The shortest time a block can take on the MCU clock: its moves (trapezoids, or triangles when too
+// short to reach cruise), settle times and shutter pulses (s).
+double PhysicalLimitSeconds(const StationConfig& config, const std::vector<int32_t>& stops);
 
 // Image id of stop k of block b ("I-00", "II-29"): the same ids as the renderer and the measurement.
 std::string StationImageId(int block, int stop);

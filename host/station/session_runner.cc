@@ -15,7 +15,7 @@
 
 #include "bus/bridge.h"
 #include "bus/channels.h"
-#include "cib/block_solution.hpp"
+#include "bus/command_auth.h"  // EpochNowUs
 #include "cib/emergency_stop.hpp"
 #include "cib/frame_meta.hpp"
 #include "cib/session_state.hpp"
@@ -28,6 +28,9 @@
 #include "station/emulator_process.h"
 #include "station/emulator_truth.h"
 #include "station/progress.h"
+#include "station/session_model.h"
+#include "station/session_report.h"
+#include "station/thumbnail.h"
 #include "station/session_plan.h"
 
 extern "C" {
@@ -54,65 +57,16 @@ std::string ReadText(const std::string& path) {
   return ss.str();
 }
 
-// The drive the session applied: which model, how far it moved the stops, which alpha priors.
-void ReportDrive(std::ostream& r, const StationConfig& config) {
-  const AppliedDrive& a = config.applied_drive;
-  r << "drive\n  model: " << a.model_source << "\n";
-  if (a.model && a.correct_stops) {
-    const SessionPlan nominal = NominalPlanFromConfig(config), corrected = PlanFromConfig(config);
-    int64_t largest = 0;
-    for (size_t b = 0; b < nominal.stops.size(); ++b)
-      for (size_t k = 0; k < nominal.stops[b].size(); ++k)
-        largest = std::max<int64_t>(largest, std::abs(int64_t{corrected.stops[b][k]} - nominal.stops[b][k]));
-    r << "  stops: corrected through the model to land on their nominal angles (largest correction " << largest
-      << " microsteps = " << config.drive.Degrees(largest) * 60.0 << "'), approached from the same side\n";
-  } else {
-    r << "  stops: at their nominal microsteps\n";
+// A port that is not there, named before a session folder is made (instead of 20 s of waiting
+// for a firmware that cannot answer). An explicit port that is refused is the user's input (exit 2,
+// ConfigError); no station found by its USB ids is a station that is not connected (exit 1).
+void CheckStationPort(const link::PortSelector& sel, bool explicit_port) {
+  try {
+    link::ChooseStationPort(sel);
+  } catch (const link::PortError& e) {
+    if (explicit_port) throw ConfigError("station.port", std::string("station.port: ") + e.what() + " (`cib ports` lists the serial ports)");
+    throw AcquisitionError(std::string("no station: ") + e.what() + " (`cib ports` lists the serial ports; give [station] port or --port)");
   }
-  r << "  initial alpha: " << (a.model ? "the model's angle of each stop" : "the nominal angle of each stop") << "\n";
-  if (a.alpha_prior_deg > 0)
-    r << "  alpha priors: sigma " << a.alpha_prior_deg << " deg, from " << a.prior_source << "\n\n";
-  else
-    r << "  alpha priors: " << a.prior_source << "\n\n";
-}
-
-void WriteReport(const std::string& path, const std::string& session_dir, const AcquisitionSummary& s,
-                 const std::string& outcome, double speed, const link::ClockFit& clock,
-                 const link::LinkStats& link_stats, const StationConfig& config) {
-  std::ostringstream r;
-  r << "CIB Station session report\n"
-    << "session: " << session_dir << "\n"
-    << "outcome: " << outcome << "\n\n"
-    << "acquisition\n"
-    << "  stops with a usable frame: " << s.good_stops << "\n"
-    << "  frames stored:             " << s.frames_stored << "\n"
-    << "  re-shot stops:             " << s.reshoots << "\n"
-    << "  flagged stops:             " << s.flagged << "\n"
-    << "  frames without a trigger:  " << s.orphans << " (kept in frames/orphan-*.png)\n"
-    << "  missed exposures:          " << s.missed_exposures << "\n"
-    << "  firmware resets survived:  " << s.resets << "\n"
-    << "  shutter-to-frame lag:      " << s.pairing_lag_ms << " ms\n"
-    << "  block shooting time:       I " << s.block_seconds[0] << " s, II " << s.block_seconds[1] << " s wall (x"
-    << speed << " emulator speed); on the MCU clock I " << s.block_mcu_seconds[0] << " s, II " << s.block_mcu_seconds[1]
-    << " s (program start to last trigger" << (s.resets ? ", since the last reset" : "") << "); physical limit "
-    << s.block_limit_seconds[0] << " s (moves + settle + shutter)\n\n"
-    << "link\n"
-    << "  clock sync: residual " << clock.residual_us << " us, drift " << clock.drift_ppm()
-    << " ppm, shortest round trip " << clock.min_rtt_us << " us\n"
-    << "  frames: " << link_stats.frames_ok << " good, " << link_stats.crc_errors << " CRC errors, "
-    << link_stats.cobs_errors << " COBS errors; commands " << link_stats.commands_sent << ", retransmits "
-    << link_stats.retransmits << "; event gaps " << link_stats.gaps << ", resend requests " << link_stats.resend_requests
-    << "\n\n";
-  ReportDrive(r, config);
-  r << "adjustments\n";
-  for (const BlockSolution& b : s.solutions) {
-    r << "  " << b.message << " (solve " << b.seconds << " s, " << b.latency_s
-      << " s after the block's last frame) -> results/" << b.blocks << ".json";
-    if (!b.report_files.empty()) r << ", plots/" << b.blocks << "/ (summary and plots, PNG and SVG)";
-    r << "\n";
-  }
-  if (s.solutions.empty()) r << "  none\n";
-  WriteFileAtomic(path, r.str());
 }
 
 // The station's learned drive model, chosen by the firmware's identity before the first stop: with
@@ -152,6 +106,12 @@ RunResult RunSession(const RunOptions& o) {
   SessionControl own_control;
   SessionControl* const control = o.control ? o.control : &own_control;
   try {
+    if (o.resume_dir.empty() && !o.session_id.empty()) {
+      const std::string problem = SessionIdProblem(o.session_id);
+      if (!problem.empty()) throw ConfigError("--session", "--session: " + problem);
+    }
+    if (!o.resume_dir.empty() && !fs::exists(fs::path(o.resume_dir) / "manifest.json"))
+      throw ConfigError("session", "session: " + o.resume_dir + " is not a session folder (it has no manifest.json)");
     StationConfig config;
     std::string toml_text;
     const std::string config_path = !o.resume_dir.empty() ? o.resume_dir + "/station.toml" : o.config_path;
@@ -208,6 +168,13 @@ RunResult RunSession(const RunOptions& o) {
                     emulator->link_path() + ")");
     }
 
+    link::PortSelector sel;
+    sel.path = config.port;
+    sel.usb_vid = config.usb_vid;
+    sel.usb_pid = config.usb_pid;
+    sel.serial = config.usb_serial;
+    CheckStationPort(sel, sel.path != "auto" && !sel.path.empty());
+
     std::optional<SessionStore> store;
     std::optional<SessionState> resume;
     if (!o.resume_dir.empty()) {
@@ -226,6 +193,8 @@ RunResult RunSession(const RunOptions& o) {
     std::unique_ptr<bus::Bridge> bridge;
     std::unique_ptr<BusRecorder> recorder;
     if (o.bus) {
+      bus::BridgeOptions bo;
+      bo.key = LoadStationKey(config);  // a key that cannot be used is a configuration error
       try {
         bridge = std::make_unique<bus::Bridge>(
             config.lcm_url,
@@ -234,7 +203,7 @@ RunResult RunSession(const RunOptions& o) {
               if (AnswerSessionCommand(*control, c, reply)) return;
               reply(CIB_ERR_BUSY, "", "a session is running: commands go to cibd");
             },
-            [&](const std::string& e) { progress.Line("bus: " + e); });
+            [&](const std::string& e) { progress.Line("bus: " + e); }, bo);
         bridge->Start();
         // The session's bus recorded beside its frames, for lcm-logplayer and `cib replay`.
         try {
@@ -264,11 +233,6 @@ RunResult RunSession(const RunOptions& o) {
       id.firmware_version = r.reply.firmware_version;
       firmware.Add(id);
     };
-    link::PortSelector sel;
-    sel.path = config.port;
-    sel.usb_vid = config.usb_vid;
-    sel.usb_pid = config.usb_pid;
-    sel.serial = config.usb_serial;
     link::LinkOptions lo;
     if (heartbeat_wall_ms > 0) lo.heartbeat_period_ms = std::max(10, static_cast<int>(heartbeat_wall_ms / 10));
     link::Link lnk([sel] { return link::OpenStationPort(sel); }, lo, link_callbacks);
@@ -304,20 +268,20 @@ RunResult RunSession(const RunOptions& o) {
       camera = capture::OpenCameraSource(config.camera_source);
     }
 
-    AcquisitionCallbacks cb;
-    cb.on_state = [&](const std::string& state, const std::string& message) {
-      progress.Line("[" + state + "] " + message);
-      if (bridge) {
-        cib::session_state st{};
-        st.utime = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-        st.session = store->dir();
-        st.state = state;
-        st.message = message;
-        st.block = -1;
-        bridge->Publish(bus::kSessionChannel, st);
-      }
+    // The session's state: one model, published at every change, drawn by the progress bars.
+    SessionModel model(store->dir(), static_cast<int>(plan.stops.size()), config.stops_per_block);
+    auto publish = [&](const cib::session_state& st) {
+      if (bridge) bridge->Publish(bus::kSessionChannel, st);
+      if (o.on_state) o.on_state(st);
     };
-    cb.on_progress = [&](int block, int done, int total) { progress.Block(block, done, total); };
+    AcquisitionCallbacks cb;
+    cb.on_state = [&](const std::string& state, const std::string& message) { progress.Line("[" + state + "] " + message); };
+    // The acquisition's status at every change: the model, its bar on the terminal, the bus.
+    cb.on_status = [&](const AcquisitionStatus& a) {
+      const cib::session_state& st = model.Status(a, bus::EpochNowUs());
+      if (a.phase == Phase::kBlock || a.phase == Phase::kReshoot) progress.Show(st);
+      publish(st);
+    };
     cb.on_adjust_progress = [&](const std::string& blocks, int step, int steps, const std::string& what) {
       progress.Adjust(blocks, step, steps, what);
     };
@@ -327,6 +291,7 @@ RunResult RunSession(const RunOptions& o) {
         for (const auto& f : q.flags) flags += " " + f;
         progress.Line("  " + r.image_id + ": unusable frame (" + flags.substr(flags.empty() ? 0 : 1) + ")");
       }
+      const std::string thumbnail = o.thumbnails ? WriteThumbnail(store->dir(), r, q) : "";
       if (bridge) {
         cib::frame_meta fm{};
         fm.utime = r.t_exposure_host_us;
@@ -342,28 +307,16 @@ RunResult RunSession(const RunOptions& o) {
         fm.path = r.file;
         bridge->Publish(bus::kFrameChannel, fm);
       }
+      publish(model.Frame(r, q, thumbnail, bus::EpochNowUs()));
     };
     cb.on_solution = [&](const BlockSolution& s) {
       progress.Line("  adjustment " + s.message);
-      if (bridge) {
-        cib::block_solution bs{};
-        bs.utime = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-        bs.session = store->dir();
-        bs.blocks = s.blocks;
-        bs.converged = s.converged;
-        bs.iterations = s.iterations;
-        bs.sigma0 = s.sigma0;
-        bs.redundancy = s.redundancy;
-        bs.n_points = s.n_points;
-        bs.n_observations = s.n_observations;
-        bs.n_rejected = s.n_rejected;
-        bs.mean_point_sigma_m = s.mean_point_sigma_m;
-        bs.solve_seconds = s.seconds;
-        bs.result_path = "results/" + s.blocks + ".json";
-        bridge->Publish(bus::kSolutionChannel, bs);
-      }
+      const int64_t now = bus::EpochNowUs();
+      if (bridge) bridge->Publish(bus::kSolutionChannel, SolutionMessage(s, store->dir(), now));
+      publish(model.Solution(s, now));
     };
     cb.wait_for_turn = [&](int) {
+      if (o.turn_by_command) return control->WaitForTurn();
       if (!o.wait_for_operator) return true;
       std::fprintf(stderr, "Turn the camera 180 degrees on the bar, then press Enter (q to stop): ");
       std::string answer;
@@ -371,11 +324,12 @@ RunResult RunSession(const RunOptions& o) {
       return answer != "q";
     };
 
-    Acquisition acq(config, lnk, inbox, *camera, *store, description, cb);
+    LinkAdapter station_link(lnk, inbox);
+    Acquisition acq(config, station_link, *camera, *store, description, cb);
     acq.SetControl(control);
     std::string outcome = "complete";
     try {
-      result.summary = acq.Run(resume ? &*resume : nullptr);
+      acq.Run(resume ? &*resume : nullptr);
     } catch (const SessionAborted& e) {
       outcome = std::string("stopped: ") + e.what();
       store->SetState("aborted");
@@ -386,9 +340,20 @@ RunResult RunSession(const RunOptions& o) {
       store->SetState("fault");
       store->RecordEvent("stopped", {{"message", e.what()}, {"code", e.code()}});
       result.exit_code = 1;
+      model.Fault(e.code(), e.what(), bus::EpochNowUs());
     }
-    const link::ClockFit clock = lnk.clock();
-    const link::LinkStats link_stats = lnk.stats();
+    result.summary = acq.SoFar();
+    model.Status(acq.status(), bus::EpochNowUs());
+    publish(model.state());
+    result.state = model.state();
+    ReportInput report;
+    report.session_dir = store->dir();
+    report.outcome = outcome;
+    report.run = result.summary;
+    report.emulator_speed = speed;
+    report.clock = lnk.clock();
+    report.link = lnk.stats();
+    report.drive = DriveReportText(config);
     lnk.Stop();
     if (truth && fs::exists(truth->path())) {
       // Kept with the session: what the simulated drive really did at each press (benchmarks, tests).
@@ -397,8 +362,9 @@ RunResult RunSession(const RunOptions& o) {
     }
     recorder.reset();
     if (bridge) bridge->Stop();
+    report.disk = CountSession(store->dir());
     result.report_path = store->dir() + "/report.txt";
-    WriteReport(result.report_path, store->dir(), result.summary, outcome, speed, clock, link_stats, config);
+    WriteReport(result.report_path, report);
     const bool converged = !result.summary.solutions.empty() && result.summary.solutions.back().converged;
     if (result.exit_code == 0 && !converged) result.exit_code = 1;
     result.message = outcome;

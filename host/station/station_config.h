@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "bus/bus_key.h"
 #include "drive_application.h"
 #include "units.h"
 
@@ -76,19 +77,30 @@ struct StationConfig {
 
   // [bus]
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string bus_key_file;  // the station's key (bus/bus_key.h); "" = bus::DefaultBusKeyPath()
+
+  // [http] the operator's page served by cibd (host/web/web_server.h)
+  std::string http_listen = "127.0.0.1:8080";  // ADDRESS:PORT, or "off"
+  int http_max_viewers = 64;                   // live streams at once
+  std::string http_notify;                     // apprise URL(s) told of block solutions and faults ("" = none)
 
   // [drive] the learned drive model (`cib drive learn`, station/drive_model.h) and how sessions use it
   std::string drive_models = "drive-models";  // its folder, relative to the folder of station.toml
   double alpha_prior_deg = -1;   // sigma of alpha priors: -1 = the model's when there is one, else
-                                 // none; 0 = none; > 0 = this sigma (deg)
+                                 // the drive's resolution; 0 = none; > 0 = this sigma (deg)
   bool correct_stops = true;     // command the model's corrected stop targets when there is a model
 
   // Not a key: the folder of the station.toml this came from ("" when parsed from text).
   std::string config_dir;
   // Not a key: what the session applies of the learned drive model, chosen once the firmware has
-  // identified itself (RunSession; drive_application.h). Default: the nominal drive, no priors.
+  // identified itself (RunSession: ChooseAppliedDrive, drive_application.h). Default-constructed:
+  // the nominal drive and no priors, until something chooses.
   AppliedDrive applied_drive;
 };
+
+// The station's bus key ([bus] key_file or the default), made on first use. Throws ConfigError
+// (key bus.key_file) naming the file and the fix when it cannot be used (e.g. readable by others).
+bus::BusKey LoadStationKey(const StationConfig& config);
 
 // The station's models folder (absolute or relative to config_dir); "" when the configuration came
 // from no file (then no model is kept or used).

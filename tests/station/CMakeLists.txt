@@ -18,6 +18,11 @@ if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_meas
   add_executable(session_control_test session_control_test.cc)
   target_link_libraries(session_control_test PRIVATE cib_station GTest::gtest_main)
   gtest_discover_tests(session_control_test)
+
+  # The acquisition flow against the fakes of tests/support.
+  add_executable(acquisition_test acquisition_test.cc)
+  target_link_libraries(acquisition_test PRIVATE cib_test_support_station GTest::gtest_main)
+  gtest_discover_tests(acquisition_test PROPERTIES TIMEOUT 120)
 endif()
 
 if(TARGET cib_adjust)
@@ -29,6 +34,12 @@ endif()
 add_executable(progress_test progress_test.cc)
 target_link_libraries(progress_test PRIVATE cib_station GTest::gtest_main)
 gtest_discover_tests(progress_test)
+
+if(TARGET cib_measure AND TARGET cib_adjust)
+  add_executable(session_model_test session_model_test.cc)
+  target_link_libraries(session_model_test PRIVATE cib_station GTest::gtest_main)
+  gtest_discover_tests(session_model_test)
+endif()
 
 if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_measure AND TARGET cib_adjust AND TARGET cib_render)
   # The drive model, its fit and its application (no emulator: about a second).
