@@ -60,7 +60,14 @@ AppliedDrive ChooseAppliedDrive(const StationConfig& config, std::optional<int64
                   a.model->sigma_deg * 3600.0);
     a.prior_source = buf;
   } else {
-    a.prior_source = "none: no drive model (the drive's resolution says nothing of its accuracy)";
+    // As the station did before it could learn: sparse sessions (few stops, little overlap) need the
+    // priors to determine alpha at all, though the resolution says nothing of the drive's accuracy.
+    a.alpha_prior_deg = config.drive.ResolutionDeg();
+    std::snprintf(buf, sizeof buf,
+                  "the drive's resolution (%.5f deg): no drive model learned, so not the drive's accuracy "
+                  "(`cib drive learn`)",
+                  a.alpha_prior_deg);
+    a.prior_source = buf;
   }
   return a;
 }

@@ -7,8 +7,10 @@
 //  * alpha priors: every alpha a weighted observation with the model's residual sigma.
 //
 // Angles are measured from the datum, the first stop of the first block (the adjustment holds its
-// alpha at 0). Without a model everything is as the nominal drive says and there are no priors (a
-// drive's resolution says nothing of its accuracy), unless station.toml sets [drive] alpha_prior_deg.
+// alpha at 0). Without a model everything is as the nominal drive says and the priors have the
+// drive's resolution as their sigma, as before there was a model (sparse sessions need them to
+// determine alpha at all; the report says that this is not the drive's accuracy), unless
+// station.toml sets [drive] alpha_prior_deg.
 // The choice and where each number came from go into the session's report.
 #ifndef CIB_STATION_DRIVE_APPLICATION_H
 #define CIB_STATION_DRIVE_APPLICATION_H

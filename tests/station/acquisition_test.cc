@@ -35,6 +35,9 @@ class AcquisitionTest : public ::testing::Test {
     StationConfig c;
     c.stops_per_block = kStops;
     c.frame_timeout_ms = 400;
+    // What RunSession applies of the drive when the station has no model: the nominal drive, priors
+    // at its resolution (8 stops 45 deg apart need them to determine alpha).
+    c.applied_drive = ChooseAppliedDrive(c, std::nullopt, std::nullopt, 0);
     return c;
   }
   void SetUp() override {

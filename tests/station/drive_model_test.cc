@@ -148,13 +148,13 @@ class AppliedDriveTest : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(AppliedDriveTest, WithoutAModelTheDriveIsNominalAndThereAreNoPriors) {
+TEST_F(AppliedDriveTest, WithoutAModelTheDriveIsNominalAndThePriorsHaveItsResolution) {
   StationConfig c = Config("");
   const AppliedDrive a = ChooseAppliedDrive(c, 0x16, std::nullopt, 0);
   EXPECT_FALSE(a.model);
-  EXPECT_EQ(a.alpha_prior_deg, 0);
+  EXPECT_DOUBLE_EQ(a.alpha_prior_deg, c.drive.ResolutionDeg());
   EXPECT_NE(a.model_source.find("no models folder"), std::string::npos) << a.model_source;
-  EXPECT_NE(a.prior_source.find("none"), std::string::npos) << a.prior_source;
+  EXPECT_NE(a.prior_source.find("not the drive's accuracy"), std::string::npos) << a.prior_source;
   c.applied_drive = a;
   const SessionPlan plan = PlanFromConfig(c), nominal = NominalPlanFromConfig(c);
   EXPECT_EQ(plan.stops, nominal.stops);
