@@ -157,10 +157,15 @@ TEST_F(DriveLearningE2e, LearnedPeriodicErrorAndScaleAreWithinThreeSigmaOfThePla
   EXPECT_FALSE(m.backlash_estimated) << "every stop is approached from one side";
   EXPECT_EQ(m.device_id, 22);
   EXPECT_LT(m.rms_after_deg, m.rms_before_deg / 10);
-  std::cout << "[ drive    ] harmonic 1 " << m.harmonics[0].AmplitudeDeg() * 60 << "' (truth "
-            << truth.harmonics[0].AmplitudeDeg() * 60 << "'), harmonic 2 " << m.harmonics[1].AmplitudeDeg() * 60
-            << "' (truth " << truth.harmonics[1].AmplitudeDeg() * 60 << "'), scale " << m.scale << " +- " << m.sigma_scale
-            << " (truth " << truth.scale << "), residual sigma " << m.sigma_deg << " deg\n";
+  for (size_t k = 0; k < 2; ++k)
+    std::cout << "[ drive    ] harmonic " << k + 1 << ": amplitude " << m.harmonics[k].AmplitudeDeg() * 60 << "' (truth "
+              << truth.harmonics[k].AmplitudeDeg() * 60 << "'); cos " << m.harmonics[k].cos_deg * 60 << "' +- "
+              << m.harmonics[k].sigma_cos_deg * 60 << "' (truth " << truth.harmonics[k].cos_deg * 60 << "'), sin "
+              << m.harmonics[k].sin_deg * 60 << "' +- " << m.harmonics[k].sigma_sin_deg * 60 << "' (truth "
+              << truth.harmonics[k].sin_deg * 60 << "')\n";
+  std::cout << "[ drive    ] scale " << m.scale << " +- " << m.sigma_scale << " (truth " << truth.scale
+            << "); residual RMS before " << m.rms_before_deg << " deg, after " << m.rms_after_deg
+            << " deg; residual sigma (the priors' sigma) " << m.sigma_deg << " deg, sigma0 " << m.sigma0 << "\n";
 }
 
 TEST_F(DriveLearningE2e, WithTheModelTheStopsLandOnTheirNominalAnglesWithinWhatTheAdjustmentCanSee) {
