@@ -33,8 +33,8 @@ endif()
 if(CIB_WITH_STATION AND TARGET cib_bus AND TARGET cib_station_config)  # clients of cibd and of a running session: LCM only
   cib_program(bus SOURCES cmd_daemon_client.cc cmd_replay.cc LIBS cib_bus cib_station_config)
 endif()
-if(CIB_WITH_STATION AND TARGET cib_station)  # acquisition sessions: everything
-  cib_program(station SOURCES cmd_run.cc cmd_ports.cc LIBS cib_station cib_link)
+if(CIB_WITH_STATION AND TARGET cib_station)  # acquisition sessions and the drive's model: everything
+  cib_program(station SOURCES cmd_run.cc cmd_ports.cc cmd_drive.cc LIBS cib_station cib_link)
 endif()
 
 if(CIB_WITH_STATION AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cibd_main.cc)

@@ -3,12 +3,15 @@ find_package(tomlplusplus CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+find_package(Eigen3 REQUIRED NO_MODULE)
 # The configuration alone (toml++ and the bus key, nothing of the station), for the documents' fuzz harness.
 add_library(cib_station_config STATIC station_config.cc)
 target_include_directories(cib_station_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
-# cib_bus for the station's bus key ([bus] key_file, station_config.h).
-target_link_libraries(cib_station_config PUBLIC tomlplusplus::tomlplusplus cib_bus)
-add_library(cib_station STATIC session_store.cc host_lines.cc emulator_process.cc progress.cc acquisition_phase.cc)
+# cib_bus for the station's bus key ([bus] key_file, station_config.h); nlohmann_json for the drive
+# model a session applies (StationConfig::applied_drive, drive_application.h).
+target_link_libraries(cib_station_config PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json cib_bus)
+add_library(cib_station STATIC session_store.cc host_lines.cc emulator_process.cc progress.cc acquisition_phase.cc
+                               drive_model.cc drive_application.cc emulator_truth.cc)
 if(TARGET cibfw-sim)
   target_compile_definitions(cib_station PRIVATE CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>")
 endif()
@@ -27,6 +30,7 @@ target_link_libraries(cib_station PUBLIC cib_station_config nlohmann_json::nlohm
 if(TARGET cib_link AND TARGET cib_bus AND TARGET cib_capture AND TARGET cib_measure AND TARGET cib_adjust AND TARGET cib_render)
   target_sources(cib_station PRIVATE session_plan.cc block_adjuster.cc configure_message.cc acquisition_link.cc acquisition.cc
                                      session_control.cc session_model.cc thumbnail.cc session_runner.cc session_report.cc
-                                     bus_recorder.cc daemon.cc)
-  target_link_libraries(cib_station PUBLIC cib_link cib_bus cib_capture cib_measure cib_adjust cib_adjust_report cib_render cib_codes)
+                                     bus_recorder.cc daemon.cc drive_learning.cc drive_plot.cc)
+  target_link_libraries(cib_station PUBLIC cib_link cib_bus cib_capture cib_measure cib_adjust cib_adjust_report cib_render cib_codes
+                                    PRIVATE Eigen3::Eigen cib_plot)
 endif()

@@ -266,8 +266,8 @@ void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image) {
   r.stop = stop;
   r.attempt = s.stored++;
   r.position = p.shot.position;
-  r.alpha_deg = config_.drive.Degrees(p.shot.position);
-  r.alpha_sigma_deg = config_.drive.ResolutionDeg();
+  r.alpha_deg = config_.applied_drive.AlphaDeg(config_.drive, p.shot.position);
+  r.alpha_sigma_deg = config_.applied_drive.alpha_prior_deg;
   r.t_trigger_mcu_us = p.shot.t_trigger_mcu_us;
   r.t_exposure_mcu_us = p.shot.t_exposure_mcu_us;
   r.t_exposure_host_us = (p.shot.t_exposure_us ? p.shot.t_exposure_us : p.shot.t_trigger_us) + epoch_offset_us_;
@@ -662,8 +662,10 @@ void Acquisition::WriteDescription() {
 
 void Acquisition::AdjustCompleted(int block) {
   WriteDescription();
-  const project::Project measured = measurer_->Project();
-  const json document = measurer_->ProjectDocument();
+  const project::Project measured = WithAlphaPriors(measurer_->Project(), config_.applied_drive.alpha_prior_deg);
+  json document = project::ProjectDocument(measured);
+  const json measurement = measurer_->ProjectDocument().value("measurement", json());
+  if (!measurement.is_null()) document["measurement"] = measurement;
   store_.WriteProject(document);
   std::vector<std::string> ids;
   for (int b = 0; b <= block; ++b) ids.push_back(BlockName(b));
@@ -675,8 +677,8 @@ void Acquisition::AdjustCompleted(int block) {
     AdjustProgress progress;
     if (cb_.on_adjust_progress)
       progress = [&](int step, int steps, const std::string& what) { cb_.on_adjust_progress(label, step, steps, what); };
-    BlockSolution s = AdjustBlocks(measured, ids, warm, config_.drive.ResolutionDeg(), progress,
-                                   store_.dir() + "/plots/" + label, document.value("measurement", json()));
+    BlockSolution s = AdjustBlocks(measured, ids, warm, config_.applied_drive.alpha_prior_deg, progress,
+                                   store_.dir() + "/plots/" + label, measurement);
     store_.WriteResult(s.blocks, project::ResultDocument(s.result));
     s.latency_s = std::chrono::duration<double>(Clock::now() - block_end_).count();
     if (cb_.on_solution) cb_.on_solution(s);

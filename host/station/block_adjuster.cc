@@ -17,14 +17,11 @@ namespace {
 constexpr double kRadiusPriorSigmaM = 0.002;
 
 // The project restricted to some blocks (project::Restrict), with the station's knowledge added:
-// every alpha to the drive's resolution, and the radius taped on the bar when nothing else gives
-// the scale.
+// every alpha to the drive's accuracy (WithAlphaPriors), and the radius taped on the bar when nothing
+// else gives the scale.
 project::Project Restricted(const project::Project& p, const std::vector<std::string>& block_ids,
                             double alpha_prior_deg) {
-  project::Project out = project::Restrict(p, block_ids);
-  if (alpha_prior_deg > 0)
-    for (project::BlockSpec& b : out.blocks)
-      if (b.circular) b.prior.alpha_deg = alpha_prior_deg;
+  project::Project out = WithAlphaPriors(project::Restrict(p, block_ids), alpha_prior_deg);
   // A block seen alone may not see the scale bar: then its scale comes from the radius measured on
   // the station (its initial value as a weighted observation, thesis 7.2), and the result says so.
   bool control = false;
@@ -54,9 +51,21 @@ std::string WeakIntersections(const nlohmann::json& measurement, const std::vect
 
 }  // namespace
 
+project::Project WithoutAlphaPriors(project::Project project) {
+  for (project::BlockSpec& b : project.blocks) b.prior.alpha_deg.reset();
+  return project;
+}
+
+project::Project WithAlphaPriors(project::Project project, double sigma_deg) {
+  if (sigma_deg <= 0) return project;
+  for (project::BlockSpec& b : project.blocks)
+    if (b.circular) b.prior.alpha_deg = sigma_deg;
+  return project;
+}
+
 BlockSolution AdjustBlocks(const project::Project& project, const std::vector<std::string>& block_ids,
                            const project::Result* warm_start, double alpha_prior_deg, const AdjustProgress& progress,
-                           const std::string& report_dir, const nlohmann::json& measurement) {
+                           const std::string& report_dir, const nlohmann::json& measurement, bool alpha_covariance) {
   using namespace cib::adjust;
   const auto t0 = std::chrono::steady_clock::now();
   const int kSteps = report_dir.empty() ? 4 : 5;
@@ -84,6 +93,20 @@ BlockSolution AdjustBlocks(const project::Project& project, const std::vector<st
   if (rep.converged) adj.Snoop();
   step(3, "statistics and result");
   s.result = adj.MakeResult(rep);
+  if (alpha_covariance) {
+    std::vector<std::pair<const double*, int>> coords;
+    const Project& pr = adj.project();
+    for (size_t b = 0; b < pr.blocks.size(); ++b)
+      if (pr.blocks[b].circular)
+        for (size_t i = 0; i < pr.blocks[b].images.size(); ++i) {
+          s.alpha_images.push_back(pr.blocks[b].images[i].id);
+          coords.push_back({adj.image_params(static_cast<int>(b), static_cast<int>(i)), 0});
+        }
+    const Eigen::MatrixXd c = adj.ReducedCovariance(coords) * (RadToDeg(1.0) * RadToDeg(1.0));
+    s.alpha_covariance_deg2.assign(coords.size(), std::vector<double>(coords.size()));
+    for (size_t i = 0; i < coords.size(); ++i)
+      for (size_t j = 0; j < coords.size(); ++j) s.alpha_covariance_deg2[i][j] = c(static_cast<int>(i), static_cast<int>(j));
+  }
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.converged = s.result.converged;
   s.iterations = s.result.iterations;

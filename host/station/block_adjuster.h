@@ -28,6 +28,11 @@ struct BlockSolution {
   std::string report_error;         // why the plots could not be drawn ("" = they were)
   double report_seconds = 0.0;      // writing them (wall time)
   std::string message;              // one line: "I+II: converged, sigma0 0.231, 1644 obs, 3 rejected"
+  // With alpha_covariance asked: the a-posteriori covariance of the circular images' alpha (deg^2),
+  // rows in the order of alpha_images (blocks and images as in the result). The alpha of one
+  // adjustment are correlated (a block's common rotation, its link with phi0): a fit to them needs it.
+  std::vector<std::string> alpha_images;
+  std::vector<std::vector<double>> alpha_covariance_deg2;
 };
 
 // Adjust the blocks `block_ids` of a project (other blocks and their observations are left out;
@@ -43,10 +48,16 @@ struct BlockSolution {
 // measurement's record (the project document's "measurement"): its points left out for weak rays
 // are explained in the message.
 using AdjustProgress = std::function<void(int step, int steps, const std::string& what)>;
+// The project with every circular block's alpha as a weighted observation of sigma (cib-project/1
+// block "prior": {"alpha": sigma}); sigma <= 0 leaves the project as it is.
+project::Project WithAlphaPriors(project::Project project, double sigma_deg);
+// The project with every block's alpha prior removed (to see the alpha the images alone give).
+project::Project WithoutAlphaPriors(project::Project project);
+// alpha_covariance: fill BlockSolution's alpha_images and alpha_covariance_deg2.
 BlockSolution AdjustBlocks(const project::Project& project, const std::vector<std::string>& block_ids,
                            const project::Result* warm_start, double alpha_prior_deg,
                            const AdjustProgress& progress = nullptr, const std::string& report_dir = "",
-                           const nlohmann::json& measurement = nullptr);
+                           const nlohmann::json& measurement = nullptr, bool alpha_covariance = false);
 
 }  // namespace cib::station
 

@@ -6,7 +6,7 @@
 namespace cib::station {
 using nlohmann::json;
 
-SessionPlan PlanFromConfig(const StationConfig& config) {
+SessionPlan NominalPlanFromConfig(const StationConfig& config) {
   SessionPlan plan;
   for (int b = 0; b < config.blocks; ++b) {
     std::vector<int32_t> stops;
@@ -19,6 +19,16 @@ SessionPlan PlanFromConfig(const StationConfig& config) {
     }
     plan.stops.push_back(stops);
   }
+  return plan;
+}
+
+SessionPlan PlanFromConfig(const StationConfig& config) {
+  SessionPlan plan = NominalPlanFromConfig(config);
+  const AppliedDrive& a = config.applied_drive;
+  if (!a.model || !a.correct_stops) return plan;
+  // Each stop's nominal angle from the datum, reached through the model.
+  for (auto& block : plan.stops)
+    for (int32_t& p : block) p = a.Target(config.drive, config.drive.Degrees(p) - config.drive.Degrees(a.datum));
   return plan;
 }
 
@@ -41,7 +51,8 @@ std::string StationImageId(int block, int stop) {
   return buf;
 }
 
-nlohmann::json SessionDescription(const project::SessionSubject& subject, const SessionPlan& plan, const Drive& drive) {
+nlohmann::json SessionDescription(const project::SessionSubject& subject, const SessionPlan& plan,
+                                  const StationConfig& config) {
   const project::CameraIntrinsics& c = subject.camera;
   json meta = {{"format", "cib-session/1"},
                {"scene", subject.name},
@@ -63,7 +74,7 @@ nlohmann::json SessionDescription(const project::SessionSubject& subject, const 
       const std::string id = StationImageId(static_cast<int>(b), static_cast<int>(k));
       jb["images"].push_back({{"id", id},
                               {"stop", k},
-                              {"alpha", drive.Degrees(plan.stops[b][k])},
+                              {"alpha", config.applied_drive.AlphaDeg(config.drive, plan.stops[b][k])},
                               {"file", "frames/" + id + ".png"}});
     }
     meta["blocks"].push_back(jb);

@@ -18,6 +18,9 @@ namespace cib::station {
 
 // Stop positions (microsteps) of every block: the explicit list of the configuration, or
 // stops_per_block equal steps over one bar revolution in the block direction.
+SessionPlan NominalPlanFromConfig(const StationConfig& config);
+// The stops the session commands: the nominal ones, or, with a learned drive model that corrects
+// stops (config.applied_drive), the microsteps that land nearest their nominal angles.
 SessionPlan PlanFromConfig(const StationConfig& config);
 
 // The shortest time a block can take on the MCU clock: its moves (trapezoids, or triangles when too
@@ -29,8 +32,10 @@ std::string StationImageId(int block, int stop);
 
 // The session description for the measurement: what the session is shot of and with (camera,
 // nominal block values, target field: a real site's, or the synthetic camera's scene through
-// render::SessionSubjectOf) and the stops of `plan`.
-nlohmann::json SessionDescription(const project::SessionSubject& subject, const SessionPlan& plan, const Drive& drive);
+// render::SessionSubjectOf) and the stops of `plan`; each image's alpha is the drive's angle of its
+// stop (the learned model's, when the session applies one).
+nlohmann::json SessionDescription(const project::SessionSubject& subject, const SessionPlan& plan,
+                                  const StationConfig& config);
 
 }  // namespace cib::station
 

@@ -1,6 +1,10 @@
 #include "station/session_report.h"
 
+#include <algorithm>
+#include <cstdlib>
 #include <sstream>
+
+#include "station/session_plan.h"
 
 namespace cib::station {
 
@@ -31,7 +35,7 @@ std::string ReportText(const ReportInput& in) {
     << "  frames: " << in.link.frames_ok << " good, " << in.link.crc_errors << " CRC errors, " << in.link.cobs_errors
     << " COBS errors; commands " << in.link.commands_sent << ", retransmits " << in.link.retransmits
     << "; event gaps " << in.link.gaps << ", resend requests " << in.link.resend_requests << "\n\n"
-    << "adjustments\n";
+    << in.drive << "adjustments\n";
   for (const BlockSolution& b : s.solutions) {
     r << "  " << b.message << " (solve " << b.seconds << " s, " << b.latency_s
       << " s after the block's last frame) -> results/" << b.blocks << ".json";
@@ -39,6 +43,29 @@ std::string ReportText(const ReportInput& in) {
     r << "\n";
   }
   if (s.solutions.empty()) r << "  none\n";
+  return r.str();
+}
+
+std::string DriveReportText(const StationConfig& config) {
+  const AppliedDrive& a = config.applied_drive;
+  std::ostringstream r;
+  r << "drive\n  model: " << a.model_source << "\n";
+  if (a.model && a.correct_stops) {
+    const SessionPlan nominal = NominalPlanFromConfig(config), corrected = PlanFromConfig(config);
+    int64_t largest = 0;
+    for (size_t b = 0; b < nominal.stops.size(); ++b)
+      for (size_t k = 0; k < nominal.stops[b].size(); ++k)
+        largest = std::max<int64_t>(largest, std::abs(int64_t{corrected.stops[b][k]} - nominal.stops[b][k]));
+    r << "  stops: corrected through the model to land on their nominal angles (largest correction " << largest
+      << " microsteps = " << config.drive.Degrees(largest) * 60.0 << "'), approached from the same side\n";
+  } else {
+    r << "  stops: at their nominal microsteps\n";
+  }
+  r << "  initial alpha: " << (a.model ? "the model's angle of each stop" : "the nominal angle of each stop") << "\n";
+  if (a.alpha_prior_deg > 0)
+    r << "  alpha priors: sigma " << a.alpha_prior_deg << " deg, from " << a.prior_source << "\n\n";
+  else
+    r << "  alpha priors: " << a.prior_source << "\n\n";
   return r.str();
 }
 

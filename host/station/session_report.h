@@ -11,6 +11,7 @@
 #include "link/link.h"
 #include "station/acquisition.h"
 #include "station/session_store.h"
+#include "station/station_config.h"
 
 namespace cib::station {
 
@@ -22,7 +23,12 @@ struct ReportInput {
   double emulator_speed = 1.0;   // x wall time
   link::ClockFit clock;
   link::LinkStats link;
+  std::string drive;             // the drive section (DriveReportText), "" = none
 };
+
+// The drive a session applied (config.applied_drive): which model, how far it moved the stops,
+// the initial alpha, which alpha priors and where their sigma came from.
+std::string DriveReportText(const StationConfig& config);
 
 // The report's text.
 std::string ReportText(const ReportInput& in);

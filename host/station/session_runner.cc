@@ -8,6 +8,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -23,7 +24,9 @@
 #include "render/default_scene.h"
 #include "render/scene_io.h"
 #include "station/bus_recorder.h"
+#include "station/drive_model.h"
 #include "station/emulator_process.h"
+#include "station/emulator_truth.h"
 #include "station/progress.h"
 #include "station/session_model.h"
 #include "station/session_report.h"
@@ -66,6 +69,34 @@ void CheckStationPort(const link::PortSelector& sel, bool explicit_port) {
   }
 }
 
+// The station's learned drive model, chosen by the firmware's identity before the first stop: with
+// one, the plan becomes the corrected stop targets and the images' alpha the model's angles; a new
+// session keeps a copy (drive-model.json) so that `cib resume` goes on with the same model.
+void ApplyDriveModel(StationConfig* config, link::Link& lnk, SessionStore& store, bool resumed, const render::Scene& scene,
+                     SessionPlan* plan, json* description, TerminalProgress& progress) {
+  const std::string saved_path = store.dir() + "/drive-model.json";
+  std::optional<DriveModel> saved;
+  if (resumed && fs::exists(saved_path)) saved = DriveModel::FromJson(json::parse(ReadText(saved_path)), saved_path);
+  std::optional<int64_t> device;
+  const std::string dir = DriveModelsDir(*config);
+  std::error_code ec;
+  if (!saved && !dir.empty() && fs::is_directory(dir, ec)) {
+    const link::IdentifyResult id = lnk.WaitIdentified(std::chrono::seconds(20));
+    if (id.status == CIB_OK) device = id.reply.device_id;
+  }
+  const int64_t datum = NominalPlanFromConfig(*config).stops.at(0).at(0);
+  config->applied_drive = ChooseAppliedDrive(*config, device, saved, datum);
+  const AppliedDrive& a = config->applied_drive;
+  progress.Line("drive model: " + a.model_source);
+  progress.Line("alpha priors: " + a.prior_source);
+  if (!a.model) return;
+  if (!resumed) WriteFileAtomic(saved_path, a.model->ToJson().dump(1) + "\n");
+  *plan = PlanFromConfig(*config);
+  *description = SessionDescription(render::SessionSubjectOf(scene), *plan, *config);
+  if (!resumed) store.SetPlan(*plan);
+  WriteFileAtomic(store.dir() + "/session.json", description->dump(1) + "\n");
+}
+
 }  // namespace
 
 RunResult RunSession(const RunOptions& o) {
@@ -93,8 +124,8 @@ RunResult RunSession(const RunOptions& o) {
 
     // The synthetic camera's scene (and what the measurement knows of the targets).
     render::Scene scene = config.scene.empty() ? render::DefaultScene() : render::ReadSceneFile(config.scene);
-    const SessionPlan plan = PlanFromConfig(config);
-    const json description = SessionDescription(render::SessionSubjectOf(scene), plan, config.drive);
+    SessionPlan plan = PlanFromConfig(config);  // nominal until the firmware identifies (below)
+    json description = SessionDescription(render::SessionSubjectOf(scene), plan, config);
 
     // The emulator may run its clock `--speed` times faster than the wall; the host's heartbeats come
     // in wall time, so the firmware's heartbeat timeout, which runs on the MCU clock, is scaled up.
@@ -110,11 +141,18 @@ RunResult RunSession(const RunOptions& o) {
     const double heartbeat_wall_ms = config.heartbeat_timeout_ms;
     config.heartbeat_timeout_ms *= speed;
 
+    std::unique_ptr<EmulatorTruthLog> truth;
     if (o.emulator) {
       std::vector<std::string> args = {"--microsteps-per-rev=" + std::to_string(config.drive.microsteps_per_rev),
                                        "--gear-ratio=" + std::to_string(config.drive.gear_ratio)};
       args.insert(args.end(), o.emulator_args.begin(), o.emulator_args.end());
       const std::string link = (fs::temp_directory_path() / ("cib-emulator-" + std::to_string(::getpid()))).string();
+      if (!o.qemu) {
+        // The simulated world's truth: the synthetic camera renders each frame where the bar really is.
+        truth = std::make_unique<EmulatorTruthLog>(link + ".truth.jsonl");
+        fs::remove(truth->path());
+        args.push_back("--truth-log=" + truth->path());
+      }
       if (o.qemu) {
         if (speed != 1.0) throw ConfigError("--emulator-arg", "--emulator-arg=--speed: QEMU runs the image in real time (--speed is cibfw-sim's)");
         emulator = EmulatorProcess::Qemu(o.qemu_program.empty() ? EmulatorProcess::DefaultQemu() : o.qemu_program,
@@ -182,10 +220,24 @@ RunResult RunSession(const RunOptions& o) {
     Inbox inbox;
     if (bridge)
       inbox.SetObserver([&](const link::Incoming& m) { bridge->RepublishFirmware(m.type, m.payload.data(), m.payload.size()); });
+    // Every identification of the firmware, for what learns from the session (which station's drive).
+    FirmwareRecord firmware(store->dir());
+    link::Link::Callbacks link_callbacks = inbox.Callbacks();
+    link_callbacks.on_identified = [&firmware](const link::IdentifyResult& r) {
+      if (r.status != CIB_OK) return;
+      FirmwareIdentity id;
+      id.device_id = r.reply.device_id;
+      id.boot_id = r.reply.boot_id;
+      id.build_id = r.reply.build_id;
+      id.port = r.reply.port;
+      id.firmware_version = r.reply.firmware_version;
+      firmware.Add(id);
+    };
     link::LinkOptions lo;
     if (heartbeat_wall_ms > 0) lo.heartbeat_period_ms = std::max(10, static_cast<int>(heartbeat_wall_ms / 10));
-    link::Link lnk([sel] { return link::OpenStationPort(sel); }, lo, inbox.Callbacks());
+    link::Link lnk([sel] { return link::OpenStationPort(sel); }, lo, link_callbacks);
     lnk.Start();
+    ApplyDriveModel(&config, lnk, *store, !o.resume_dir.empty(), scene, &plan, &description, progress);
     // An emergency stop goes out at once from the thread that asks for it; the link is thread-safe.
     control->SetEmergencyStopper([&lnk] {
       cib::emergency_stop m{};
@@ -202,6 +254,15 @@ RunResult RunSession(const RunOptions& o) {
     if (config.camera_source == "synthetic") {
       capture::SyntheticCameraOptions co;
       co.drop_rate = o.camera_drop_rate;
+      // Each session its own sensor noise (two sessions of one station are not the same pictures),
+      // reproducible from its id.
+      co.seed = std::hash<std::string>{}(fs::path(store->dir()).filename().string());
+      if (truth)
+        co.bar_error_deg = [&truth, drive = config.drive](const capture::Shot& s) -> std::optional<double> {
+          const std::optional<double> e = truth->BarErrorSteps(s.t_trigger_mcu_us);
+          if (!e) return std::nullopt;
+          return *e * drive.ResolutionDeg();
+        };
       camera = std::make_unique<capture::SyntheticCamera>(scene, config.drive, co);
     } else {
       camera = capture::OpenCameraSource(config.camera_source);
@@ -292,7 +353,13 @@ RunResult RunSession(const RunOptions& o) {
     report.emulator_speed = speed;
     report.clock = lnk.clock();
     report.link = lnk.stats();
+    report.drive = DriveReportText(config);
     lnk.Stop();
+    if (truth && fs::exists(truth->path())) {
+      // Kept with the session: what the simulated drive really did at each press (benchmarks, tests).
+      std::error_code ec;
+      fs::copy_file(truth->path(), store->dir() + "/emulator-truth.jsonl", fs::copy_options::overwrite_existing, ec);
+    }
     recorder.reset();
     if (bridge) bridge->Stop();
     report.disk = CountSession(store->dir());
@@ -302,6 +369,9 @@ RunResult RunSession(const RunOptions& o) {
     if (result.exit_code == 0 && !converged) result.exit_code = 1;
     result.message = outcome;
     if (!result.summary.solutions.empty()) result.message += "; " + result.summary.solutions.back().message;
+  } catch (const DriveModelError& e) {
+    result.exit_code = 2;
+    result.message = std::string("drive model: ") + e.what();
   } catch (const ConfigError& e) {
     result.exit_code = 2;
     result.message = e.what();

@@ -63,7 +63,7 @@ TEST(CameraSource, CamerasThatCannotBeOpenedSayWhich) {
 TEST(SyntheticCamera, ExposesAFrameAtEachShutterEdgeAndCanDropSome) {
   const render::Scene scene = render::DefaultScene();
   station::Drive drive{3200, 90};
-  SyntheticCamera cam(scene, drive, {60000, 0.0, 7});
+  SyntheticCamera cam(scene, drive, {60000, 0.0, 7, {}});
   EXPECT_FALSE(cam.Next(1).has_value());
   Shot s;
   s.block = 0;
@@ -82,7 +82,7 @@ TEST(SyntheticCamera, ExposesAFrameAtEachShutterEdgeAndCanDropSome) {
   cv::meanStdDev(f->image, mean, stddev);
   EXPECT_GT(stddev[0], 5.0);
 
-  SyntheticCamera lossy(scene, drive, {60000, 0.5, 3});
+  SyntheticCamera lossy(scene, drive, {60000, 0.5, 3, {}});
   int got = 0;
   for (int k = 0; k < 40; ++k) {
     s.stop = k;
