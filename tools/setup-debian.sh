@@ -11,6 +11,9 @@ DEBIAN_PACKAGES=(
   libceres-dev libeigen3-dev
   # image capture, rendering and measurement (aruco lives in contrib)
   libopencv-dev libopencv-contrib-dev
+  # tethered cameras; dpkg-dev, make and patch build libgphoto2's virtual camera from Debian's
+  # own source package for the tests (tools/vcamera/build.sh)
+  libgphoto2-dev dpkg-dev make patch
   # serial ports and host GPIO lines
   libserialport-dev libgpiod-dev
   # the protocol and the bus (lcm.pc needs glib's pkg-config file)
@@ -54,3 +57,8 @@ elif "$venv/bin/python" -m pip install -q --disable-pip-version-check -r "$root/
 else
   echo "setup: warning: pip could not install tools/requirements.txt into $venv (no PyPI?); the acquire.py test will skip"
 fi
+
+# libgphoto2's virtual camera (the vusb port driver), which Debian's binary packages lack, built from
+# Debian's source package into build/vcamera for the tests of the gphoto2 source (cached: a second run
+# does nothing; the tests say so and skip where it was never built).
+"$root/tools/vcamera/build.sh"
