@@ -11,6 +11,8 @@ FramePairer::FramePairer(PairerOptions options) : options_(options), lag_us_(sta
 void FramePairer::AddShot(const Shot& shot) { shots_.push_back(shot); }
 
 void FramePairer::AddFrame(const Frame& frame) {
+  last_frame_us_ = frames_seen_ ? std::max(last_frame_us_, frame.t_us) : frame.t_us;
+  frames_seen_ = true;
   // Keep frames in the camera's order (sources deliver them in order; a replay may not).
   auto it = std::upper_bound(frames_.begin(), frames_.end(), frame,
                              [](const Frame& a, const Frame& b) { return a.camera_seq < b.camera_seq; });
@@ -20,6 +22,22 @@ void FramePairer::AddFrame(const Frame& frame) {
 int64_t FramePairer::window_us() const {
   if (!learnt_) return options_.initial_window_us;
   return std::max<int64_t>(options_.min_window_us, static_cast<int64_t>(4.0 * spread_us_));
+}
+
+int FramePairer::OldestShotBefore(const Frame& f) const {
+  int oldest = -1;
+  for (size_t i = 0; i < shots_.size(); ++i) {
+    const int64_t ref = shots_[i].ReferenceUs();
+    if (ref > f.t_us || f.t_us - ref > options_.initial_window_us) continue;
+    if (oldest < 0 || ref < shots_[static_cast<size_t>(oldest)].ReferenceUs()) oldest = static_cast<int>(i);
+  }
+  return oldest;
+}
+
+std::vector<Shot> FramePairer::ExpireShots() {
+  std::vector<Shot> expired(shots_.begin(), shots_.end());
+  shots_.clear();
+  return expired;
 }
 
 PairerUpdate FramePairer::Poll(int64_t now_us) {
@@ -42,9 +60,14 @@ PairerUpdate FramePairer::Poll(int64_t now_us) {
         second_d = d;
       }
     }
-    const bool inside = best >= 0 && best_d <= static_cast<double>(window);
-    const bool ambiguous = inside && second >= 0 && second_d <= static_cast<double>(window) &&
-                           second_d - best_d < static_cast<double>(window) / 2;
+    bool inside = best >= 0 && best_d <= static_cast<double>(window);
+    bool ambiguous = inside && second >= 0 && second_d <= static_cast<double>(window) &&
+                     second_d - best_d < static_cast<double>(window) / 2;
+    if (options_.by_order) {
+      best = OldestShotBefore(*f);
+      inside = best >= 0;
+      ambiguous = false;
+    }
     if (inside && !ambiguous) {
       const Shot shot = shots_[static_cast<size_t>(best)];
       const int64_t lag = f->t_us - shot.ReferenceUs();
@@ -71,7 +94,9 @@ PairerUpdate FramePairer::Poll(int64_t now_us) {
     ++f;
   }
   for (auto s = shots_.begin(); s != shots_.end();) {
-    if (now_us - s->t_received_us > options_.frame_timeout_us) {
+    // (By order, a shot older than the longest lag with a frame after it lost its frame.)
+    const bool passed = options_.by_order && frames_seen_ && last_frame_us_ - s->ReferenceUs() > options_.initial_window_us;
+    if (passed || now_us - s->t_received_us > options_.frame_timeout_us) {
       out.timed_out.push_back(*s);
       s = shots_.erase(s);
     } else {

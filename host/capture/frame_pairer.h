@@ -12,6 +12,14 @@
 // gets no frame within frame_timeout_us is reported timed out, so the stop can be re-shot; a frame
 // that fits two shots equally well (both within the window, nearer to each other than half of it) is
 // an orphan too.
+//
+// A camera whose frames may come later than the next shot (a DSLR writes its file, then reports it,
+// and a large file downloading delays the next one's report: the lag can be longer than a stop) is
+// paired by order instead (by_order): a frame goes with the oldest shot waiting that was taken
+// before it, at most initial_window_us before; a shot older than that with no frame times out. A
+// lost file then shifts the pairing by one until the measurement's stop check re-shoots the stops
+// whose frames show another stop: with flash-sync feedback only exposures that happened wait for a
+// file, and a camera that is unplugged gives up the shots it had (ExpireShots).
 #ifndef CIB_CAPTURE_FRAME_PAIRER_H
 #define CIB_CAPTURE_FRAME_PAIRER_H
 
@@ -55,6 +63,7 @@ struct PairerOptions {
   int64_t frame_timeout_us = 5000000;    // a shot with no frame after this (from t_received) is timed out
   int64_t orphan_grace_us = 1000000;     // a frame waits this long for its trigger event
   double gain = 0.2;                     // weight of a new pairing in the lag averages
+  bool by_order = false;                 // a frame's shot is the oldest waiting before it (see above)
 };
 
 struct PairerUpdate {
@@ -71,6 +80,8 @@ class FramePairer {
   void AddFrame(const Frame& frame);
   // Pair what can be paired and report what is overdue at now_us (host us).
   PairerUpdate Poll(int64_t now_us);
+  // Every shot waiting, given up at once (the camera that would have delivered them is gone).
+  std::vector<Shot> ExpireShots();
 
   double lag_us() const { return lag_us_; }        // learnt shutter-to-frame lag
   double lag_spread_us() const { return spread_us_; }  // its standard deviation
@@ -79,10 +90,14 @@ class FramePairer {
   size_t pending_frames() const { return frames_.size(); }
 
  private:
+  int OldestShotBefore(const Frame& f) const;  // index into shots_, -1 none within initial_window_us
+
   PairerOptions options_;
   std::deque<Shot> shots_;
   std::deque<Frame> frames_;
   bool learnt_ = false;
+  bool frames_seen_ = false;
+  int64_t last_frame_us_ = 0;  // the latest frame seen (by order: shots long before it cannot get one)
   double lag_us_, spread_us_ = 0.0;
 };
 

@@ -2,6 +2,7 @@
 // spurious frames. Every frame is paired with its own stop or reported; none is paired by guess.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <set>
 
@@ -16,11 +17,11 @@ struct Sim {
   std::set<std::string> dropped;
 };
 
-// A block: stops 1.5 s apart, frame 80 +- 5 ms after the exposure start, the trigger event reaching
-// the host 5..60 ms after the shutter edge (sometimes after the frame itself).
-Sim MakeBlock(int stops, double drop_rate, uint32_t seed) {
+// A block: stops 1.5 s apart, frame 80 +- 5 ms (lag_us +- jitter_us) after the exposure start, the
+// trigger event reaching the host 5..60 ms after the shutter edge (sometimes after the frame itself).
+Sim MakeBlock(int stops, double drop_rate, uint32_t seed, int64_t lag_us = 80000, double jitter_us = 5000.0) {
   std::mt19937 rng(seed);
-  std::normal_distribution<double> jitter(0.0, 5000.0);
+  std::normal_distribution<double> jitter(0.0, jitter_us);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Sim sim;
   uint64_t seq = 0;
@@ -39,7 +40,9 @@ Sim MakeBlock(int stops, double drop_rate, uint32_t seed) {
       sim.dropped.insert(id);
       continue;
     }
-    sim.frames.push_back({seq++, s.t_exposure_us + 80000 + static_cast<int64_t>(jitter(rng)), id});
+    // A camera reports its files in the order it took them.
+    const int64_t t = s.t_exposure_us + lag_us + static_cast<int64_t>(jitter(rng));
+    sim.frames.push_back({seq++, sim.frames.empty() ? t : std::max(t, sim.frames.back().t_us + 1000), id});
   }
   return sim;
 }
@@ -71,6 +74,55 @@ TEST(FramePairer, EveryFrameOfABlockGoesToItsOwnStop) {
   EXPECT_GT(pairer.lag_spread_us(), 1000.0);
   EXPECT_LT(pairer.window_us(), 60000);  // narrowed from the initial 1 s
   EXPECT_EQ(pairer.pending_shots(), 0u);
+}
+
+// A DSLR on a release cable reports each file 2.1 s +- 0.4 s after its exposure (a large file
+// delays the next one's report), later than the next shot: by order, every frame goes to its own stop.
+TEST(FramePairer, AFrameLaterThanTheNextShotGoesToItsOwnStopByOrder) {
+  Sim sim = MakeBlock(30, 0.0, 4, 2100000, 400000.0);
+  PairerOptions o;
+  o.by_order = true;
+  o.initial_window_us = 5000000;
+  FramePairer pairer(o);
+  const PairerUpdate u = Replay(sim, pairer, 60000000);
+  for (const Shot& t : u.timed_out) ADD_FAILURE() << "timed out " << t.stop;
+  for (const Frame& f : u.orphans) ADD_FAILURE() << "orphan " << f.id << " at " << f.t_us;
+  ASSERT_EQ(u.paired.size(), 30u);
+  for (const Pair& p : u.paired) EXPECT_EQ(p.frame.id, "1-" + std::to_string(p.shot.stop));
+  EXPECT_NEAR(pairer.lag_us(), 2100000.0, 400000.0);
+  // By time, the frames go to the shots nearest to them, often the next ones.
+  Sim again = MakeBlock(30, 0.0, 4, 2100000, 400000.0);
+  FramePairer by_time;
+  const PairerUpdate t = Replay(again, by_time, 60000000);
+  int own = 0;
+  for (const Pair& p : t.paired) own += p.frame.id == "1-" + std::to_string(p.shot.stop);
+  EXPECT_LT(own, 30);
+}
+
+// By order, a camera that is gone gives up its shots at once, and a shot older than the longest lag
+// with a frame after it times out without waiting for the frame timeout.
+TEST(FramePairer, ByOrderShotsAreGivenUpWithTheCameraOrOnceTooOld) {
+  PairerOptions o;
+  o.by_order = true;
+  o.initial_window_us = 3000000;
+  FramePairer pairer(o);
+  Shot a, b;
+  a.stop = 0;
+  a.t_trigger_us = a.t_received_us = 1000000;
+  b.stop = 1;
+  b.t_trigger_us = b.t_received_us = 2500000;
+  pairer.AddShot(a);
+  pairer.AddShot(b);
+  EXPECT_EQ(pairer.ExpireShots().size(), 2u);
+  EXPECT_EQ(pairer.pending_shots(), 0u);
+  pairer.AddShot(a);
+  pairer.AddShot(b);
+  pairer.AddFrame({0, 4500000, "late"});  // 3.5 s after a: too late for it; 2 s after b: b's
+  const PairerUpdate u = pairer.Poll(4500000);
+  ASSERT_EQ(u.timed_out.size(), 1u);
+  EXPECT_EQ(u.timed_out[0].stop, 0);
+  ASSERT_EQ(u.paired.size(), 1u);
+  EXPECT_EQ(u.paired[0].shot.stop, 1);
 }
 
 TEST(FramePairer, DroppedFramesTimeOutTheirShotsAndNothingElse) {
