@@ -1,5 +1,7 @@
 #include "camera_source.h"
 
+#include "gphoto2_camera.h"
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -14,7 +16,7 @@ namespace cib::capture {
 namespace fs = std::filesystem;
 
 int64_t HostTimeUs() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -92,13 +94,17 @@ class FileSequenceSource : public CameraSource {
 
 }  // namespace
 
-std::unique_ptr<CameraSource> OpenCameraSource(const std::string& spec) {
+std::unique_ptr<CameraSource> OpenCameraSource(const std::string& spec, const CameraOptions& options) {
   auto starts = [&](const char* p) { return spec.rfind(p, 0) == 0; };
+  if (starts("gphoto2:")) return std::make_unique<Gphoto2Camera>(spec, options);
+  if (options.trigger == TriggerMode::kHost)
+    throw CameraError("camera " + spec + ": only a gphoto2: camera can be triggered over USB ([trigger] mode = \"usb\")");
   if (starts("v4l2:")) return std::make_unique<VideoCaptureSource>(spec, spec.substr(5), cv::CAP_V4L2);
   if (starts("gstreamer:")) return std::make_unique<VideoCaptureSource>(spec, spec.substr(10), cv::CAP_GSTREAMER);
   if (starts("files:")) return std::make_unique<FileSequenceSource>(spec, spec.substr(6));
   if (spec == "synthetic") throw CameraError("the synthetic camera needs a scene: use MakeSyntheticCamera");
-  throw CameraError("unknown camera source \"" + spec + "\" (v4l2:/dev/videoN, gstreamer:PIPELINE, files:DIR, synthetic)");
+  throw CameraError("unknown camera source \"" + spec +
+                    "\" (gphoto2:, gphoto2:MODEL, gphoto2:usb:BUS,DEV, v4l2:/dev/videoN, gstreamer:PIPELINE, files:DIR, synthetic)");
 }
 
 }  // namespace cib::capture

@@ -8,3 +8,11 @@ if(TARGET cib_render)
   target_compile_definitions(camera_source_test PRIVATE CIB_HAVE_RENDER=1)
 endif()
 gtest_discover_tests(camera_source_test)
+
+# The gphoto2 source against libgphoto2's virtual camera (tests/support; skipped, saying why, when
+# tools/vcamera/build.sh has not built it).
+if(TARGET cib_test_support)
+  add_executable(gphoto2_camera_test gphoto2_camera_test.cc)
+  target_link_libraries(gphoto2_camera_test PRIVATE cib_test_support GTest::gtest_main)
+  gtest_discover_tests(gphoto2_camera_test PROPERTIES TIMEOUT 120)
+endif()

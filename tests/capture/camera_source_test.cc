@@ -48,7 +48,7 @@ TEST(CameraSource, FilesAreReplayedInNameOrderThenTimeOut) {
 
 TEST(CameraSource, CamerasThatCannotBeOpenedSayWhich) {
   EXPECT_EQ(ErrorOf("webcam"),
-            "unknown camera source \"webcam\" (v4l2:/dev/videoN, gstreamer:PIPELINE, files:DIR, synthetic)");
+            "unknown camera source \"webcam\" (gphoto2:, gphoto2:MODEL, gphoto2:usb:BUS,DEV, v4l2:/dev/videoN, gstreamer:PIPELINE, files:DIR, synthetic)");
   EXPECT_EQ(ErrorOf("files:/nonexistent"), "cannot open camera files:/nonexistent: /nonexistent is not a folder");
   EXPECT_EQ(ErrorOf("v4l2:/dev/video97"),
             "cannot open camera v4l2:/dev/video97 (device missing, busy, or OpenCV built without this backend)");
