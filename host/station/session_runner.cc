@@ -45,13 +45,6 @@ std::string TimestampId() {
   return buf;
 }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 // A port that is not there, named before a session folder is made (instead of 20 s of waiting
 // for a firmware that cannot answer). An explicit port that is refused is the user's input (exit 2,
 // ConfigError); no station found by its USB ids is a station that is not connected (exit 1).
@@ -80,14 +73,15 @@ RunResult RunSession(const RunOptions& o) {
     if (!o.resume_dir.empty() && !fs::exists(fs::path(o.resume_dir) / "manifest.json"))
       throw ConfigError("session", "session: " + o.resume_dir + " is not a session folder (it has no manifest.json)");
     StationConfig config;
-    std::string toml_text;
     const std::string config_path = !o.resume_dir.empty() ? o.resume_dir + "/station.toml" : o.config_path;
-    if (!config_path.empty()) {
-      config = LoadStationConfig(config_path);
-      toml_text = ReadText(config_path);
-    }
+    if (!config_path.empty()) config = LoadStationConfig(config_path);
     if (!o.output.empty()) config.output_folder = o.output;
     if (!o.port.empty()) config.port = o.port;
+    // What the session records it ran with: every key, the defaults and the command line's overrides
+    // included (the emulator's pty and the heartbeat scaled to its speed are this run's, not kept).
+    const std::string ran_with = "# the configuration this session ran with (" +
+                                 (config_path.empty() ? std::string("defaults") : config_path) + ", then the command line)\n" +
+                                 StationConfigToml(config);
 
     // The synthetic camera's scene (and what the measurement knows of the targets).
     render::Scene scene = config.scene.empty() ? render::DefaultScene() : render::ReadSceneFile(config.scene);
@@ -143,7 +137,7 @@ RunResult RunSession(const RunOptions& o) {
       store.emplace(SessionStore::OpenForAppend(o.resume_dir));
     } else {
       store.emplace(SessionStore::Create(config.output_folder, o.session_id.empty() ? TimestampId() : o.session_id,
-                                         plan, toml_text));
+                                         plan, ran_with));
     }
     result.session_dir = store->dir();
     progress.Line("session: " + result.session_dir);

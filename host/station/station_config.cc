@@ -3,7 +3,9 @@
 // station silently running with a default it was told to override is worse than a refusal.
 #include "station_config.h"
 
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <set>
@@ -59,6 +61,22 @@ class Reader {
     *out = v;
   }
 
+  // A number in lo .. hi, or the word "auto"; absent: the camera keeps its own.
+  void Setting(const std::string& section, const std::string& name, double lo, double hi, capture::CameraSetting* out) {
+    const toml::node* n = Find(section, name);
+    if (!n) return;
+    const std::string key = section + "." + name;
+    if (auto s = n->value_exact<std::string>()) {
+      if (*s != "auto") Fail(key, "must be a number in " + Fmt(lo) + " .. " + Fmt(hi) + " or \"auto\" (got \"" + *s + "\")");
+      out->kind = capture::CameraSetting::Kind::kAuto;
+      return;
+    }
+    double v = 0;
+    Number(section, name, lo, hi, &v);
+    out->kind = capture::CameraSetting::Kind::kValue;
+    out->value = v;
+  }
+
   void String(const std::string& section, const std::string& name, std::string* out) {
     const toml::node* n = Find(section, name);
     if (!n) return;
@@ -107,6 +125,144 @@ class Reader {
   std::map<std::string, std::set<std::string>> used_;
 };
 
+// Writes the keys it is shown, each with its value, in the order shown, a [section] before the first
+// key of each: a document ParseStationConfig reads back to the same configuration.
+class Writer {
+ public:
+  void Number(const std::string& section, const std::string& name, double, double, const double* v) { Put(section, name, Fmt(*v)); }
+  void Integer(const std::string& section, const std::string& name, int64_t, int64_t, const int* v) {
+    Put(section, name, std::to_string(*v));
+  }
+  void Direction(const std::string& section, const std::string& name, const int* v) { Put(section, name, std::to_string(*v)); }
+  void String(const std::string& section, const std::string& name, const std::string* v) { Put(section, name, Quote(*v)); }
+  void Setting(const std::string& section, const std::string& name, double, double, const capture::CameraSetting* v) {
+    if (v->kind == capture::CameraSetting::Kind::kAuto) Put(section, name, "\"auto\"");
+    else if (v->kind == capture::CameraSetting::Kind::kValue) Put(section, name, Fmt(v->value));
+    // not given: the camera keeps its own setting, and the key stays out
+  }
+  void NumberList(const std::string& section, const std::string& name, const std::vector<double>* v) {
+    if (v->empty()) return;  // equal spacing
+    std::string list;
+    for (double d : *v) list += (list.empty() ? "" : ", ") + Fmt(d);
+    Put(section, name, "[" + list + "]");
+  }
+  std::string text() const { return out_.str(); }
+
+ private:
+  void Put(const std::string& section, const std::string& name, const std::string& value) {
+    if (section != section_) out_ << (section_.empty() ? "" : "\n") << "[" << section << "]\n";
+    section_ = section;
+    out_ << name << " = " << value << "\n";
+  }
+  // The shortest text that reads back to the same double.
+  static std::string Fmt(double v) {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
+  }
+  static std::string Quote(const std::string& s) {
+    std::string q = "\"";
+    for (unsigned char c : s) {
+      if (c == '"' || c == '\\') q += '\\', q += static_cast<char>(c);
+      else if (c < 0x20 || c == 0x7f) {
+        char esc[8];
+        std::snprintf(esc, sizeof esc, "\\u%04x", c);
+        q += esc;
+      } else {
+        q += static_cast<char>(c);
+      }
+    }
+    return q + "\"";
+  }
+  std::ostringstream out_;
+  std::string section_;
+};
+
+// Every key of station.toml with its range, in the order docs/station.md lists them: the one list
+// that reading (Reader) and writing (Writer) go through. C is StationConfig or const StationConfig.
+template <typename Fields, typename C>
+void StationFields(Fields& f, C& c) {
+  f.String("station", "port", &c.port);
+  f.Integer("station", "usb_vid", -1, 0xFFFF, &c.usb_vid);
+  f.Integer("station", "usb_pid", -1, 0xFFFF, &c.usb_pid);
+  f.String("station", "usb_serial", &c.usb_serial);
+
+  f.Integer("mechanics", "microsteps_per_rev", 1, 1 << 20, &c.drive.microsteps_per_rev);
+  f.Integer("mechanics", "gear_ratio", 1, 10000, &c.drive.gear_ratio);
+  f.Number("mechanics", "max_speed_deg_s", 1e-3, 3600.0, &c.max_speed_deg_s);
+  f.Number("mechanics", "acceleration_deg_s2", 1e-3, 1e5, &c.acceleration_deg_s2);
+  f.Number("mechanics", "jerk_deg_s3", 0.0, 1e7, &c.jerk_deg_s3);
+  f.Number("mechanics", "step_pulse_us", 0.1, 1000.0, &c.step_pulse_us);
+  f.Number("mechanics", "backlash_takeup_deg", 0.0, 30.0, &c.backlash_takeup_deg);
+  f.Direction("mechanics", "approach_direction", &c.approach_direction);
+
+  f.Direction("homing", "direction", &c.homing_direction);
+  f.Number("homing", "fast_speed_deg_s", 1e-3, 3600.0, &c.homing_fast_deg_s);
+  f.Number("homing", "slow_speed_deg_s", 1e-4, 3600.0, &c.homing_slow_deg_s);
+  f.Number("homing", "backoff_deg", 0.0, 90.0, &c.homing_backoff_deg);
+  f.Number("homing", "offset_deg", -360.0, 360.0, &c.home_offset_deg);
+  f.Number("homing", "debounce_ms", 0.0, 1000.0, &c.home_debounce_ms);
+  f.Number("homing", "lost_steps_threshold_deg", 0.0, 90.0, &c.lost_steps_threshold_deg);
+
+  f.Number("trigger", "pulse_ms", 0.01, 10000.0, &c.trigger_pulse_ms);
+  f.Number("trigger", "focus_lead_ms", 0.0, 10000.0, &c.focus_lead_ms);
+  f.Number("trigger", "min_interval_ms", 0.0, 600000.0, &c.min_trigger_interval_ms);
+  f.Number("trigger", "settle_ms", 0.0, 600000.0, &c.settle_ms);
+  f.Number("trigger", "exposure_timeout_ms", 0.0, 600000.0, &c.exposure_timeout_ms);
+  f.Integer("trigger", "retries", 0, 10, &c.trigger_retries);
+
+  f.Number("safety", "heartbeat_timeout_ms", 0.0, 600000.0, &c.heartbeat_timeout_ms);
+  f.Number("safety", "motor_idle_timeout_s", 0.0, 86400.0, &c.motor_idle_timeout_s);
+
+  f.String("camera", "source", &c.camera_source);
+  f.String("camera", "scene", &c.scene);
+  f.Number("camera", "frame_timeout_ms", 1.0, 600000.0, &c.frame_timeout_ms);
+  f.Integer("camera", "max_reshoots", 0, 20, &c.max_reshoots);
+  f.String("camera", "trigger_line", &c.trigger_line);
+  f.Setting("camera", "exposure_us", 0.0, 3.6e9, &c.exposure_us);
+  f.Setting("camera", "gain", -1000.0, 1000.0, &c.gain);
+
+  f.Integer("blocks", "stops", 2, 3600, &c.stops_per_block);
+  f.Integer("blocks", "count", 1, 2, &c.blocks);
+  f.Direction("blocks", "direction", &c.block_direction);
+  f.NumberList("blocks", "positions_deg", &c.positions_deg);
+
+  f.String("output", "folder", &c.output_folder);
+  f.String("bus", "url", &c.lcm_url);
+  f.String("bus", "key_file", &c.bus_key_file);
+}
+
+// What no single key's range says.
+void CheckStationConfig(const Reader& r, StationConfig& c) {
+  if (c.port.empty()) r.Fail("station.port", "must be \"auto\" or a device path");
+  if (c.port.rfind("/dev/ttyS", 0) == 0)
+    r.Fail("station.port", "refusing " + c.port + ": on-board UARTs are consoles here, not the station");
+  if (c.drive.MicrostepsPerBarRev() > INT32_MAX / 2)
+    r.Fail("mechanics.gear_ratio", "microsteps_per_rev * gear_ratio must stay below 2^30 (positions are int32 microsteps)");
+  if (c.homing_slow_deg_s > c.homing_fast_deg_s)
+    r.Fail("homing.slow_speed_deg_s", "must not exceed homing.fast_speed_deg_s");
+  {
+    const std::string& s = c.camera_source;
+    const bool ok = s == "synthetic" || s.rfind("gphoto2:", 0) == 0 || s.rfind("aravis:", 0) == 0 ||
+                    s.rfind("v4l2:", 0) == 0 || s.rfind("gstreamer:", 0) == 0 || s.rfind("files:", 0) == 0;
+    if (!ok)
+      r.Fail("camera.source", "must be \"synthetic\", \"gphoto2:[MODEL]\", \"aravis:[DEVICE-ID]\", \"v4l2:/dev/videoN\", "
+                              "\"gstreamer:PIPELINE\" or \"files:DIR\" (got \"" + s + "\")");
+  }
+  if (c.trigger_line.empty()) r.Fail("camera.trigger_line", "must name the camera's trigger input (e.g. \"Line0\")");
+  if (!c.positions_deg.empty()) {
+    if (c.positions_deg.size() < 2) r.Fail("blocks.positions_deg", "needs at least 2 positions");
+    c.stops_per_block = static_cast<int>(c.positions_deg.size());
+    for (size_t i = 0; i < c.positions_deg.size(); ++i)
+      if (!(c.positions_deg[i] >= 0.0 && c.positions_deg[i] < 360.0))
+        r.Fail("blocks.positions_deg[" + std::to_string(i) + "]", "must be in 0 .. 360 (degrees)");
+  }
+  if (c.output_folder.empty()) r.Fail("output.folder", "must not be empty");
+  if (!c.bus_key_file.empty() && c.bus_key_file[0] != '/' && c.bus_key_file.rfind("~/", 0) != 0)
+    r.Fail("bus.key_file", "must be an absolute path or start with ~/ (a session's copy of station.toml lives "
+                           "elsewhere; got \"" + c.bus_key_file + "\")");
+}
+
 }  // namespace
 
 StationConfig ParseStationConfig(const std::string& toml_text, const std::string& origin) {
@@ -120,79 +276,16 @@ StationConfig ParseStationConfig(const std::string& toml_text, const std::string
   }
   StationConfig c;
   Reader r(root, origin);
-
-  r.String("station", "port", &c.port);
-  r.Integer("station", "usb_vid", -1, 0xFFFF, &c.usb_vid);
-  r.Integer("station", "usb_pid", -1, 0xFFFF, &c.usb_pid);
-  r.String("station", "usb_serial", &c.usb_serial);
-  if (c.port.empty()) r.Fail("station.port", "must be \"auto\" or a device path");
-  if (c.port.rfind("/dev/ttyS", 0) == 0)
-    r.Fail("station.port", "refusing " + c.port + ": on-board UARTs are consoles here, not the station");
-
-  r.Integer("mechanics", "microsteps_per_rev", 1, 1 << 20, &c.drive.microsteps_per_rev);
-  r.Integer("mechanics", "gear_ratio", 1, 10000, &c.drive.gear_ratio);
-  if (c.drive.MicrostepsPerBarRev() > INT32_MAX / 2)
-    r.Fail("mechanics.gear_ratio", "microsteps_per_rev * gear_ratio must stay below 2^30 (positions are int32 microsteps)");
-  r.Number("mechanics", "max_speed_deg_s", 1e-3, 3600.0, &c.max_speed_deg_s);
-  r.Number("mechanics", "acceleration_deg_s2", 1e-3, 1e5, &c.acceleration_deg_s2);
-  r.Number("mechanics", "jerk_deg_s3", 0.0, 1e7, &c.jerk_deg_s3);
-  r.Number("mechanics", "step_pulse_us", 0.1, 1000.0, &c.step_pulse_us);
-  r.Number("mechanics", "backlash_takeup_deg", 0.0, 30.0, &c.backlash_takeup_deg);
-  r.Direction("mechanics", "approach_direction", &c.approach_direction);
-
-  r.Direction("homing", "direction", &c.homing_direction);
-  r.Number("homing", "fast_speed_deg_s", 1e-3, 3600.0, &c.homing_fast_deg_s);
-  r.Number("homing", "slow_speed_deg_s", 1e-4, 3600.0, &c.homing_slow_deg_s);
-  r.Number("homing", "backoff_deg", 0.0, 90.0, &c.homing_backoff_deg);
-  r.Number("homing", "offset_deg", -360.0, 360.0, &c.home_offset_deg);
-  r.Number("homing", "debounce_ms", 0.0, 1000.0, &c.home_debounce_ms);
-  r.Number("homing", "lost_steps_threshold_deg", 0.0, 90.0, &c.lost_steps_threshold_deg);
-  if (c.homing_slow_deg_s > c.homing_fast_deg_s)
-    r.Fail("homing.slow_speed_deg_s", "must not exceed homing.fast_speed_deg_s");
-
-  r.Number("trigger", "pulse_ms", 0.01, 10000.0, &c.trigger_pulse_ms);
-  r.Number("trigger", "focus_lead_ms", 0.0, 10000.0, &c.focus_lead_ms);
-  r.Number("trigger", "min_interval_ms", 0.0, 600000.0, &c.min_trigger_interval_ms);
-  r.Number("trigger", "settle_ms", 0.0, 600000.0, &c.settle_ms);
-  r.Number("trigger", "exposure_timeout_ms", 0.0, 600000.0, &c.exposure_timeout_ms);
-  r.Integer("trigger", "retries", 0, 10, &c.trigger_retries);
-
-  r.Number("safety", "heartbeat_timeout_ms", 0.0, 600000.0, &c.heartbeat_timeout_ms);
-  r.Number("safety", "motor_idle_timeout_s", 0.0, 86400.0, &c.motor_idle_timeout_s);
-
-  r.String("camera", "source", &c.camera_source);
-  r.String("camera", "scene", &c.scene);
-  r.Number("camera", "frame_timeout_ms", 1.0, 600000.0, &c.frame_timeout_ms);
-  r.Integer("camera", "max_reshoots", 0, 20, &c.max_reshoots);
-  {
-    const std::string& s = c.camera_source;
-    const bool ok = s == "synthetic" || s.rfind("v4l2:", 0) == 0 || s.rfind("gstreamer:", 0) == 0 ||
-                    s.rfind("files:", 0) == 0;
-    if (!ok) r.Fail("camera.source", "must be \"synthetic\", \"v4l2:/dev/videoN\", \"gstreamer:PIPELINE\" or \"files:DIR\" (got \"" + s + "\")");
-  }
-
-  r.Integer("blocks", "stops", 2, 3600, &c.stops_per_block);
-  r.Integer("blocks", "count", 1, 2, &c.blocks);
-  r.Direction("blocks", "direction", &c.block_direction);
-  r.NumberList("blocks", "positions_deg", &c.positions_deg);
-  if (!c.positions_deg.empty()) {
-    if (c.positions_deg.size() < 2) r.Fail("blocks.positions_deg", "needs at least 2 positions");
-    c.stops_per_block = static_cast<int>(c.positions_deg.size());
-    for (size_t i = 0; i < c.positions_deg.size(); ++i)
-      if (!(c.positions_deg[i] >= 0.0 && c.positions_deg[i] < 360.0))
-        r.Fail("blocks.positions_deg[" + std::to_string(i) + "]", "must be in 0 .. 360 (degrees)");
-  }
-
-  r.String("output", "folder", &c.output_folder);
-  if (c.output_folder.empty()) r.Fail("output.folder", "must not be empty");
-  r.String("bus", "url", &c.lcm_url);
-  r.String("bus", "key_file", &c.bus_key_file);
-  if (!c.bus_key_file.empty() && c.bus_key_file[0] != '/' && c.bus_key_file.rfind("~/", 0) != 0)
-    r.Fail("bus.key_file", "must be an absolute path or start with ~/ (a session's copy of station.toml lives "
-                           "elsewhere; got \"" + c.bus_key_file + "\")");
-
+  StationFields(r, c);
+  CheckStationConfig(r, c);
   r.RejectUnknown();
   return c;
+}
+
+std::string StationConfigToml(const StationConfig& config) {
+  Writer w;
+  StationFields(w, config);
+  return w.text();
 }
 
 bus::BusKey LoadStationKey(const StationConfig& config) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bus/bus_key.h"
+#include "capture/camera_setting.h"
 #include "units.h"
 
 namespace cib::station {
@@ -59,11 +60,15 @@ struct StationConfig {
   double heartbeat_timeout_ms = 2000.0;  // 0: off
   double motor_idle_timeout_s = 60.0;    // 0: never
 
-  // [camera] "synthetic", "v4l2:/dev/videoN", "gstreamer:PIPELINE", "files:DIR"
+  // [camera] "synthetic", "gphoto2:[MODEL]", "aravis:[DEVICE-ID]", "v4l2:/dev/videoN",
+  // "gstreamer:PIPELINE", "files:DIR"
   std::string camera_source = "synthetic";
   std::string scene;                     // scene file of the synthetic camera ("" = built-in default)
   double frame_timeout_ms = 5000.0;      // a trigger with no frame after this is re-shot
   int max_reshoots = 3;                  // per stop, then the stop is flagged
+  std::string trigger_line = "Line0";    // aravis: the camera's input the shutter line is wired to
+  capture::CameraSetting exposure_us;    // aravis: microseconds, "auto", or as the camera is
+  capture::CameraSetting gain;           // aravis: the camera's unit (dB on most), "auto", or as it is
 
   // [blocks]
   int stops_per_block = 30;
@@ -87,6 +92,10 @@ bus::BusKey LoadStationKey(const StationConfig& config);
 StationConfig ParseStationConfig(const std::string& toml_text, const std::string& origin);
 // Read, parse and validate a TOML file.
 StationConfig LoadStationConfig(const std::string& path);
+// The configuration as a TOML document, every key with its value (defaults included; a camera
+// setting left to the camera and an empty positions list are left out, as they mean that), which
+// ParseStationConfig reads back to the same configuration: what a session records it ran with.
+std::string StationConfigToml(const StationConfig& config);
 
 }  // namespace cib::station
 
