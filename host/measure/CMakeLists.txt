@@ -16,7 +16,7 @@ add_library(cib_measure
   guided_matcher.cc)
 target_include_directories(cib_measure PUBLIC ${PROJECT_SOURCE_DIR}/host)
 # cib_render only for the coded-target design (coded_marker.h: dictionary and geometry).
-target_link_libraries(cib_measure PUBLIC cib_common cib_render ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(cib_measure PUBLIC cib_common cib_render cib_camera_files ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 # Benchmark (docs/benchmarks.md): per-frame measurement time at 1.3 MP and 12 MP on one core.
 add_executable(cib_measure_speed ${PROJECT_SOURCE_DIR}/tools/bench/measure/speed.cc)

@@ -1,5 +1,7 @@
 #include "measure/session_folder.h"
 
+#include "capture/raw_image.h"
+
 #include <unistd.h>
 
 #include <opencv2/core/utils/logger.hpp>
@@ -73,6 +75,11 @@ cv::Mat ReadFrameFile(const std::string& path, std::string* why) {
   if (bytes.empty()) {
     *why = "empty file";
     return {};
+  }
+  if (capture::IsRawFileName(path)) {  // the sensor's values through LibRaw: green, linear (raw_image.h)
+    capture::RawDecode raw = capture::DecodeRaw(std::vector<uint8_t>(bytes.begin(), bytes.end()));
+    if (raw.grey.empty()) *why = "a RAW file LibRaw cannot decode (" + std::to_string(bytes.size()) + " bytes): " + raw.error;
+    return raw.grey;
   }
   cv::Mat decoded;
   const cv::utils::logging::LogLevel level = cv::utils::logging::getLogLevel();

@@ -15,7 +15,7 @@ namespace cib::measure {
 // image, the wrong depth) is recorded with the flag "unreadable" and its reason.
 SessionMeasurer MeasureFolder(const std::string& dir, const MeasureOptions& options = {});
 
-// One frame file as 8-bit grey. Empty, with *why set ("no such file", "is a directory",
+// One frame file as 8-bit grey (a RAW through LibRaw: the sensor's green, linear; raw_image.h). Empty, with *why set ("no such file", "is a directory",
 // "not an image OpenCV can decode (12 bytes): libpng error: ..."), when it cannot be read.
 // The image libraries' own complaints (libpng writes to stderr) are taken into *why instead.
 cv::Mat ReadFrameFile(const std::string& path, std::string* why);

@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "capture/camera_files.h"
 extern "C" {
 #include "cib/codes.h"
 }
@@ -692,7 +693,7 @@ void Acquisition::MeasureStored(const SessionState& resume) {
   for (const FrameRecord& f : resume.frames) {
     if (f.block < 0 || f.block >= static_cast<int>(stops_.size())) continue;
     if (f.stop < 0 || f.stop >= static_cast<int>(stops_[static_cast<size_t>(f.block)].size())) continue;
-    cv::Mat grey = cv::imread(store_.dir() + "/" + f.file, cv::IMREAD_GRAYSCALE);
+    cv::Mat grey = capture::ReadStoredFrame(store_.dir() + "/" + f.file);
     if (grey.empty()) continue;
     const measure::FrameQuality q = measurer_->AddFrame(f.image_id, grey);
     Stop& s = stops_[static_cast<size_t>(f.block)][static_cast<size_t>(f.stop)];
