@@ -14,6 +14,7 @@ if(CIB_WITH_ADJUST OR CIB_WITH_MEASURE OR CIB_WITH_STATION)
 endif()
 if(CIB_WITH_MEASURE OR CIB_WITH_STATION)
   cib_add_part(render)      # synthetic camera: scene -> frames + truth
+  cib_add_part(capture)     # camera files (EXIF, RAW); with the station: camera sources, frame pairing
   cib_add_part(measure)     # target detection, NCC search, LSQ matching, correspondences
   cib_add_part(calibrate/plumb)  # plumb-line calibration of the distortion (issue 8)
   cib_add_part(calibrate)   # camera calibration: ChArUco board, test field (issue 8)
@@ -21,7 +22,6 @@ endif()
 if(CIB_WITH_STATION)
   cib_add_part(link)        # serial backends, reliable channel, clock sync
   cib_add_part(bus)         # LCM bridge and command validation
-  cib_add_part(capture)     # camera sources and frame <-> trigger pairing
   cib_add_part(station)     # session store, acquisition flow, station configuration
 endif()
 cib_add_part(cli)           # `cib` and `cibd`

@@ -1,15 +1,30 @@
-# Capture: camera sources (tethered cameras through libgphoto2, OpenCV devices, image sequences,
-# the synthetic camera) and the pairing of frames with trigger events.
-find_package(OpenCV REQUIRED COMPONENTS core imgcodecs videoio)
+# Capture: camera sources (tethered cameras through libgphoto2, GenICam cameras through Aravis,
+# OpenCV devices, image sequences, the synthetic camera) and the pairing of frames with trigger
+# events; and cib_camera_files, what every camera's files go through (EXIF by exiv2, RAW by LibRaw),
+# which the measurement also reads stored frames with.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(GPHOTO2 REQUIRED IMPORTED_TARGET libgphoto2)
-find_package(Threads REQUIRED)
-add_library(cib_capture STATIC frame_pairer.cc camera_source.cc gphoto2_session.cc gphoto2_camera.cc)
-target_include_directories(cib_capture PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
-target_link_libraries(cib_capture PUBLIC opencv_core opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json
-                                         Threads::Threads PRIVATE PkgConfig::GPHOTO2)
-if(TARGET cib_render)
-  target_sources(cib_capture PRIVATE synthetic_camera.cc)
-  target_link_libraries(cib_capture PUBLIC cib_render cib_station)
+pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
+pkg_check_modules(LIBRAW REQUIRED IMPORTED_TARGET libraw_r)  # the thread-safe build
+
+add_library(cib_camera_files STATIC camera_facts.cc exif.cc raw_image.cc camera_files.cc)
+target_include_directories(cib_camera_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
+target_link_libraries(cib_camera_files PUBLIC opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
+                                       PRIVATE PkgConfig::EXIV2 PkgConfig::LIBRAW)
+
+if(CIB_WITH_STATION)
+  pkg_check_modules(GPHOTO2 REQUIRED IMPORTED_TARGET libgphoto2)
+  pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
+  find_package(Threads REQUIRED)
+  add_library(cib_capture STATIC frame_pairer.cc camera_clock.cc camera_source.cc gphoto2_session.cc gphoto2_camera.cc
+                                 aravis_source.cc)
+  target_include_directories(cib_capture PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host)
+  target_link_libraries(cib_capture PUBLIC cib_camera_files opencv_core opencv_imgcodecs opencv_videoio
+                                           nlohmann_json::nlohmann_json Threads::Threads
+                                    PRIVATE PkgConfig::GPHOTO2 PkgConfig::ARAVIS)
+  if(TARGET cib_render)
+    target_sources(cib_capture PRIVATE synthetic_camera.cc)
+    target_link_libraries(cib_capture PUBLIC cib_render cib_station)
+  endif()
 endif()

@@ -1,10 +1,15 @@
 #include "camera_source.h"
 
+#include "aravis_source.h"
+#include "camera_files.h"
+#include "raw_image.h"
 #include "gphoto2_camera.h"
 
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <cctype>
 #include <thread>
 #include <vector>
@@ -64,11 +69,13 @@ class FileSequenceSource : public CameraSource {
     for (const auto& e : fs::directory_iterator(dir)) {
       std::string ext = e.path().extension().string();
       std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".tif" || ext == ".tiff" || ext == ".pgm")
+      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".tif" || ext == ".tiff" || ext == ".pgm" ||
+          IsRawFileName(ext))
         files_.push_back(e.path().string());
     }
     std::sort(files_.begin(), files_.end());
-    if (files_.empty()) throw CameraError("cannot open camera " + spec_ + ": no images (png, jpg, tif, pgm) in " + dir);
+    if (files_.empty())
+      throw CameraError("cannot open camera " + spec_ + ": no images (png, jpg, tif, pgm, or a RAW: nef, cr2, dng, ...) in " + dir);
   }
   std::string Describe() const override { return spec_; }
   std::optional<CapturedImage> Next(int timeout_ms) override {
@@ -76,9 +83,15 @@ class FileSequenceSource : public CameraSource {
       std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
       return std::nullopt;  // the sequence is over: like a camera that stopped delivering
     }
+    // Each file is an original, kept byte for byte, with its EXIF; a RAW is measured through LibRaw.
     CapturedImage out;
-    out.image = cv::imread(files_[next_], cv::IMREAD_UNCHANGED);
-    if (out.image.empty()) throw CameraError(spec_ + ": " + files_[next_] + " is not a readable image");
+    std::ifstream in(files_[next_], std::ios::binary);
+    out.originals.push_back({fs::path(files_[next_]).filename().string(),
+                             std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>())});
+    DescribeFiles(&out);
+    if (out.image.empty())
+      throw CameraError(spec_ + ": " + files_[next_] + " is not a readable image" +
+                        (out.metadata.contains("raw_error") ? " (" + out.metadata["raw_error"].get<std::string>() + ")" : ""));
     out.frame.camera_seq = next_;
     out.frame.t_us = HostTimeUs();
     out.frame.id = files_[next_];
@@ -97,14 +110,15 @@ class FileSequenceSource : public CameraSource {
 std::unique_ptr<CameraSource> OpenCameraSource(const std::string& spec, const CameraOptions& options) {
   auto starts = [&](const char* p) { return spec.rfind(p, 0) == 0; };
   if (starts("gphoto2:")) return std::make_unique<Gphoto2Camera>(spec, options);
+  if (starts("aravis:")) return std::make_unique<AravisCamera>(spec, options);
   if (options.trigger == TriggerMode::kHost)
-    throw CameraError("camera " + spec + ": only a gphoto2: camera can be triggered over USB ([trigger] mode = \"usb\")");
+    throw CameraError("camera " + spec + ": only a gphoto2: or aravis: camera can be triggered by the host ([trigger] mode)");
   if (starts("v4l2:")) return std::make_unique<VideoCaptureSource>(spec, spec.substr(5), cv::CAP_V4L2);
   if (starts("gstreamer:")) return std::make_unique<VideoCaptureSource>(spec, spec.substr(10), cv::CAP_GSTREAMER);
   if (starts("files:")) return std::make_unique<FileSequenceSource>(spec, spec.substr(6));
   if (spec == "synthetic") throw CameraError("the synthetic camera needs a scene: use MakeSyntheticCamera");
   throw CameraError("unknown camera source \"" + spec +
-                    "\" (gphoto2:, gphoto2:MODEL, gphoto2:usb:BUS,DEV, v4l2:/dev/videoN, gstreamer:PIPELINE, files:DIR, synthetic)");
+                    "\" (gphoto2:, gphoto2:MODEL, gphoto2:usb:BUS,DEV, aravis:, aravis:DEVICE-ID, v4l2:/dev/videoN, gstreamer:PIPELINE, files:DIR, synthetic)");
 }
 
 }  // namespace cib::capture

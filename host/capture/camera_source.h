@@ -3,6 +3,8 @@
 //
 //   "gphoto2:" | "gphoto2:MODEL" | "gphoto2:usb:BUS,DEV"
 //                           a tethered camera through libgphoto2 (gphoto2_camera.h)
+//   "aravis:" | "aravis:DEVICE-ID"
+//                           a GenICam camera (GigE Vision, USB3 Vision) through Aravis (aravis_source.h)
 //   "v4l2:/dev/videoN"      a V4L2 device through OpenCV (cv::CAP_V4L2)
 //   "gstreamer:PIPELINE"    a GStreamer pipeline ending in appsink (cv::CAP_GSTREAMER)
 //   "files:DIR"             an image sequence (replay): the images of DIR in name order
@@ -33,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "camera_setting.h"
 #include "frame_pairer.h"
 
 namespace cib::capture {
@@ -113,10 +116,14 @@ struct CameraOptions {
   TriggerMode trigger = TriggerMode::kLine;
   bool keep_on_card = false;     // libgphoto2: captures to the card and left there, else RAM / deleted
   double busy_timeout_s = 10.0;  // a camera busy or silent longer than this is a fault
+  // GenICam cameras (aravis:): the input the shutter line is wired to (kLine), exposure and gain.
+  std::string trigger_line = "Line0";
+  CameraSetting exposure_us;     // microseconds
+  CameraSetting gain;            // the camera's unit (dB on most)
 };
 
 // Open a camera, device, pipeline or image sequence ("synthetic" is built by MakeSyntheticCamera).
-// Only libgphoto2 cameras can be host-triggered: kHost for another source is a CameraError.
+// Only libgphoto2 and GenICam cameras can be host-triggered: kHost for another source is a CameraError.
 std::unique_ptr<CameraSource> OpenCameraSource(const std::string& spec, const CameraOptions& options = {});
 
 // Host monotonic time now (us): the clock frames are stamped with, the link's (link::HostNowUs).
