@@ -14,6 +14,11 @@ DEBIAN_PACKAGES=(
   # tethered cameras; dpkg-dev, make and patch build libgphoto2's virtual camera from Debian's
   # own source package for the tests (tools/vcamera/build.sh)
   libgphoto2-dev dpkg-dev make patch
+  # GenICam cameras (GigE Vision, USB3 Vision) through Aravis; aravis.pc needs libusb's; aravis-tools
+  # has arv-fake-gv-camera, Aravis's fake GigE camera the tests run on 127.0.0.1
+  libaravis-dev libusb-1.0-0-dev aravis-tools
+  # EXIF and maker notes of the cameras' files; RAW files decoded for measurement
+  libexiv2-dev libraw-dev
   # serial ports and host GPIO lines
   libserialport-dev libgpiod-dev
   # the protocol and the bus (lcm.pc needs glib's pkg-config file)
