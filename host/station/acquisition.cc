@@ -1,6 +1,7 @@
 #include "acquisition.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <thread>
 
@@ -36,7 +37,9 @@ std::string UnusableWhy(const measure::FrameQuality& q) {
   return why;
 }
 
-bool InBlockPhase(Phase p) { return p == Phase::kBlock || p == Phase::kReshoot || p == Phase::kPausing || p == Phase::kPaused; }
+bool InBlockPhase(Phase p) {
+  return p == Phase::kBlock || p == Phase::kReshoot || p == Phase::kPausing || p == Phase::kPaused || p == Phase::kCamera;
+}
 
 }  // namespace
 
@@ -51,6 +54,12 @@ Acquisition::Acquisition(const StationConfig& config, AcquisitionLink& link, cap
       plan_(PlanFromConfig(config)) {
   capture::PairerOptions po;
   po.frame_timeout_us = static_cast<int64_t>(config.frame_timeout_ms * 1000.0);
+  const capture::FrameTiming timing = camera.frame_timing();
+  if (timing.max_lag_us > 0) {
+    po.by_order = true;
+    po.initial_window_us = std::min(timing.max_lag_us, po.frame_timeout_us);
+  }
+  po.min_window_us = std::max(po.min_window_us, timing.jitter_us);
   pairer_ = capture::FramePairer(po);
   meta_ = measure::SessionMetaFromJson(description_);
   measurer_ = std::make_unique<measure::SessionMeasurer>(meta_);
@@ -121,8 +130,9 @@ void Acquisition::Pump(Clock::time_point deadline) {
   }
   // 2. The firmware's resets.
   for (const link::ResetInfo& r : link_.TakeResets()) OnReset(r);
-  // 3. The camera's frames.
+  // 3. The camera: its frames, then what it says (unplugged, back, a fault).
   HandleFrames();
+  HandleCameraNotices();
   // 4. The operator.
   ApplyControl();
 }
@@ -227,15 +237,15 @@ void Acquisition::OnReset(const link::ResetInfo& r) {
 void Acquisition::HandleFrames() {
   if (block_ < 0) return;  // no block yet: the camera's frames wait in it
   while (auto img = camera_.Next(0)) {
-    images_[img->frame.camera_seq] = img->image;
     pairer_.AddFrame(img->frame);
+    captured_[img->frame.camera_seq] = std::move(*img);
   }
   const capture::PairerUpdate u = pairer_.Poll(MonotonicUs());
   for (const capture::Pair& p : u.paired) {
-    cv::Mat image = images_[p.frame.camera_seq];
-    images_.erase(p.frame.camera_seq);
+    capture::CapturedImage image = std::move(captured_[p.frame.camera_seq]);
+    captured_.erase(p.frame.camera_seq);
     if (p.shot.block != block_) continue;
-    HandlePaired(p, image);
+    HandlePaired(p, std::move(image));
   }
   for (const capture::Shot& s : u.timed_out) {
     if (s.block != block_) continue;
@@ -244,12 +254,40 @@ void Acquisition::HandleFrames() {
     RetryOrFlag(s.stop, "no frame within " + std::to_string(static_cast<int>(config_.frame_timeout_ms)) + " ms");
   }
   for (const capture::Frame& f : u.orphans) {
-    StoreOrphan(f, images_[f.camera_seq]);
-    images_.erase(f.camera_seq);
+    StoreOrphan(f, captured_[f.camera_seq]);
+    captured_.erase(f.camera_seq);
   }
 }
 
-void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image) {
+namespace {
+
+std::string Extension(const std::string& name) {
+  const size_t dot = name.rfind('.');
+  std::string ext = dot == std::string::npos ? "bin" : name.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+// A frame's files: the one measured first (the camera's own file the image was decoded from, kept
+// as it is, else a PNG of the image), then the camera's other files, byte for byte.
+std::vector<FrameFile> FrameFiles(const capture::CapturedImage& c, const cv::Mat& grey) {
+  std::vector<FrameFile> files;
+  const int measured = c.decoded_from;
+  if (measured >= 0 && measured < static_cast<int>(c.originals.size())) {
+    const capture::OriginalFile& o = c.originals[static_cast<size_t>(measured)];
+    files.push_back({Extension(o.name), o.bytes, true});
+  } else if (!grey.empty()) {
+    files.push_back({"png", {}, false});
+    cv::imencode(".png", grey, files.back().bytes);
+  }
+  for (size_t i = 0; i < c.originals.size(); ++i)
+    if (static_cast<int>(i) != measured) files.push_back({Extension(c.originals[i].name), c.originals[i].bytes, true});
+  return files;
+}
+
+}  // namespace
+
+void Acquisition::HandlePaired(const capture::Pair& p, capture::CapturedImage image) {
   const int stop = p.shot.stop;
   Stop& s = StopOf(stop);
   s.awaiting = std::max(0, s.awaiting - 1);
@@ -264,15 +302,13 @@ void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image) {
   r.t_exposure_mcu_us = p.shot.t_exposure_mcu_us;
   r.t_exposure_host_us = (p.shot.t_exposure_us ? p.shot.t_exposure_us : p.shot.t_trigger_us) + epoch_offset_us_;
   r.image_id = StationImageId(block_, stop);
+  r.metadata = image.metadata;
   cv::Mat grey;
-  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  else grey = image;
-  if (grey.depth() != CV_8U) grey.convertTo(grey, CV_8U);
-  std::vector<uint8_t> png;
-  cv::imencode(".png", grey, png);
-  store_.StoreFrame(r, png, "png");
+  if (image.image.channels() == 3) cv::cvtColor(image.image, grey, cv::COLOR_BGR2GRAY);
+  else grey = image.image;
+  if (!grey.empty() && grey.depth() != CV_8U) grey.convertTo(grey, CV_8U);
+  r = store_.StoreFrame(r, FrameFiles(image, grey));
   ++summary_.frames_stored;
-  r.file = "frames/" + r.image_id + (r.attempt ? "-a" + std::to_string(r.attempt) : "") + ".png";
   if (s.state != StopState::kPending) {
     // A second frame for a stop that has its good one (e.g. shot again across a firmware reset): it
     // is kept, not measured, and the good one stays.
@@ -280,6 +316,9 @@ void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image) {
     Publish();
     return;
   }
+  if (grey.empty())
+    throw AcquisitionError("camera " + camera_.Describe() + ": its files (" + r.file +
+                           ") cannot be decoded here: set the camera to JPEG or RAW+JPEG");
   const measure::FrameQuality q = measurer_->AddFrame(r.image_id, grey);
   if (cb_.on_frame) cb_.on_frame(r, q);
   if (q.usable()) {
@@ -292,14 +331,73 @@ void Acquisition::HandlePaired(const capture::Pair& p, const cv::Mat& image) {
   Publish();
 }
 
-void Acquisition::StoreOrphan(const capture::Frame& f, const cv::Mat& image) {
-  std::vector<uint8_t> png;
-  if (!image.empty()) cv::imencode(".png", image, png);
-  const std::string name = "orphan-" + std::to_string(f.camera_seq);
-  WriteFileAtomic(store_.dir() + "/frames/" + name + ".png", std::string(png.begin(), png.end()));
-  store_.RecordEvent("orphan_frame", {{"file", "frames/" + name + ".png"}, {"camera_seq", f.camera_seq}, {"t_us", f.t_us}});
+void Acquisition::StoreOrphan(const capture::Frame& f, const capture::CapturedImage& image) {
+  // Kept as the camera gave it (its own files), or as a PNG of the image.
+  std::vector<FrameFile> files;
+  for (const capture::OriginalFile& o : image.originals) files.push_back({Extension(o.name), o.bytes, true});
+  if (files.empty()) {
+    files.push_back({"png", {}, false});
+    if (!image.image.empty()) cv::imencode(".png", image.image, files.back().bytes);
+  }
+  std::vector<std::string> names;
+  for (size_t i = 0; i < files.size(); ++i) {
+    const std::string name = "frames/orphan-" + std::to_string(f.camera_seq) + (i ? "-" + std::to_string(i + 1) : "") +
+                             "." + files[i].ext;
+    WriteFileAtomic(store_.dir() + "/" + name, std::string(files[i].bytes.begin(), files[i].bytes.end()));
+    names.push_back(name);
+  }
+  store_.RecordEvent("orphan_frame", {{"file", names.front()}, {"files", names}, {"camera_seq", f.camera_seq}, {"t_us", f.t_us}});
   ++summary_.orphans;
   Publish();
+}
+
+void Acquisition::HandleCameraNotices() {
+  while (auto n = camera_.NextNotice()) {
+    switch (n->kind) {
+      case capture::CameraNotice::Kind::kFault:
+        store_.RecordEvent("camera_fault", {{"message", n->message}, {"block", block_}});
+        fault_ = "camera: " + n->message;
+        throw AcquisitionError(fault_);
+      case capture::CameraNotice::Kind::kUnplugged:
+        store_.RecordEvent("camera_unplugged", {{"message", n->message}, {"block", block_}});
+        HandleFrames();  // a source delivers what it had in full before it says it is gone
+        if (!camera_lost_) OnCameraLost(n->message);
+        break;
+      case capture::CameraNotice::Kind::kBack:
+        store_.RecordEvent("camera_back", {{"message", n->message}, {"block", block_}});
+        OnCameraBack(n->message);
+        break;
+      case capture::CameraNotice::Kind::kExposed: break;  // a host-triggered camera: not in this flow yet
+    }
+  }
+}
+
+void Acquisition::OnCameraLost(const std::string& why) {
+  camera_lost_ = true;
+  start_program_ = true;  // once it is back, from the first stop without a good frame
+  // The exposures in flight went with the camera: their stops are shot again.
+  for (const capture::Shot& s : pairer_.ExpireShots()) {
+    if (s.block != block_) continue;
+    StopOf(s.stop).awaiting = std::max(0, StopOf(s.stop).awaiting - 1);
+    RetryOrFlag(s.stop, "its frame went with the camera");
+  }
+  if (!InBlockPhase(phase_)) return;  // between blocks: the next one holds before it starts
+  reshoot_stop_ = -1;
+  if (program_running_) {
+    aborting_ = true;
+    SendProgramControl(cib::program_control::ABORT);
+  }
+  Enter(Phase::kCamera, BlockLabel(block_) + " holds until the camera is back: " + why);
+}
+
+void Acquisition::OnCameraBack(const std::string& message) {
+  camera_lost_ = false;
+  if (phase_ == Phase::kCamera) {
+    Enter(Phase::kBlock, BlockLabel(block_) + ": " + message + ": going on at the first stop without a good frame");
+  } else {
+    Say(message);
+    if (paused_) holding_ = false;  // the pause holds again once nothing is in flight
+  }
 }
 
 void Acquisition::ApplyControl() {
@@ -407,10 +505,11 @@ void Acquisition::RunBlock(int block) {
   start_program_ = true;
   const int total = static_cast<int>(stops_[static_cast<size_t>(block)].size());
   Enter(Phase::kBlock, BlockLabel(block) + ": " + std::to_string(total) + " stops");
+  if (camera_lost_) Enter(Phase::kCamera, BlockLabel(block) + " waits for the camera to come back");
   ApplyControl();  // a pause asked before the block: its program does not start until resumed
   while (true) {
     if (reset_pending_) ContinueAfterReset();
-    if (start_program_ && !paused_) {
+    if (start_program_ && !paused_ && !camera_lost_) {
       start_program_ = false;
       StartProgram();
     }
@@ -420,7 +519,7 @@ void Acquisition::RunBlock(int block) {
       if (cb_.on_progress) cb_.on_progress(block, done, total);
       last_progress_ = done;
     }
-    if (Hold() || reset_pending_ || start_program_ || program_running_ || Waiting()) continue;
+    if (Hold() || camera_lost_ || reset_pending_ || start_program_ || program_running_ || Waiting()) continue;
     if (reshoot_stop_ >= 0 && !ReshootAnswered()) continue;
     if (Reshoot()) continue;
     // The stop check of the measurement runs when the block's last frame is in: a frame that shows
@@ -438,7 +537,7 @@ void Acquisition::ContinueAfterReset() {
     if (control_) control_->SetHolding(false);
   }
   Prepare();
-  Enter(Phase::kBlock, BlockLabel(block_) + ": resuming after a firmware reset");
+  Enter(camera_lost_ ? Phase::kCamera : Phase::kBlock, BlockLabel(block_) + ": resuming after a firmware reset");
   start_program_ = true;  // from the first stop without a good frame (after the resume if paused)
 }
 
@@ -530,6 +629,7 @@ void Acquisition::StartProgram() {
   }
   if (!Command(rb, "run_block")) return;  // the reset is handled next: the program starts again after it
   program_running_ = program_started_ = true;
+  aborting_ = false;
 }
 
 void Acquisition::ShootAgain(int stop) {
@@ -587,7 +687,7 @@ void Acquisition::Resume() {
   paused_ = holding_ = program_held_ = false;
   control_->SetHolding(false);
   store_.RecordEvent("resumed", {{"block", block_}, {"done", DoneStops(block_)}});
-  Enter(Phase::kBlock, BlockLabel(block_) + ": resumed");
+  Enter(camera_lost_ ? Phase::kCamera : Phase::kBlock, BlockLabel(block_) + (camera_lost_ ? ": resumed, waiting for the camera" : ": resumed"));
   // A program not started yet (paused before it, or reset meanwhile) is started by the block's loop.
   if (!start_program_ && program_running_) SendProgramControl(cib::program_control::RESUME);
 }

@@ -135,8 +135,11 @@ class Acquisition {
   void OnFault(const cib::fault_event& fe);
   void OnReset(const link::ResetInfo& r);
   void HandleFrames();
-  void HandlePaired(const capture::Pair& p, const cv::Mat& image);
-  void StoreOrphan(const capture::Frame& f, const cv::Mat& image);
+  void HandlePaired(const capture::Pair& p, capture::CapturedImage image);
+  void StoreOrphan(const capture::Frame& f, const capture::CapturedImage& image);
+  void HandleCameraNotices();
+  void OnCameraLost(const std::string& why);
+  void OnCameraBack(const std::string& message);
   void ApplyControl();
   // ---- commands (false: dropped by a firmware reset, which the pump then handles)
   template <typename T>
@@ -184,7 +187,7 @@ class Acquisition {
   std::unique_ptr<measure::SessionMeasurer> measurer_;
   capture::FramePairer pairer_;
   std::vector<std::vector<Stop>> stops_;
-  std::map<uint64_t, cv::Mat> images_;  // frames waiting for their pairing, by camera_seq
+  std::map<uint64_t, capture::CapturedImage> captured_;  // frames waiting for their pairing, by camera_seq
   std::map<std::string, std::string> files_;  // image id -> stored file of its good frame
   SessionControl* control_ = nullptr;
 
@@ -200,6 +203,7 @@ class Acquisition {
   bool program_started_ = false;  // ... at least once in the current block
   bool start_program_ = false;    // the block's loop starts the program (again) when not paused
   bool aborting_ = false;         // the program's ABORTED event is ours
+  bool camera_lost_ = false;      // the camera is unplugged: no program runs until it is back
   bool estop_recorded_ = false;
   bool homing_done_ = false;
   int homing_status_ = 0;

@@ -13,6 +13,7 @@ const char* PhaseName(Phase phase) {
     case Phase::kReshoot: return "reshoot";
     case Phase::kPausing: return "pausing";
     case Phase::kPaused: return "paused";
+    case Phase::kCamera: return "camera";
     case Phase::kAdjust: return "adjust";
     case Phase::kStopping: return "stopping";
     case Phase::kDone: return "done";
@@ -26,8 +27,10 @@ bool IsFinal(Phase phase) { return phase == Phase::kDone || phase == Phase::kAbo
 
 namespace {
 
-// The phases in which a block is under way (its program, its re-shots, or a pause of them).
-bool InBlock(Phase p) { return p == Phase::kBlock || p == Phase::kReshoot || p == Phase::kPausing || p == Phase::kPaused; }
+// The phases in which a block is under way (its program, its re-shots, or a hold of them).
+bool InBlock(Phase p) {
+  return p == Phase::kBlock || p == Phase::kReshoot || p == Phase::kPausing || p == Phase::kPaused || p == Phase::kCamera;
+}
 
 }  // namespace
 
@@ -45,7 +48,8 @@ bool TransitionAllowed(Phase from, Phase to) {
     // after a pause or between the program and its re-shots (a reset restarts the program).
     case Phase::kBlock: return from == Phase::kHome || from == Phase::kTurn || from == Phase::kAdjust || InBlock(from);
     case Phase::kReshoot: return InBlock(from);
-    case Phase::kPausing: return from == Phase::kBlock || from == Phase::kReshoot;
+    case Phase::kPausing: return from == Phase::kBlock || from == Phase::kReshoot || from == Phase::kCamera;
+    case Phase::kCamera: return InBlock(from);
     case Phase::kPaused: return InBlock(from);
     case Phase::kAdjust: return from == Phase::kBlock || from == Phase::kReshoot;
     case Phase::kStopping: return from != Phase::kIdle;

@@ -5,6 +5,8 @@
 //        -> turn -> block II [-> reshoot] -> adjust -> done
 //
 // A pause (block, reshoot -> pausing -> paused -> block or reshoot) holds the station between stops;
+// the camera unplugged holds the block too (-> camera -> block once it is back, from the first stop
+// without a good frame);
 // a firmware reset goes back to identify from any phase with the firmware in use and the block then
 // continues at its first stop without a good frame; the operator's abort goes to stopping, then
 // aborted; a fault from any phase ends in fault. Transition() is the one place that says which
@@ -26,6 +28,7 @@ enum class Phase {
   kReshoot,    // the host shoots again, one at a time, the stops without a good frame
   kPausing,    // a pause is asked: the current stop is finished and the frames in flight come in
   kPaused,     // the station holds
+  kCamera,     // the camera is unplugged: the block holds until it is back
   kAdjust,     // the completed blocks are adjusted
   kStopping,   // the operator's abort: a controlled stop, the frames in flight come in
   kDone,       // every block shot and adjusted

@@ -144,6 +144,22 @@ RunResult RunSession(const RunOptions& o) {
                     emulator->link_path() + ")");
     }
 
+    // The camera before the session directory: one that cannot be opened leaves nothing behind.
+    std::unique_ptr<capture::CameraSource> camera;
+    if (config.camera_source == "synthetic") {
+      capture::SyntheticCameraOptions co;
+      co.drop_rate = o.camera_drop_rate;
+      camera = std::make_unique<capture::SyntheticCamera>(scene, config.drive, co);
+    } else {
+      capture::CameraOptions co;
+      co.trigger = config.trigger_usb ? capture::TriggerMode::kHost : capture::TriggerMode::kLine;
+      co.keep_on_card = config.keep_on_card;
+      co.busy_timeout_s = config.busy_timeout_s;
+      camera = capture::OpenCameraSource(config.camera_source, co);
+      progress.Line("camera: " + camera->Describe());
+    }
+    if (o.wrap_camera) camera = o.wrap_camera(std::move(camera));
+
     std::optional<SessionStore> store;
     std::optional<SessionState> resume;
     if (!o.resume_dir.empty()) {
@@ -208,14 +224,6 @@ RunResult RunSession(const RunOptions& o) {
       ~Unhook() { c->SetEmergencyStopper(nullptr); }
     } unhook{control};
 
-    std::unique_ptr<capture::CameraSource> camera;
-    if (config.camera_source == "synthetic") {
-      capture::SyntheticCameraOptions co;
-      co.drop_rate = o.camera_drop_rate;
-      camera = std::make_unique<capture::SyntheticCamera>(scene, config.drive, co);
-    } else {
-      camera = capture::OpenCameraSource(config.camera_source);
-    }
 
     AcquisitionCallbacks cb;
     cb.on_state = [&](const std::string& state, const std::string& message) {

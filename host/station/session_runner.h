@@ -5,6 +5,8 @@
 #ifndef CIB_STATION_SESSION_RUNNER_H
 #define CIB_STATION_SESSION_RUNNER_H
 
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -35,6 +37,8 @@ struct RunOptions {
   bool progress = true;                  // terminal progress bars
   SessionControl* control = nullptr;     // pause / resume / abort / e-stop from another thread (cibd);
                                          // without it the session's own bus answers those commands
+  // Wraps the camera the configuration opened (tests: the virtual camera's shutter line); null: none.
+  std::function<std::unique_ptr<capture::CameraSource>(std::unique_ptr<capture::CameraSource>)> wrap_camera;
 };
 
 struct RunResult {

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace cib::station {
@@ -52,7 +53,7 @@ std::string ReadFile(const std::string& path) {
 }
 
 json RecordToJson(const FrameRecord& r) {
-  return {{"block", r.block},
+  json j = {{"block", r.block},
           {"stop", r.stop},
           {"attempt", r.attempt},
           {"position", r.position},
@@ -63,6 +64,9 @@ json RecordToJson(const FrameRecord& r) {
           {"t_exposure_host_us", r.t_exposure_host_us},
           {"file", r.file},
           {"image", r.image_id}};
+  if (!r.originals.empty()) j["originals"] = r.originals;
+  if (!r.metadata.empty()) j["metadata"] = r.metadata;
+  return j;
 }
 
 FrameRecord RecordFromJson(const json& j) {
@@ -78,6 +82,8 @@ FrameRecord RecordFromJson(const json& j) {
   r.t_exposure_host_us = j.at("t_exposure_host_us").get<int64_t>();
   r.file = j.at("file").get<std::string>();
   r.image_id = j.at("image").get<std::string>();
+  if (j.contains("originals")) r.originals = j.at("originals").get<std::vector<std::string>>();
+  if (j.contains("metadata")) r.metadata = j.at("metadata");
   return r;
 }
 
@@ -171,10 +177,24 @@ void SessionStore::SetState(const std::string& state) {
   WriteManifest();
 }
 
-void SessionStore::StoreFrame(FrameRecord record, const std::vector<uint8_t>& image, const std::string& ext) {
-  record.file = "frames/" + record.image_id + (record.attempt ? "-a" + std::to_string(record.attempt) : "") + "." + ext;
-  WriteFileAtomic((fs::path(dir_) / record.file).string(), std::string(image.begin(), image.end()));
+FrameRecord SessionStore::StoreFrame(FrameRecord record, const std::vector<FrameFile>& files) {
+  const std::string base = "frames/" + record.image_id + (record.attempt ? "-a" + std::to_string(record.attempt) : "");
+  record.file.clear();
+  record.originals.clear();
+  std::set<std::string> used;
+  for (const FrameFile& f : files) {
+    std::string name = base + "." + f.ext;
+    for (int n = 2; !used.insert(name).second; ++n) name = base + "-" + std::to_string(n) + "." + f.ext;
+    WriteFileAtomic((fs::path(dir_) / name).string(), std::string(f.bytes.begin(), f.bytes.end()));
+    if (record.file.empty()) record.file = name;
+    if (f.original) record.originals.push_back(name);
+  }
   AppendLineDurable((fs::path(dir_) / "frames.jsonl").string(), RecordToJson(record).dump());
+  return record;
+}
+
+FrameRecord SessionStore::StoreFrame(FrameRecord record, const std::vector<uint8_t>& image, const std::string& ext) {
+  return StoreFrame(std::move(record), {FrameFile{ext, image, false}});
 }
 
 void SessionStore::RecordEvent(const std::string& kind, json fields) {

@@ -41,8 +41,17 @@ struct FrameRecord {
   double alpha_sigma_deg = 0;  // its prior sigma from the drive resolution (deg)
   int64_t t_trigger_mcu_us = 0, t_exposure_mcu_us = 0;  // MCU times (us)
   int64_t t_exposure_host_us = 0;                       // exposure mapped to host time (us since epoch)
-  std::string file;            // relative to the session directory, e.g. "frames/I-07.png"
+  std::string file;            // relative to the session directory, e.g. "frames/I-07.png": the one measured
   std::string image_id;        // id in cib-project/1, e.g. "I-07"
+  std::vector<std::string> originals;  // the camera's own files, byte for byte ("frames/I-07.jpg", "frames/I-07.nef")
+  nlohmann::json metadata = nlohmann::json::object();  // what the camera says of the frame (model, its file names, EXIF)
+};
+
+// One file of a stored frame.
+struct FrameFile {
+  std::string ext;             // "png", "jpg", "nef" (lower case)
+  std::vector<uint8_t> bytes;
+  bool original = false;       // the camera's own file (listed in FrameRecord::originals)
 };
 
 // The plan of a session: blocks and their stops (microsteps).
@@ -76,9 +85,12 @@ class SessionStore {
 
   const std::string& dir() const { return dir_; }
 
-  // Store the encoded image (e.g. PNG bytes) as frames/<image_id>.<ext> and record it.
-  // The image is on disk before its record is, so a record never points at a missing file.
-  void StoreFrame(FrameRecord record, const std::vector<uint8_t>& image, const std::string& ext);
+  // Store the frame's files as frames/<image_id>[-a<attempt>].<ext> and record it: `file` is the
+  // first, the one measured; the originals are listed. Every file is on disk before the record is,
+  // so a record never points at a missing file. Returns the record as stored.
+  FrameRecord StoreFrame(FrameRecord record, const std::vector<FrameFile>& files);
+  // The same for one encoded image (e.g. PNG bytes).
+  FrameRecord StoreFrame(FrameRecord record, const std::vector<uint8_t>& image, const std::string& ext);
   // Append an event (flagged stop, orphan frame, fault, reset ...) with its kind and fields.
   void RecordEvent(const std::string& kind, nlohmann::json fields);
   // Replace the manifest's state.

@@ -11,6 +11,8 @@
 
 #include <toml++/toml.h>
 
+#include "capture/gphoto2_spec.h"
+
 namespace cib::station {
 namespace {
 
@@ -57,6 +59,14 @@ class Reader {
     Integer(section, name, -1, 1, &v);
     if (v == 0) Fail(section + "." + name, "must be +1 or -1 (got 0)");
     *out = v;
+  }
+
+  void Bool(const std::string& section, const std::string& name, bool* out) {
+    const toml::node* n = Find(section, name);
+    if (!n) return;
+    auto b = n->value_exact<bool>();
+    if (!b) Fail(section + "." + name, "must be true or false");
+    *out = *b;
   }
 
   void String(const std::string& section, const std::string& name, std::string* out) {
@@ -150,6 +160,11 @@ StationConfig ParseStationConfig(const std::string& toml_text, const std::string
   if (c.homing_slow_deg_s > c.homing_fast_deg_s)
     r.Fail("homing.slow_speed_deg_s", "must not exceed homing.fast_speed_deg_s");
 
+  std::string mode = "cable";
+  r.String("trigger", "mode", &mode);
+  if (mode != "cable" && mode != "usb")
+    r.Fail("trigger.mode", "must be \"cable\" (the firmware's shutter line) or \"usb\" (the host triggers a gphoto2 camera) (got \"" + mode + "\")");
+  c.trigger_usb = mode == "usb";
   r.Number("trigger", "pulse_ms", 0.01, 10000.0, &c.trigger_pulse_ms);
   r.Number("trigger", "focus_lead_ms", 0.0, 10000.0, &c.focus_lead_ms);
   r.Number("trigger", "min_interval_ms", 0.0, 600000.0, &c.min_trigger_interval_ms);
@@ -164,11 +179,21 @@ StationConfig ParseStationConfig(const std::string& toml_text, const std::string
   r.String("camera", "scene", &c.scene);
   r.Number("camera", "frame_timeout_ms", 1.0, 600000.0, &c.frame_timeout_ms);
   r.Integer("camera", "max_reshoots", 0, 20, &c.max_reshoots);
+  r.Bool("camera", "keep_on_card", &c.keep_on_card);
+  r.Number("camera", "busy_timeout_s", 0.5, 3600.0, &c.busy_timeout_s);
   {
     const std::string& s = c.camera_source;
-    const bool ok = s == "synthetic" || s.rfind("v4l2:", 0) == 0 || s.rfind("gstreamer:", 0) == 0 ||
+    const bool gphoto2 = s.rfind("gphoto2:", 0) == 0;
+    const bool ok = s == "synthetic" || gphoto2 || s.rfind("v4l2:", 0) == 0 || s.rfind("gstreamer:", 0) == 0 ||
                     s.rfind("files:", 0) == 0;
-    if (!ok) r.Fail("camera.source", "must be \"synthetic\", \"v4l2:/dev/videoN\", \"gstreamer:PIPELINE\" or \"files:DIR\" (got \"" + s + "\")");
+    if (!ok)
+      r.Fail("camera.source", "must be \"synthetic\", \"gphoto2:\" (or gphoto2:MODEL, gphoto2:usb:BUS,DEV), "
+                              "\"v4l2:/dev/videoN\", \"gstreamer:PIPELINE\" or \"files:DIR\" (got \"" + s + "\")");
+    capture::Gphoto2Spec spec;
+    const std::string problem = gphoto2 ? capture::ParseGphoto2Spec(s, &spec) : "";
+    if (!problem.empty()) r.Fail("camera.source", problem + " (got \"" + s + "\")");
+    if (c.trigger_usb && !gphoto2)
+      r.Fail("trigger.mode", "\"usb\" needs a gphoto2: camera ([camera] source), the only kind the host can trigger (got \"" + s + "\")");
   }
 
   r.Integer("blocks", "stops", 2, 3600, &c.stops_per_block);

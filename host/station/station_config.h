@@ -47,6 +47,8 @@ struct StationConfig {
   double lost_steps_threshold_deg = 0.05;
 
   // [trigger]
+  bool trigger_usb = false;             // mode = "usb": the host triggers a gphoto2 camera at each stop;
+                                        // "cable" (false): the firmware's shutter line
   double trigger_pulse_ms = 100.0;
   double focus_lead_ms = 0.0;           // 0: no focus line
   double min_trigger_interval_ms = 500.0;
@@ -58,8 +60,11 @@ struct StationConfig {
   double heartbeat_timeout_ms = 2000.0;  // 0: off
   double motor_idle_timeout_s = 60.0;    // 0: never
 
-  // [camera] "synthetic", "v4l2:/dev/videoN", "gstreamer:PIPELINE", "files:DIR"
+  // [camera] "synthetic", "gphoto2:" / "gphoto2:MODEL" / "gphoto2:usb:BUS,DEV", "v4l2:/dev/videoN",
+  // "gstreamer:PIPELINE", "files:DIR"
   std::string camera_source = "synthetic";
+  bool keep_on_card = false;             // gphoto2: captures stay on the camera's card (else RAM, or deleted)
+  double busy_timeout_s = 10.0;          // a camera busy or silent longer than this stops the session
   std::string scene;                     // scene file of the synthetic camera ("" = built-in default)
   double frame_timeout_ms = 5000.0;      // a trigger with no frame after this is re-shot
   int max_reshoots = 3;                  // per stop, then the stop is flagged

@@ -309,6 +309,48 @@ TEST_F(AcquisitionTest, AnAbortStopsTheSessionAndItsResumeShootsOnlyWhatIsMissin
   EXPECT_EQ(s.solutions.back().blocks, "I+II");
 }
 
+TEST_F(AcquisitionTest, AnUnpluggedCameraHoldsTheBlockWhichGoesOnAtItsFirstMissingStopWhenItIsBack) {
+  bool once = true;
+  link_.OnStop([&](int block, int stop) {
+    if (block == 0 && stop == 3 && once) {
+      once = false;
+      camera_.Unplug();  // before stop 3's shutter edge (and before the host told it of stop 2's, perhaps)
+    }
+    return true;
+  });
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return phases().back() == Phase::kCamera; }));
+  ASSERT_TRUE(WaitFor([&] { return link_.count("program_control") == 1; }));  // the program aborted
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const int held = Frames();
+  EXPECT_GE(held, 1);
+  EXPECT_LE(held, 3);
+  camera_.Plug();
+  Join();
+  EXPECT_EQ(error_, "");
+  EXPECT_EQ(summary_.good_stops, 2 * kStops);
+  EXPECT_EQ(Events("camera_unplugged"), 1);
+  EXPECT_EQ(Events("camera_back"), 1);
+  const auto programs = link_.run_blocks();
+  ASSERT_EQ(programs.size(), 3u);
+  EXPECT_EQ(programs[1], std::make_pair(0, held));  // from the first stop without a frame
+}
+
+TEST_F(AcquisitionTest, ACameraFaultEndsTheSessionWithItsText) {
+  link_.OnStop([&](int block, int stop) {
+    if (block == 0 && stop == 2) camera_.Fault("busy or silent: gp_camera_trigger_capture has not returned in 10 s");
+    return true;
+  });
+  try {
+    Run();
+    FAIL() << "the session went on after a camera fault";
+  } catch (const AcquisitionError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera: busy or silent"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(phases().back(), Phase::kFault);
+  EXPECT_EQ(Events("camera_fault"), 1);
+}
+
 TEST_F(AcquisitionTest, AFirmwareFaultEndsTheSessionWithItsText) {
   link_.OnStop([&](int block, int stop) {
     if (block == 1 && stop == 2) link_.Fault(CIB_FAULT_LOST_STEPS, 17);

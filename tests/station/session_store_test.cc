@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "session_store.h"
 
@@ -110,6 +111,26 @@ TEST_F(SessionStoreTest, ReShotStopsKeepEveryAttemptAndUseTheLast) {
   ASSERT_EQ(st.frames.size(), 2u);
   EXPECT_NE(st.frames[0].file, st.frames[1].file);
   EXPECT_EQ(st.FrameOf(0, 0)->attempt, 1);
+}
+
+TEST_F(SessionStoreTest, ACamerasOwnFilesAreKeptByteForByteAndListed) {
+  SessionStore s = SessionStore::Create(root_.string(), "s7", Plan(), "");
+  FrameRecord r = Frame(0, 1);
+  r.metadata = {{"camera", "Nikon DSC D750"}};
+  const std::vector<uint8_t> jpeg = {0xff, 0xd8, 0x00, 0xff, 0xd9}, raw = {1, 2, 3, 4};
+  const FrameRecord stored = s.StoreFrame(r, {FrameFile{"jpg", jpeg, true}, FrameFile{"nef", raw, true}});
+  EXPECT_EQ(stored.file, "frames/I-1.jpg");
+  const SessionState st = SessionStore::Load(s.dir());
+  ASSERT_EQ(st.frames.size(), 1u);
+  EXPECT_EQ(st.frames[0].file, "frames/I-1.jpg");
+  EXPECT_EQ(st.frames[0].originals, (std::vector<std::string>{"frames/I-1.jpg", "frames/I-1.nef"}));
+  EXPECT_EQ(st.frames[0].metadata.value("camera", ""), "Nikon DSC D750");
+  auto bytes = [&](const std::string& f) {
+    std::ifstream in(fs::path(s.dir()) / f, std::ios::binary);
+    return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  EXPECT_EQ(bytes("frames/I-1.jpg"), jpeg);
+  EXPECT_EQ(bytes("frames/I-1.nef"), raw);
 }
 
 TEST_F(SessionStoreTest, CreatingOverAnExistingSessionIsRefused) {

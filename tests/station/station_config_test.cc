@@ -76,8 +76,8 @@ TEST(StationConfig, BadValuesNameTheKey) {
   EXPECT_EQ(ErrorOf("[homing]\nfast_speed_deg_s = 1\nslow_speed_deg_s = 2\n"),
             "station.toml: homing.slow_speed_deg_s: must not exceed homing.fast_speed_deg_s");
   EXPECT_EQ(ErrorOf("[camera]\nsource = \"webcam\"\n"),
-            "station.toml: camera.source: must be \"synthetic\", \"v4l2:/dev/videoN\", \"gstreamer:PIPELINE\" or "
-            "\"files:DIR\" (got \"webcam\")");
+            "station.toml: camera.source: must be \"synthetic\", \"gphoto2:\" (or gphoto2:MODEL, gphoto2:usb:BUS,DEV), "
+            "\"v4l2:/dev/videoN\", \"gstreamer:PIPELINE\" or \"files:DIR\" (got \"webcam\")");
   EXPECT_EQ(ErrorOf("[blocks]\npositions_deg = [0, 400]\n"),
             "station.toml: blocks.positions_deg[1]: must be in 0 .. 360 (degrees)");
   EXPECT_EQ(ErrorOf("[station]\nport = \"/dev/ttyS0\"\n"),
@@ -85,6 +85,28 @@ TEST(StationConfig, BadValuesNameTheKey) {
   EXPECT_EQ(ErrorOf("[mechanics]\nmicrosteps_per_rev = 1000000\ngear_ratio = 2000\n"),
             "station.toml: mechanics.gear_ratio: microsteps_per_rev * gear_ratio must stay below 2^30 (positions "
             "are int32 microsteps)");
+}
+
+TEST(StationConfig, ATetheredCameraAndItsTriggerMode) {
+  const StationConfig c = ParseStationConfig(R"(
+[camera]
+source = "gphoto2:usb:001,007"
+keep_on_card = true
+busy_timeout_s = 30
+[trigger]
+mode = "usb"
+)",
+                                             "station.toml");
+  EXPECT_EQ(c.camera_source, "gphoto2:usb:001,007");
+  EXPECT_TRUE(c.keep_on_card);
+  EXPECT_DOUBLE_EQ(c.busy_timeout_s, 30.0);
+  EXPECT_TRUE(c.trigger_usb);
+  EXPECT_FALSE(ParseStationConfig("[camera]\nsource = \"gphoto2:Nikon DSC D750\"\n", "station.toml").trigger_usb);
+  EXPECT_NE(ErrorOf("[trigger]\nmode = \"wifi\"\n").find("station.toml: trigger.mode: must be \"cable\""), std::string::npos);
+  EXPECT_NE(ErrorOf("[trigger]\nmode = \"usb\"\n").find("trigger.mode: \"usb\" needs a gphoto2: camera"), std::string::npos);
+  EXPECT_NE(ErrorOf("[camera]\nsource = \"gphoto2:usb:1,7\"\n").find("camera.source: the port must be usb:BUS,DEV"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("[camera]\nkeep_on_card = 1\n").find("camera.keep_on_card: must be true or false"), std::string::npos);
 }
 
 TEST(StationConfig, SyntaxErrorsGiveLineAndColumn) {

@@ -37,6 +37,7 @@ FakeCamera::FakeCamera(const render::Scene& scene, const station::Drive& drive, 
 void FakeCamera::OnShutter(const capture::Shot& shot) {
   std::lock_guard<std::mutex> l(mu_);
   shutters_.push_back({shot.block, shot.stop});
+  if (unplugged_) return;
   auto drop = drops_.find({shot.block, shot.stop});
   if (drop != drops_.end() && drop->second > 0) {
     --drop->second;
@@ -71,6 +72,31 @@ void FakeCamera::Drop(int block, int stop, int times) {
 std::vector<std::pair<int, int>> FakeCamera::shutters() const {
   std::lock_guard<std::mutex> l(mu_);
   return shutters_;
+}
+
+void FakeCamera::Unplug() {
+  std::lock_guard<std::mutex> l(mu_);
+  unplugged_ = true;  // what it delivered before stays delivered; no shutter edge brings a frame now
+  notices_.push_back({capture::CameraNotice::Kind::kUnplugged, -1, -1, capture::HostTimeUs(), false, "fake camera unplugged"});
+}
+
+void FakeCamera::Plug() {
+  std::lock_guard<std::mutex> l(mu_);
+  unplugged_ = false;
+  notices_.push_back({capture::CameraNotice::Kind::kBack, -1, -1, capture::HostTimeUs(), true, "fake camera back"});
+}
+
+void FakeCamera::Fault(const std::string& message) {
+  std::lock_guard<std::mutex> l(mu_);
+  notices_.push_back({capture::CameraNotice::Kind::kFault, -1, -1, capture::HostTimeUs(), false, message});
+}
+
+std::optional<capture::CameraNotice> FakeCamera::NextNotice() {
+  std::lock_guard<std::mutex> l(mu_);
+  if (notices_.empty()) return std::nullopt;
+  capture::CameraNotice n = notices_.front();
+  notices_.pop_front();
+  return n;
 }
 
 }  // namespace cib::testing

@@ -1,7 +1,8 @@
 // A camera for unit tests of the acquisition: at each shutter edge it delivers the frame the
 // synthetic renderer gives for the bar's position, stamped a fixed lag after the exposure; chosen
-// shots bring no frame (a camera that missed them). The frames of the planned stops are rendered
-// when it is made (once per process), so that a shutter edge costs no rendering time.
+// shots bring no frame (a camera that missed them); it can be unplugged and plugged back, and
+// report a fault. The frames of the planned stops are rendered when it is made (once per process),
+// so that a shutter edge costs no rendering time.
 #ifndef CIB_TESTS_SUPPORT_FAKE_CAMERA_H
 #define CIB_TESTS_SUPPORT_FAKE_CAMERA_H
 
@@ -27,6 +28,12 @@ class FakeCamera : public capture::CameraSource {
 
   // The next `times` shutter edges at (block, stop) bring no frame.
   void Drop(int block, int stop, int times = 1);
+  // The cable pulled (no frames until plugged back; noticed as a real source does) / plugged back.
+  void Unplug();
+  void Plug();
+  // A fault as a source's watchdog reports it.
+  void Fault(const std::string& message);
+  std::optional<capture::CameraNotice> NextNotice() override;
   // Every shutter edge seen, in order: (block, stop).
   std::vector<std::pair<int, int>> shutters() const;
 
@@ -38,6 +45,8 @@ class FakeCamera : public capture::CameraSource {
   std::map<std::pair<int, int>, int> drops_;
   std::vector<std::pair<int, int>> shutters_;
   std::deque<capture::CapturedImage> ready_;
+  std::deque<capture::CameraNotice> notices_;
+  bool unplugged_ = false;
   uint64_t count_ = 0;
 };
 
