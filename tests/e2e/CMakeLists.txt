@@ -1,7 +1,7 @@
 # End-to-end sessions against the firmware emulator (needs the firmware's host port).
 if(TARGET cibfw-sim AND TARGET cib)
   add_executable(station_session_test station_session_test.cc)
-  target_link_libraries(station_session_test PRIVATE cib_station GTest::gtest_main)
+  target_link_libraries(station_session_test PRIVATE cib_test_support GTest::gtest_main)
   target_compile_definitions(station_session_test PRIVATE
     CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>" CIB_CLI_PATH="$<TARGET_FILE:cib>")
   add_dependencies(station_session_test cibfw-sim cib)
@@ -18,4 +18,14 @@ if(TARGET cibfw-sim AND TARGET cib)
   target_compile_definitions(station_session_test PRIVATE CIB_QEMU_PATH="${CIB_E2E_QEMU}" CIB_QEMU_IMAGE="${e2e_image}")
   # The sessions are long (tens of seconds each): one ctest entry per case, run in parallel.
   gtest_discover_tests(station_session_test PROPERTIES TIMEOUT 600)
+endif()
+
+# Sessions through libgphoto2's virtual camera (tests/support; skipped, saying why, when
+# tools/vcamera/build.sh has not built it).
+if(TARGET cibfw-sim)
+  add_executable(gphoto2_session_test gphoto2_session_test.cc)
+  target_link_libraries(gphoto2_session_test PRIVATE cib_test_support GTest::gtest_main)
+  target_compile_definitions(gphoto2_session_test PRIVATE CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>")
+  add_dependencies(gphoto2_session_test cibfw-sim)
+  gtest_discover_tests(gphoto2_session_test PROPERTIES TIMEOUT 600)
 endif()
