@@ -13,6 +13,8 @@
 
 #include <toml++/toml.h>
 
+#include "capture/gphoto2_spec.h"
+
 namespace cib::station {
 namespace {
 
@@ -77,6 +79,27 @@ class Reader {
     out->value = v;
   }
 
+  void Bool(const std::string& section, const std::string& name, bool* out) {
+    const toml::node* n = Find(section, name);
+    if (!n) return;
+    auto b = n->value_exact<bool>();
+    if (!b) Fail(section + "." + name, "must be true or false");
+    *out = *b;
+  }
+
+  // [trigger] mode: "cable" (the firmware's shutter line) or the host triggering the camera, "usb"
+  // (a gphoto2: camera) or "software" (an aravis: camera); CheckStationConfig matches it to the source.
+  void TriggerMode(const std::string& section, const std::string& name, bool* host) {
+    std::string mode = "cable";
+    String(section, name, &mode);
+    if (mode != "cable" && mode != "usb" && mode != "software")
+      Fail(section + "." + name, "must be \"cable\" (the firmware's shutter line), \"usb\" (the host triggers a gphoto2 camera) "
+                                 "or \"software\" (the host triggers a GenICam camera) (got \"" + mode + "\")");
+    *host = mode != "cable";
+    mode_ = mode;
+  }
+  const std::string& trigger_mode() const { return mode_; }
+
   void String(const std::string& section, const std::string& name, std::string* out) {
     const toml::node* n = Find(section, name);
     if (!n) return;
@@ -122,6 +145,7 @@ class Reader {
 
   const toml::table& root_;
   std::string origin_;
+  std::string mode_ = "cable";
   std::map<std::string, std::set<std::string>> used_;
 };
 
@@ -135,6 +159,11 @@ class Writer {
   }
   void Direction(const std::string& section, const std::string& name, const int* v) { Put(section, name, std::to_string(*v)); }
   void String(const std::string& section, const std::string& name, const std::string* v) { Put(section, name, Quote(*v)); }
+  void Bool(const std::string& section, const std::string& name, const bool* v) { Put(section, name, *v ? "true" : "false"); }
+  void TriggerMode(const std::string& section, const std::string& name, const bool* host) {
+    Put(section, name, !*host ? "\"cable\"" : source_.rfind("aravis:", 0) == 0 ? "\"software\"" : "\"usb\"");
+  }
+  explicit Writer(std::string camera_source) : source_(std::move(camera_source)) {}
   void Setting(const std::string& section, const std::string& name, double, double, const capture::CameraSetting* v) {
     if (v->kind == capture::CameraSetting::Kind::kAuto) Put(section, name, "\"auto\"");
     else if (v->kind == capture::CameraSetting::Kind::kValue) Put(section, name, Fmt(v->value));
@@ -176,6 +205,7 @@ class Writer {
   }
   std::ostringstream out_;
   std::string section_;
+  std::string source_;  // the host-trigger word depends on the camera
 };
 
 // Every key of station.toml with its range, in the order docs/station.md lists them: the one list
@@ -204,6 +234,7 @@ void StationFields(Fields& f, C& c) {
   f.Number("homing", "debounce_ms", 0.0, 1000.0, &c.home_debounce_ms);
   f.Number("homing", "lost_steps_threshold_deg", 0.0, 90.0, &c.lost_steps_threshold_deg);
 
+  f.TriggerMode("trigger", "mode", &c.trigger_usb);
   f.Number("trigger", "pulse_ms", 0.01, 10000.0, &c.trigger_pulse_ms);
   f.Number("trigger", "focus_lead_ms", 0.0, 10000.0, &c.focus_lead_ms);
   f.Number("trigger", "min_interval_ms", 0.0, 600000.0, &c.min_trigger_interval_ms);
@@ -218,6 +249,8 @@ void StationFields(Fields& f, C& c) {
   f.String("camera", "scene", &c.scene);
   f.Number("camera", "frame_timeout_ms", 1.0, 600000.0, &c.frame_timeout_ms);
   f.Integer("camera", "max_reshoots", 0, 20, &c.max_reshoots);
+  f.Bool("camera", "keep_on_card", &c.keep_on_card);
+  f.Number("camera", "busy_timeout_s", 0.5, 3600.0, &c.busy_timeout_s);
   f.String("camera", "trigger_line", &c.trigger_line);
   f.Setting("camera", "exposure_us", 0.0, 3.6e9, &c.exposure_us);
   f.Setting("camera", "gain", -1000.0, 1000.0, &c.gain);
@@ -243,11 +276,21 @@ void CheckStationConfig(const Reader& r, StationConfig& c) {
     r.Fail("homing.slow_speed_deg_s", "must not exceed homing.fast_speed_deg_s");
   {
     const std::string& s = c.camera_source;
-    const bool ok = s == "synthetic" || s.rfind("gphoto2:", 0) == 0 || s.rfind("aravis:", 0) == 0 ||
-                    s.rfind("v4l2:", 0) == 0 || s.rfind("gstreamer:", 0) == 0 || s.rfind("files:", 0) == 0;
+    const bool gphoto2 = s.rfind("gphoto2:", 0) == 0, aravis = s.rfind("aravis:", 0) == 0;
+    const bool ok = s == "synthetic" || gphoto2 || aravis || s.rfind("v4l2:", 0) == 0 || s.rfind("gstreamer:", 0) == 0 ||
+                    s.rfind("files:", 0) == 0;
     if (!ok)
-      r.Fail("camera.source", "must be \"synthetic\", \"gphoto2:[MODEL]\", \"aravis:[DEVICE-ID]\", \"v4l2:/dev/videoN\", "
-                              "\"gstreamer:PIPELINE\" or \"files:DIR\" (got \"" + s + "\")");
+      r.Fail("camera.source", "must be \"synthetic\", \"gphoto2:\" (or gphoto2:MODEL, gphoto2:usb:BUS,DEV), \"aravis:\" (or "
+                              "aravis:DEVICE-ID), \"v4l2:/dev/videoN\", \"gstreamer:PIPELINE\" or \"files:DIR\" (got \"" + s + "\")");
+    capture::Gphoto2Spec spec;
+    const std::string problem = gphoto2 ? capture::ParseGphoto2Spec(s, &spec) : "";
+    if (!problem.empty()) r.Fail("camera.source", problem + " (got \"" + s + "\")");
+    if (r.trigger_mode() == "usb" && !gphoto2)
+      r.Fail("trigger.mode", "\"usb\" needs a gphoto2: camera ([camera] source)" +
+                                 std::string(aravis ? "; an aravis: camera is triggered with \"software\"" : "") + " (got \"" + s + "\")");
+    if (r.trigger_mode() == "software" && !aravis)
+      r.Fail("trigger.mode", "\"software\" needs an aravis: camera ([camera] source)" +
+                                 std::string(gphoto2 ? "; a gphoto2: camera is triggered with \"usb\"" : "") + " (got \"" + s + "\")");
   }
   if (c.trigger_line.empty()) r.Fail("camera.trigger_line", "must name the camera's trigger input (e.g. \"Line0\")");
   if (!c.positions_deg.empty()) {
@@ -283,7 +326,7 @@ StationConfig ParseStationConfig(const std::string& toml_text, const std::string
 }
 
 std::string StationConfigToml(const StationConfig& config) {
-  Writer w;
+  Writer w(config.camera_source);
   StationFields(w, config);
   return w.text();
 }

@@ -19,3 +19,13 @@ if(TARGET cibfw-sim AND TARGET cib)
   # The sessions are long (tens of seconds each): one ctest entry per case, run in parallel.
   gtest_discover_tests(station_session_test PROPERTIES TIMEOUT 600)
 endif()
+
+# Sessions through libgphoto2's virtual camera (tests/support; skipped, saying why, when
+# tools/vcamera/build.sh has not built it).
+if(TARGET cibfw-sim)
+  add_executable(gphoto2_session_test gphoto2_session_test.cc)
+  target_link_libraries(gphoto2_session_test PRIVATE cib_test_support GTest::gtest_main)
+  target_compile_definitions(gphoto2_session_test PRIVATE CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>")
+  add_dependencies(gphoto2_session_test cibfw-sim)
+  gtest_discover_tests(gphoto2_session_test PROPERTIES TIMEOUT 600)
+endif()
