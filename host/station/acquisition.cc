@@ -115,6 +115,14 @@ AcquisitionStatus Acquisition::status() const {
   return status_;
 }
 
+AcquisitionSummary Acquisition::SoFar() const {
+  AcquisitionSummary s = summary_;
+  s.good_stops = 0;
+  for (const auto& block : stops_)
+    for (const Stop& stop : block) s.good_stops += stop.state == StopState::kGood;
+  return s;
+}
+
 // ---- The pump --------------------------------------------------------------------------------------
 
 void Acquisition::Pump(Clock::time_point deadline) {
@@ -766,7 +774,8 @@ void Acquisition::AdjustCompleted(int block) {
     AdjustProgress progress;
     if (cb_.on_adjust_progress)
       progress = [&](int step, int steps, const std::string& what) { cb_.on_adjust_progress(label, step, steps, what); };
-    BlockSolution s = AdjustBlocks(project, ids, warm, config_.drive.ResolutionDeg(), progress);
+    BlockSolution s =
+        AdjustBlocks(project, ids, warm, config_.drive.ResolutionDeg(), progress, store_.dir() + "/plots/" + label);
     store_.WriteResult(s.blocks, s.result);
     s.latency_s = std::chrono::duration<double>(Clock::now() - block_end_).count();
     if (cb_.on_solution) cb_.on_solution(s);

@@ -110,6 +110,9 @@ class Acquisition {
   void SetControl(SessionControl* control) { control_ = control; }
   // A snapshot of what an observer sees (any thread).
   AcquisitionStatus status() const;
+  // What Run has done so far, also after it threw (the report of a stopped session): the summary
+  // with good_stops counted from every block's stops at this moment.
+  AcquisitionSummary SoFar() const;
 
  private:
   using Clock = std::chrono::steady_clock;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "adjust/adjustment.h"
+#include "adjust/report.h"
 
 namespace cib::station {
 using nlohmann::json;
@@ -56,13 +57,30 @@ json Restrict(const json& project, const std::vector<std::string>& block_ids, do
   return out;
 }
 
+// Why a block adjusted alone has few points, in words: its camera moves along its own lines of sight
+// (the bar turns it tangentially and it looks tangentially), so the rays of a target farther than a
+// few metres meet at a fraction of a degree, and the measurement left those targets out (its
+// points_left_out); the other block sees them from across the station.
+std::string WeakIntersections(const json& project, const std::vector<std::string>& block_ids) {
+  if (block_ids.size() != 1 || !project.contains("measurement")) return "";
+  int weak = 0;
+  for (const json& p : project["measurement"].value("points_left_out", json::array()))
+    weak += p.value("why", "").rfind("rays meet at less than", 0) == 0;
+  if (weak == 0) return "";
+  std::ostringstream m;
+  m << "; block " << block_ids[0] << " alone cannot fix the scene: its camera moves along its own lines of sight, so "
+    << "the rays of " << weak << " farther targets meet at less than 1 deg and wait for the other block, which sees "
+    << "them from across the station";
+  return m.str();
+}
+
 }  // namespace
 
 BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& block_ids, const json* warm_start,
-                           double alpha_prior_deg, const AdjustProgress& progress) {
+                           double alpha_prior_deg, const AdjustProgress& progress, const std::string& report_dir) {
   using namespace cib::adjust;
   const auto t0 = std::chrono::steady_clock::now();
-  constexpr int kSteps = 4;
+  const int kSteps = report_dir.empty() ? 4 : 5;
   auto step = [&](int k, const char* what) {
     if (progress) progress(k, kSteps, what);
   };
@@ -110,7 +128,18 @@ BlockSolution AdjustBlocks(const json& project, const std::vector<std::string>& 
   m << s.blocks << ": " << (s.converged ? "converged" : "NOT converged") << " in " << s.iterations << " iterations, sigma0 "
     << s.sigma0 << ", " << s.n_points << " points, " << s.n_observations << " observations, " << s.n_rejected
     << " rejected, mean point sigma " << s.mean_point_sigma_m * 1000.0 << " mm"
-    << (scale_from_radius ? " (scale from the radius prior: no distance seen)" : "");
+    << (scale_from_radius ? " (scale from the radius prior: no distance seen)" : "") << WeakIntersections(project, block_ids);
+  if (!report_dir.empty()) {
+    step(4, "report and plots");
+    const auto t_report = std::chrono::steady_clock::now();
+    try {
+      s.report_files = WriteReport(adj, rep, report_dir);
+    } catch (const std::exception& e) {
+      s.report_error = e.what();
+      m << "; plots not written: " << e.what();
+    }
+    s.report_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_report).count();
+  }
   s.message = m.str();
   if (progress) progress(kSteps, kSteps, "done");
   return s;

@@ -19,7 +19,7 @@
 
 #include "capture/gphoto2_camera.h"
 #include "capture/gphoto2_spec.h"
-#include "virtual_camera.h"
+#include "support/virtual_camera.h"
 
 namespace cib::capture {
 namespace {
