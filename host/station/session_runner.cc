@@ -209,7 +209,6 @@ RunResult RunSession(const RunOptions& o) {
       ~Unhook() { c->SetEmergencyStopper(nullptr); }
     } unhook{control};
 
-
     AcquisitionCallbacks cb;
     cb.on_state = [&](const std::string& state, const std::string& message) {
       progress.Line("[" + state + "] " + message);

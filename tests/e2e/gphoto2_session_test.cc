@@ -15,12 +15,12 @@
 #include <thread>
 
 #include "render/default_scene.h"
-#include "session_checks.h"
+#include "support/session_checks.h"
 #include "station/session_plan.h"
 #include "station/session_runner.h"
 #include "station/session_store.h"
-#include "virtual_camera.h"
-#include "virtual_station_camera.h"
+#include "support/virtual_camera.h"
+#include "support/virtual_station_camera.h"
 
 namespace cib::station {
 namespace {

@@ -25,7 +25,7 @@
 
 #include "render/default_scene.h"
 #include "render/frame_renderer.h"
-#include "session_checks.h"
+#include "support/session_checks.h"
 #include "station/emulator_process.h"
 #include "station/session_plan.h"
 #include "station/session_runner.h"
