@@ -5,14 +5,16 @@
 #include "cib/codes.h"   /* CIB_ERR_BLOCK_PLAN */
 #include "cib_block_event.h"     /* CIB_BLOCK_EVENT_* (event kinds) */
 #include "cib_program_control.h" /* CIB_PROGRAM_CONTROL_* (actions) */
+#include "cib_run_block.h"       /* CIB_RUN_BLOCK_TRIGGER_* */
 #include "clock.h"       /* clock_now */
 #include "events.h"      /* events_push */
 #include "motion.h"      /* motion_move_to, motion_busy, motion_stop */
 #include "trigger.h"     /* trigger_start, trigger_busy */
 
-enum { B_IDLE = 0, B_MOVE, B_SETTLE, B_TRIGGER, B_PAUSED, B_STOPPING };
+enum { B_IDLE = 0, B_MOVE, B_SETTLE, B_TRIGGER, B_WAIT_HOST, B_PAUSED, B_STOPPING };
 /* B_SETTLE: the trigger (if any) is already armed for the end of settling; the main loop only
- * reports STOP_REACHED when it sees that time pass. */
+ * reports STOP_REACHED when it sees that time pass. B_WAIT_HOST (trigger = TRIGGER_HOST): settled,
+ * STOP_REACHED reported, waiting for the host's exposure_done; then as B_TRIGGER with nothing armed. */
 
 static struct {
   struct block_request req;
@@ -29,7 +31,8 @@ static struct {
 } bk;
 
 static void emit(int8_t kind, int16_t stop, int16_t status) {
-  if (bk.single) return;
+  /* A single stop reports nothing of its own, except the STOP_REACHED a host-triggered one waits at. */
+  if (bk.single && !(kind == CIB_BLOCK_EVENT_STOP_REACHED && bk.req.trigger == CIB_RUN_BLOCK_TRIGGER_HOST)) return;
   struct core_event e;
   e.kind = EV_BLOCK;
   e.u.block.block = bk.req.block;
@@ -69,7 +72,7 @@ static int16_t reported_stop(void);
 /* Arm the camera for the end of settling (timer-exact: no main-loop latency on the shutter). */
 static void arm_trigger(void) {
   bk.armed = 0;
-  if (bk.req.trigger && trigger_start_at(bk.req.block, reported_stop(), (uint32_t)bk.settle_end) == CIB_OK)
+  if (bk.req.trigger == CIB_RUN_BLOCK_TRIGGER_LINE && trigger_start_at(bk.req.block, reported_stop(), (uint32_t)bk.settle_end) == CIB_OK)
     bk.armed = 1;
 }
 
@@ -89,6 +92,7 @@ int block_start(const struct block_request *r, int32_t *detail) {
   if (r->direction != 1 && r->direction != -1) { *detail = r->direction; return CIB_ERR_BLOCK_PLAN; }
   if (r->spacing < 0 || (int64_t)r->spacing * n > 100LL * bk.rev) { *detail = r->spacing; return CIB_ERR_BLOCK_PLAN; }
   if (r->settle_us < -1 || r->settle_us > CFG_MAX_US) { *detail = r->settle_us; return CIB_ERR_BLOCK_PLAN; }
+  if (r->trigger < CIB_RUN_BLOCK_TRIGGER_NONE || r->trigger > CIB_RUN_BLOCK_TRIGGER_HOST) { *detail = r->trigger; return CIB_ERR_BLOCK_PLAN; }
   bk.req = *r;
   if (bk.req.n_positions > 0) bk.req.n_stops = bk.req.n_positions;
   bk.single = 0;
@@ -101,14 +105,15 @@ int block_start(const struct block_request *r, int32_t *detail) {
   return CIB_OK;
 }
 
-int block_shoot(int16_t block, int16_t stop, int move, int32_t position) {
+int block_shoot(int16_t block, int16_t stop, int move, int32_t position, int8_t trigger) {
+  if (trigger != 0 && trigger != CIB_RUN_BLOCK_TRIGGER_LINE && trigger != CIB_RUN_BLOCK_TRIGGER_HOST) return CIB_ERR_BAD_ARGUMENT;
   if (bk.state != B_IDLE || motion_busy()) return CIB_ERR_BUSY;
   bk.req.block = block;
   bk.req.n_positions = 1;
   bk.req.n_stops = 1;
   bk.req.positions[0] = position;
   bk.req.settle_us = move ? -1 : 0;
-  bk.req.trigger = 1;
+  bk.req.trigger = trigger == CIB_RUN_BLOCK_TRIGGER_HOST ? CIB_RUN_BLOCK_TRIGGER_HOST : CIB_RUN_BLOCK_TRIGGER_LINE;
   bk.single = 1;
   bk.pause_requested = 0;
   bk.stop = 0;
@@ -129,6 +134,17 @@ int block_shoot(int16_t block, int16_t stop, int move, int32_t position) {
 
 /* Stop index to report (single stops report the host's index). */
 static int16_t reported_stop(void) { return bk.single ? bk.req.first_stop : bk.stop; }
+
+int block_exposure_done(int16_t block, int16_t stop, int32_t *detail) {
+  *detail = 0;
+  if (bk.state != B_WAIT_HOST) return CIB_ERR_NOT_RUNNING;
+  if (block != bk.req.block || stop != reported_stop()) {
+    *detail = reported_stop();
+    return CIB_ERR_BAD_ARGUMENT;
+  }
+  bk.state = B_TRIGGER; /* nothing armed: block_poll moves on at once */
+  return CIB_OK;
+}
 
 int block_control(int action) {
   if (bk.state == B_IDLE || bk.single || bk.state == B_STOPPING) return CIB_ERR_NOT_RUNNING;
@@ -177,6 +193,7 @@ void block_poll(void) {
   switch (bk.state) {
   case B_IDLE:
   case B_PAUSED:
+  case B_WAIT_HOST:
     break;
   case B_MOVE:
     if (!motion_busy()) {
@@ -188,8 +205,9 @@ void block_poll(void) {
     break;
   case B_SETTLE:
     if (clock_now() >= bk.settle_end) {
-      emit(CIB_BLOCK_EVENT_STOP_REACHED, bk.stop, CIB_OK);
-      bk.state = B_TRIGGER; /* wait for the armed trigger (nothing to wait for without one) */
+      emit(CIB_BLOCK_EVENT_STOP_REACHED, reported_stop(), CIB_OK);
+      /* wait for the armed trigger (nothing to wait for without one), or for the host */
+      bk.state = bk.req.trigger == CIB_RUN_BLOCK_TRIGGER_HOST ? B_WAIT_HOST : B_TRIGGER;
     }
     break;
   case B_TRIGGER:

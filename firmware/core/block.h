@@ -4,7 +4,10 @@
  * A block has N stops: equally spaced over one bar revolution (stop k at first + dir * round(k *
  * rev / N), so the spacing error never accumulates) or at a given spacing, or at an explicit list
  * of positions. Each stop: move there (with the backlash take-up approach), settle, report
- * STOP_REACHED, trigger the camera (with retries), next. Pause finishes the current stop and holds;
+ * STOP_REACHED, trigger the camera (with retries), next. With a host-triggered camera (trigger =
+ * TRIGGER_HOST, proto/run_block.lcm: stop-and-wait) the stop instead waits after STOP_REACHED,
+ * without a time limit (the host's heartbeat guards it), until the host reports the exposure done
+ * (block_exposure_done), and the program moves on at once. Pause finishes the current stop and holds;
  * resume continues; abort stops in a controlled way. The thesis' Experiment II took 32 photos per
  * block this way (seed 003, 5.3.2, Fig. 15). */
 #ifndef CIB_BLOCK_H
@@ -32,7 +35,7 @@ struct block_request {
   int32_t spacing;        /* microsteps between stops; 0 = one revolution / n_stops */
   int8_t direction;       /* +1 / -1 */
   int32_t settle_us;      /* -1 = configured */
-  int8_t trigger;         /* 1 = trigger at each stop */
+  int8_t trigger;         /* CIB_RUN_BLOCK_TRIGGER_NONE, _LINE or _HOST */
   int16_t n_positions;    /* > 0: explicit list */
   int32_t positions[BLOCK_MAX_POSITIONS];
 };
@@ -43,8 +46,14 @@ void block_init(void);
 void block_configure(const fw_config *c);
 /* Start a block; returns CIB_OK, CIB_ERR_BLOCK_PLAN (detail: offending value) or CIB_ERR_BUSY. */
 int block_start(const struct block_request *r, int32_t *detail);
-/* Host-paced single stop: move (if move) to position, settle, trigger. */
-int block_shoot(int16_t block, int16_t stop, int move, int32_t position);
+/* Host-paced single stop: move (if move) to position, settle, trigger: the shutter line (trigger 0 or
+ * TRIGGER_LINE), or STOP_REACHED and the wait for the host (TRIGGER_HOST); CIB_ERR_BAD_ARGUMENT for
+ * another trigger value. */
+int block_shoot(int16_t block, int16_t stop, int move, int32_t position, int8_t trigger);
+/* The host's exposure at the stop the program waits at is over: CIB_OK (the program moves on),
+ * CIB_ERR_NOT_RUNNING (nothing waits) or CIB_ERR_BAD_ARGUMENT (another block or stop; detail: the
+ * stop that waits). */
+int block_exposure_done(int16_t block, int16_t stop, int32_t *detail);
 /* PAUSE, RESUME, ABORT (program_control values); CIB_OK or CIB_ERR_NOT_RUNNING. */
 int block_control(int action);
 /* End the program at once with status code (shutdown / controlled stop path). */

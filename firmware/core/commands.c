@@ -8,6 +8,7 @@
 #include "cib_configure.h"
 #include "cib_controlled_stop.h"
 #include "cib_emergency_stop.h"
+#include "cib_exposure_done.h"
 #include "cib_home.h"
 #include "cib_move.h"
 #include "cib_program_control.h"
@@ -87,7 +88,12 @@ static int do_shoot(const struct cib_frame *f, int32_t *detail) {
   int r = may_move();
   if (r != CIB_OK) return r;
   if (m.move && !homing_homed()) return CIB_ERR_NOT_HOMED;
-  return block_shoot(m.block, m.stop, m.move, m.position);
+  return block_shoot(m.block, m.stop, m.move, m.position, m.trigger);
+}
+
+static int do_exposure_done(const struct cib_frame *f, int32_t *detail) {
+  DECODE(cib_exposure_done, m);
+  return block_exposure_done(m.block, m.stop, detail);
 }
 
 static int do_program_control(const struct cib_frame *f, int32_t *detail) {
@@ -139,9 +145,10 @@ HANDLER(program_control)
 HANDLER(controlled_stop)
 HANDLER(emergency_stop)
 HANDLER(clear_fault)
+HANDLER(exposure_done)
 
 /* Filled once (lcm-gen computes fingerprints at run time); static keeps it off the stack. */
-static struct cib_dispatch_entry table[9];
+static struct cib_dispatch_entry table[10];
 
 __attribute__((noinline)) static void fill_table(void) {
   const struct cib_dispatch_entry t[] = {
@@ -154,6 +161,7 @@ __attribute__((noinline)) static void fill_table(void) {
     {__cib_controlled_stop_get_hash(), h_controlled_stop},
     {__cib_emergency_stop_get_hash(), h_emergency_stop},
     {__cib_clear_fault_get_hash(), h_clear_fault},
+    {__cib_exposure_done_get_hash(), h_exposure_done},
   };
   unsigned i;
   for (i = 0; i < sizeof t / sizeof t[0]; i++) table[i] = t[i];

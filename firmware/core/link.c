@@ -35,6 +35,7 @@
 #include "cib_configure.h"
 #include "cib_controlled_stop.h"
 #include "cib_emergency_stop.h"
+#include "cib_exposure_done.h"
 #include "cib_home.h"
 #include "cib_move.h"
 #include "cib_program_control.h"

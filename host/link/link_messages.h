@@ -17,6 +17,7 @@
 #include "cib/configure.hpp"
 #include "cib/controlled_stop.hpp"
 #include "cib/emergency_stop.hpp"
+#include "cib/exposure_done.hpp"
 #include "cib/fault_event.hpp"
 #include "cib/heartbeat.hpp"
 #include "cib/home.hpp"

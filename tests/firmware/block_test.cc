@@ -108,7 +108,7 @@ TEST_F(BlockTest, ShootReportsHostIndex) {
   Boot();
   Configure(TestConfigure());
   Home();
-  ASSERT_EQ(block_shoot(2, 17, 1, 5000), CIB_OK);
+  ASSERT_EQ(block_shoot(2, 17, 1, 5000, 0), CIB_OK);
   ASSERT_TRUE(RunUntil([] { return !block_active(nullptr); }, 20000000));
   RunFor(1000);
   ASSERT_EQ(rx_.triggers.size(), 1u);
@@ -116,6 +116,66 @@ TEST_F(BlockTest, ShootReportsHostIndex) {
   EXPECT_EQ(rx_.triggers[0].stop, 17);
   EXPECT_EQ(rx_.triggers[0].position, 5000);
   EXPECT_TRUE(rx_.blocks.empty());
+  EXPECT_EQ(block_shoot(2, 17, 1, 5000, 3), CIB_ERR_BAD_ARGUMENT);  // no such trigger
+}
+
+// Stop-and-wait (TRIGGER_HOST): each settled stop is reported and held, lines untouched, until the
+// host's exposure_done for that very stop; then the program moves on.
+TEST_F(BlockTest, AHostTriggeredBlockWaitsAtEachStopForTheHost) {
+  Boot();
+  Configure(TestConfigure());
+  Home();
+  block_request r = Equal(3);
+  r.trigger = CIB_RUN_BLOCK_TRIGGER_HOST;
+  int32_t detail = 0;
+  EXPECT_EQ(block_exposure_done(1, 0, &detail), CIB_ERR_NOT_RUNNING);
+  ASSERT_EQ(block_start(&r, &detail), CIB_OK);
+  for (int16_t k = 0; k < 3; k++) {
+    auto reached = [&] {
+      for (const auto& b : rx_.blocks)
+        if (b.kind == CIB_BLOCK_EVENT_STOP_REACHED && b.stop == k) return true;
+      return false;
+    };
+    ASSERT_TRUE(RunUntil(reached, 20000000)) << "stop " << k;
+    const int32_t at = motion_position();
+    EXPECT_EQ(at, block_stop_position(&r, 32000, k));
+    RunFor(3000000);  // the program holds as long as the host has not answered
+    EXPECT_EQ(motion_position(), at);
+    EXPECT_TRUE(block_active(nullptr));
+    EXPECT_EQ(block_exposure_done(1, static_cast<int16_t>(k + 1), &detail), CIB_ERR_BAD_ARGUMENT);
+    EXPECT_EQ(detail, k);  // the stop that waits
+    EXPECT_EQ(block_exposure_done(0, k, &detail), CIB_ERR_BAD_ARGUMENT);
+    ASSERT_EQ(block_exposure_done(1, k, &detail), CIB_OK);
+    EXPECT_EQ(block_exposure_done(1, k, &detail), CIB_ERR_NOT_RUNNING);  // once
+  }
+  ASSERT_TRUE(RunUntil([] { return !block_active(nullptr); }, 20000000));
+  RunFor(1000);
+  EXPECT_EQ(rx_.blocks.back().kind, CIB_BLOCK_EVENT_FINISHED);
+  EXPECT_TRUE(rx_.triggers.empty());       // no trigger events: the host triggered the camera
+  EXPECT_EQ(plant_get()->exposures, 0);    // and the shutter line never moved
+  r.trigger = 3;
+  EXPECT_EQ(block_start(&r, &detail), CIB_ERR_BLOCK_PLAN);
+  EXPECT_EQ(detail, 3);
+}
+
+TEST_F(BlockTest, AHostTriggeredShootReportsItsStopAndWaits) {
+  Boot();
+  Configure(TestConfigure());
+  Home();
+  ASSERT_EQ(block_shoot(1, 9, 1, 4000, CIB_RUN_BLOCK_TRIGGER_HOST), CIB_OK);
+  ASSERT_TRUE(RunUntil([&] { return !rx_.blocks.empty(); }, 20000000));
+  EXPECT_EQ(rx_.blocks[0].kind, CIB_BLOCK_EVENT_STOP_REACHED);
+  EXPECT_EQ(rx_.blocks[0].stop, 9);
+  EXPECT_EQ(motion_position(), 4000);
+  RunFor(2000000);
+  EXPECT_TRUE(block_active(nullptr));
+  int32_t detail = 0;
+  ASSERT_EQ(block_exposure_done(1, 9, &detail), CIB_OK);
+  ASSERT_TRUE(RunUntil([] { return !block_active(nullptr); }, 1000000));
+  RunFor(1000);
+  EXPECT_EQ(rx_.blocks.size(), 1u);  // a single stop: no program events besides the one it waited at
+  EXPECT_TRUE(rx_.triggers.empty());
+  EXPECT_EQ(plant_get()->exposures, 0);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@ extern "C" {
 #include "cib_configure.h"
 #include "cib_controlled_stop.h"
 #include "cib_emergency_stop.h"
+#include "cib_exposure_done.h"
 #include "cib_fault_event.h"
 #include "cib_heartbeat.h"
 #include "cib_home.h"
@@ -52,6 +53,7 @@ CIBTEST_ENCODER(cib_program_control)
 CIBTEST_ENCODER(cib_controlled_stop)
 CIBTEST_ENCODER(cib_emergency_stop)
 CIBTEST_ENCODER(cib_clear_fault)
+CIBTEST_ENCODER(cib_exposure_done)
 CIBTEST_ENCODER(cib_ping)
 CIBTEST_ENCODER(cib_heartbeat)
 CIBTEST_ENCODER(cib_identify_request)

@@ -13,6 +13,7 @@ extern "C" {
 #include "cib/protocol.h"
 #include "cib_ack.h"
 #include "cib_emergency_stop.h"
+#include "cib_exposure_done.h"
 #include "cib_fault_event.h"
 #include "cib_identify_reply.h"
 #include "cib_link_types.h"

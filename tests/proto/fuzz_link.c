@@ -22,6 +22,7 @@
 #include "cib_configure.h"
 #include "cib_controlled_stop.h"
 #include "cib_emergency_stop.h"
+#include "cib_exposure_done.h"
 #include "cib_fault_event.h"
 #include "cib_heartbeat.h"
 #include "cib_home.h"

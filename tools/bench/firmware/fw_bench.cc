@@ -176,7 +176,7 @@ void BenchTrigger() {
   double max_lat = 0, max_motion_lat = 0, max_exp_err = 0;
   int shots = 0;
   for (int k = 1; k <= 30; k++) {
-    block_shoot(0, static_cast<int16_t>(k), 1, k * 1067);
+    block_shoot(0, static_cast<int16_t>(k), 1, k * 1067, CIB_RUN_BLOCK_TRIGGER_LINE);
     // Settling ends settle_us after the main loop sees the last step done.
     RunUntil([] { return !motion_busy(); }, 10000000);
     const uint64_t last_step = plant_get()->last_step_tick;

@@ -16,6 +16,7 @@ extern "C" {
 #include "cib_configure.h"
 #include "cib_controlled_stop.h"
 #include "cib_emergency_stop.h"
+#include "cib_exposure_done.h"
 #include "cib_fault_event.h"
 #include "cib_heartbeat.h"
 #include "cib_home.h"
