@@ -13,6 +13,7 @@ extern "C" {
 #include "cib/codes.h"
 }
 #include "cib/controlled_stop.hpp"
+#include "cib/exposure_done.hpp"
 #include "cib/program_control.hpp"
 #include "link/code_text.h"
 
@@ -181,7 +182,9 @@ void Acquisition::OnTrigger(const cib::trigger_event& te, int64_t host_recv_us) 
     store_.RecordEvent("missed_exposure",
                        {{"block", te.block}, {"stop", te.stop}, {"attempt", te.attempt}, {"code", CodeName(te.result)}});
   }
-  if (block_ < 0 || te.block != block_ || te.stop < 0 || te.stop >= static_cast<int>(stops_[static_cast<size_t>(block_)].size())) {
+  // A host-triggered camera's shots are the host's (ExposeAt): a trigger event is none of them.
+  if (block_ < 0 || te.block != block_ || te.stop < 0 || te.stop >= static_cast<int>(stops_[static_cast<size_t>(block_)].size()) ||
+      camera_.trigger_mode() == capture::TriggerMode::kHost) {
     store_.RecordEvent("stray_trigger", {{"block", te.block}, {"stop", te.stop}});
     return;
   }
@@ -205,7 +208,10 @@ void Acquisition::OnBlockEvent(const cib::block_event& be) {
   if (be.block != block_) return;
   switch (be.kind) {
     case cib::block_event::STARTED: SeeMcuTime(be.mcu_time_us); break;
-    case cib::block_event::STOP_REACHED: current_stop_ = be.stop; break;
+    case cib::block_event::STOP_REACHED:
+      current_stop_ = be.stop;
+      if (camera_.trigger_mode() == capture::TriggerMode::kHost) ExposeAt(be);
+      break;
     case cib::block_event::PAUSED: program_held_ = true; break;
     case cib::block_event::RESUMED: program_held_ = false; break;
     case cib::block_event::FINISHED:
@@ -215,6 +221,59 @@ void Acquisition::OnBlockEvent(const cib::block_event& be) {
         throw AcquisitionError(BlockLabel(block_) + " aborted by the firmware: " + CodeText(be.status), be.status);
       break;
     default: break;
+  }
+}
+
+// Stop-and-wait (a host-triggered camera): the program waits at this settled stop until the camera
+// has exposed (OnExposed); its frame is paired with this shot by order, like a cable's.
+void Acquisition::ExposeAt(const cib::block_event& be) {
+  const int n = static_cast<int>(stops_[static_cast<size_t>(block_)].size());
+  if (be.stop < 0 || be.stop >= n) {
+    store_.RecordEvent("stray_stop", {{"block", be.block}, {"stop", be.stop}});
+    return;
+  }
+  const int64_t now = MonotonicUs();
+  capture::Shot shot;
+  shot.block = block_;
+  shot.stop = be.stop;
+  shot.position = plan_.stops[static_cast<size_t>(block_)][static_cast<size_t>(be.stop)];
+  shot.t_received_us = shot.t_trigger_us = now;
+  shot.t_trigger_mcu_us = be.mcu_time_us;  // settled: the exposure follows at once
+  SeeMcuTime(be.mcu_time_us);
+  ++StopOf(be.stop).awaiting;
+  pairer_.AddShot(shot);
+  waiting_stop_ = be.stop;
+  settled_host_us_ = std::min(now, HostTime(be.mcu_time_us, now));  // not after its event came
+  triggered_host_us_ = now;
+  camera_.Trigger({block_, be.stop, shot.position});
+  Publish();
+}
+
+// The camera's exposure is over: the program may move on while the file is still on its way.
+void Acquisition::OnExposed(const capture::CameraNotice& n) {
+  if (n.block != block_ || n.stop != waiting_stop_) {
+    store_.RecordEvent("stray_exposure", {{"block", n.block}, {"stop", n.stop}});
+    return;
+  }
+  waiting_stop_ = -1;
+  if (!n.ok) {
+    // No frame will come: its shot times out in the pairer and the stop is shot again.
+    ++summary_.missed_exposures;
+    store_.RecordEvent("missed_exposure", {{"block", n.block}, {"stop", n.stop}, {"message", n.message}});
+  }
+  cib::exposure_done done{};
+  done.host_time_us = MonotonicUs();
+  done.block = static_cast<int16_t>(n.block);
+  done.stop = static_cast<int16_t>(n.stop);
+  done.exposed = n.ok ? 1 : 0;
+  summary_.stop_wait_ms.push_back((done.host_time_us - settled_host_us_) / 1000.0);
+  summary_.exposure_ms.push_back((done.host_time_us - triggered_host_us_) / 1000.0);
+  summary_.trigger_lag_ms.push_back((triggered_host_us_ - settled_host_us_) / 1000.0);
+  try {
+    Command(done, "exposure_done");
+  } catch (const AcquisitionError& e) {
+    // The program stopped waiting meanwhile (aborted: the camera went, the operator): nothing to answer.
+    if (e.code() != CIB_ERR_NOT_RUNNING && e.code() != CIB_ERR_BAD_ARGUMENT) throw;
   }
 }
 
@@ -239,6 +298,7 @@ void Acquisition::OnReset(const link::ResetInfo& r) {
   if (block_ >= 0)
     for (Stop& s : stops_[static_cast<size_t>(block_)]) s.awaiting = 0;
   program_running_ = program_held_ = false;
+  waiting_stop_ = -1;
   reset_pending_ = true;
   Publish();
 }
@@ -376,7 +436,9 @@ void Acquisition::HandleCameraNotices() {
         store_.RecordEvent("camera_back", {{"message", n->message}, {"block", block_}});
         OnCameraBack(n->message);
         break;
-      case capture::CameraNotice::Kind::kExposed: break;  // a host-triggered camera: not in this flow yet
+      case capture::CameraNotice::Kind::kExposed:
+        OnExposed(*n);
+        break;
     }
   }
 }
@@ -390,6 +452,7 @@ void Acquisition::OnCameraLost(const std::string& why) {
     StopOf(s.stop).awaiting = std::max(0, StopOf(s.stop).awaiting - 1);
     RetryOrFlag(s.stop, "its frame went with the camera");
   }
+  waiting_stop_ = -1;
   if (!InBlockPhase(phase_)) return;  // between blocks: the next one holds before it starts
   reshoot_stop_ = -1;
   if (program_running_) {
@@ -630,7 +693,7 @@ void Acquisition::StartProgram() {
   rb.first_position = stops[0];
   rb.direction = static_cast<int8_t>(config_.block_direction);
   rb.settle_us = -1;
-  rb.trigger = 1;
+  rb.trigger = TriggerKind();
   if (stops.size() <= 64) {
     // Explicit positions: exactly the plan's, with no rounding of an integer spacing.
     rb.n_positions = static_cast<int16_t>(stops.size());
@@ -648,9 +711,14 @@ void Acquisition::ShootAgain(int stop) {
   sh.stop = static_cast<int16_t>(stop);
   sh.move = 1;
   sh.position = plan_.stops[static_cast<size_t>(block_)][static_cast<size_t>(stop)];
+  sh.trigger = TriggerKind();
   if (!Command(sh, "shoot")) return;  // as in StartProgram: the program starts again, this stop included
   ++summary_.reshoots;
   Publish();
+}
+
+int8_t Acquisition::TriggerKind() const {
+  return camera_.trigger_mode() == capture::TriggerMode::kHost ? cib::run_block::TRIGGER_HOST : cib::run_block::TRIGGER_LINE;
 }
 
 void Acquisition::RetryOrFlag(int stop, const std::string& why) {

@@ -4,7 +4,11 @@
 //
 // A block is one run_block program of the firmware: at each stop it moves, settles and triggers the
 // camera; each trigger_event is mapped to host time by the clock synchronisation, handed to the
-// camera source (the synthetic camera exposes then) and to the frame pairer; each paired frame is
+// camera source (the synthetic camera exposes then) and to the frame pairer. With a host-triggered
+// camera ([trigger] mode "usb" / "software") the program is one of stop-and-wait instead: at each
+// STOP_REACHED the host triggers the camera and pairs a shot of its own, and answers the camera's
+// exposure-done notice with exposure_done, which lets the bar move on while the file downloads. Each
+// paired frame is
 // stored in the session directory, then measured at once. A stop whose frame did not come, or came
 // unusable (black, saturated, blurred, too few targets, wrong stop), is re-shot after the program
 // with host-paced move-and-shoot commands, up to max_reshoots times, then flagged. When a block is
@@ -90,7 +94,12 @@ struct AcquisitionSummary {
   int flagged = 0;           // stops given up after max_reshoots
   int orphans = 0;           // frames with no trigger, kept aside
   int resets = 0;            // firmware resets survived
-  int missed_exposures = 0;  // trigger attempts without flash-sync feedback
+  int missed_exposures = 0;  // trigger attempts without flash-sync feedback, host triggers the camera failed
+  // Host-triggered cameras, per exposure: the settled stop (its STOP_REACHED, on the MCU clock mapped
+  // to the host's) to the exposure_done sent (the move follows on the firmware's receipt), and the
+  // camera's own part of it, the host's trigger to the camera's exposure-done notice taken, and the
+  // settled stop to the host's trigger (the STOP_REACHED event's way to the host).
+  std::vector<double> stop_wait_ms, exposure_ms, trigger_lag_ms;
   double pairing_lag_ms = 0;       // learnt shutter-to-frame lag
   double block_seconds[2] = {0, 0};  // wall time of each block's shooting
   double block_limit_seconds[2] = {0, 0};  // its physical limit: moves + settle + trigger pulse (MCU time)
@@ -136,6 +145,9 @@ class Acquisition {
   void OnTrigger(const cib::trigger_event& te, int64_t host_recv_us);
   void OnBlockEvent(const cib::block_event& be);
   void OnFault(const cib::fault_event& fe);
+  void ExposeAt(const cib::block_event& be);
+  void OnExposed(const capture::CameraNotice& n);
+  int8_t TriggerKind() const;  // run_block / shoot trigger: the line, or the host (stop-and-wait)
   void OnReset(const link::ResetInfo& r);
   void HandleFrames();
   void HandlePaired(const capture::Pair& p, capture::CapturedImage image);
@@ -211,6 +223,8 @@ class Acquisition {
   bool homing_done_ = false;
   int homing_status_ = 0;
   int reshoot_stop_ = -1;               // the stop shot again whose trigger event is awaited
+  int waiting_stop_ = -1;               // stop-and-wait: the stop the program waits at for our exposure_done
+  int64_t settled_host_us_ = 0, triggered_host_us_ = 0;  // ... when it settled, when we triggered
   Clock::time_point reshoot_deadline_;  // ... until then
   int last_progress_ = -1;              // stops done when on_progress last ran
   int64_t block_mcu_first_us_ = 0, block_mcu_last_us_ = 0;  // MCU times seen in the current block's events

@@ -1,8 +1,25 @@
 #include "station/session_report.h"
 
+#include <algorithm>
 #include <sstream>
 
 namespace cib::station {
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+std::string Fmt(double v) {
+  std::ostringstream o;
+  o.precision(3);
+  o << v;
+  return o.str();
+}
+
+}  // namespace
 
 std::string ReportText(const ReportInput& in) {
   const AcquisitionSummary& s = in.run;
@@ -21,6 +38,11 @@ std::string ReportText(const ReportInput& in) {
     << "  missed exposures:          " << d.Events("missed_exposure") << "\n"
     << "  firmware resets survived:  " << d.Events("firmware_reset") << "\n"
     << "  shutter-to-frame lag:      " << s.pairing_lag_ms << " ms\n"
+    << (s.stop_wait_ms.empty() ? std::string()
+                               : "  settled stop to next move: median " + Fmt(Median(s.stop_wait_ms)) + " ms, max " +
+                                     Fmt(*std::max_element(s.stop_wait_ms.begin(), s.stop_wait_ms.end())) +
+                                     " ms (stop-and-wait; of it the camera, trigger to exposure done: median " +
+                                     Fmt(Median(s.exposure_ms)) + " ms)\n")
     << "  block shooting time:       I " << s.block_seconds[0] << " s, II " << s.block_seconds[1] << " s wall (x"
     << in.emulator_speed << " emulator speed); on the MCU clock I " << s.block_mcu_seconds[0] << " s, II "
     << s.block_mcu_seconds[1] << " s (program start to last trigger" << (s.resets ? ", since the last reset" : "")

@@ -113,6 +113,44 @@ TEST_F(Gphoto2Session, ACableSessionPairsEveryPictureWithItsStopAndKeepsItByteFo
   std::cout << "cable session: " << r.summary.reshoots << " re-shots, lag " << r.summary.pairing_lag_ms << " ms\n";
 }
 
+// Stop-and-wait: the host triggers the camera over USB at each settled stop and the firmware's program
+// waits there until the host reports the exposure done (no shutter line, no trigger events).
+TEST_F(Gphoto2Session, AUsbSessionWaitsAtEachStopForTheCameraAndPairsEveryPicture) {
+  const RunResult r = RunSession(Options("[camera]\nsource = \"gphoto2:\"\n\n[trigger]\nmode = \"usb\"\n"));
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  EXPECT_EQ(r.summary.good_stops, 60);
+  EXPECT_EQ(r.summary.flagged, 0);
+  EXPECT_EQ(r.summary.orphans, 0);
+  EXPECT_EQ(r.summary.missed_exposures, 0);
+  ASSERT_EQ(r.summary.solutions.size(), 2u);
+  EXPECT_TRUE(r.summary.solutions[1].converged);
+  testing::CheckFrames(r.session_dir);
+  testing::CheckImagesShowTheirStops(r.session_dir);
+  CheckOriginals(r.session_dir);
+  // Every exposure was answered to a waiting program: one wait per shot, each longer than the
+  // camera's own part of it (the wait begins when the bar settled, before the host's trigger).
+  const int shots = 60 + r.summary.reshoots;
+  ASSERT_EQ(static_cast<int>(r.summary.stop_wait_ms.size()), shots);
+  ASSERT_EQ(r.summary.exposure_ms.size(), r.summary.stop_wait_ms.size());
+  for (size_t i = 0; i < r.summary.stop_wait_ms.size(); ++i) {
+    EXPECT_GT(r.summary.exposure_ms[i], 0.0) << i;
+    EXPECT_GE(r.summary.stop_wait_ms[i], r.summary.exposure_ms[i]) << i;
+  }
+  // The firmware fired no shutter line: a trigger event would have been a shot of its own.
+  EXPECT_EQ(Events(r.session_dir).find("stray_trigger"), std::string::npos);
+  std::ifstream report(r.report_path);
+  const std::string report_text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(report_text.find("settled stop to next move: median "), std::string::npos) << report_text;
+  std::vector<double> wait = r.summary.stop_wait_ms, exposure = r.summary.exposure_ms, lag = r.summary.trigger_lag_ms;
+  std::sort(wait.begin(), wait.end());
+  std::sort(exposure.begin(), exposure.end());
+  std::sort(lag.begin(), lag.end());
+  std::cout << "usb session: " << r.summary.reshoots << " re-shots; settled stop -> exposure_done (ms): median "
+            << wait[wait.size() / 2] << ", max " << wait.back() << "; of it the camera, trigger -> capture complete: median "
+            << exposure[exposure.size() / 2] << ", max " << exposure.back() << "; settled -> the host's trigger: median "
+            << lag[lag.size() / 2] << ", max " << lag.back() << "\n";
+}
+
 TEST_F(Gphoto2Session, TheCameraUnpluggedMidBlockHoldsTheSessionUntilItIsBack) {
   RunOptions o = Options("[camera]\nsource = \"gphoto2:\"\n");
   RunResult r;

@@ -47,7 +47,8 @@ class AcquisitionTest : public ::testing::Test {
     if (!HasFailure()) fs::remove_all(root_);
   }
 
-  AcquisitionSummary Run(const SessionState* resume = nullptr) {
+  // With the fixture's camera, or another (a host-triggered one).
+  AcquisitionSummary Run(const SessionState* resume = nullptr, capture::CameraSource* camera = nullptr) {
     AcquisitionCallbacks cb;
     cb.wait_for_turn = [](int) { return true; };
     cb.on_status = [this](const AcquisitionStatus& s) {
@@ -56,7 +57,7 @@ class AcquisitionTest : public ::testing::Test {
       last_ = s;
     };
     const json description = SessionDescription(scene_, PlanFromConfig(config_), config_.drive);
-    Acquisition acq(config_, link_, camera_, *store_, description, cb);
+    Acquisition acq(config_, link_, camera ? *camera : camera_, *store_, description, cb);
     acq.SetControl(control_.get());
     return acq.Run(resume);
   }
@@ -396,6 +397,34 @@ TEST_F(AcquisitionTest, AnEmergencyStopEndsTheSessionWithItsFault) {
   }
   EXPECT_EQ(Events("emergency_stop"), 1);
   EXPECT_EQ(phases().back(), Phase::kFault);
+}
+
+// Stop-and-wait: the host triggers the camera at each STOP_REACHED and answers the waiting program
+// with exposure_done once the camera has exposed; a failed exposure is answered too (the program moves
+// on) and its stop is shot again, host-triggered as well.
+TEST_F(AcquisitionTest, AHostTriggeredCameraIsFiredAtEachSettledStopAndTheProgramToldWhenItHasExposed) {
+  FakeCamera camera(scene_, config_.drive, PlanFromConfig(config_), 5000, capture::TriggerMode::kHost);
+  camera.Drop(0, 3);  // its capture fails once
+  const AcquisitionSummary s = Run(nullptr, &camera);
+  EXPECT_EQ(s.good_stops, 2 * kStops);
+  EXPECT_EQ(s.flagged, 0);
+  EXPECT_EQ(s.orphans, 0);
+  EXPECT_EQ(s.reshoots, 1);
+  EXPECT_EQ(s.missed_exposures, 1);
+  EXPECT_EQ(link_.triggers(), 0) << "the firmware fired no shutter line";
+  EXPECT_EQ(link_.count("exposure_done"), 2 * kStops + 1) << Commands();
+  EXPECT_EQ(static_cast<int>(s.stop_wait_ms.size()), 2 * kStops + 1);
+  // Each stop once in order, then the failed one again.
+  std::vector<std::pair<int, int>> expected;
+  for (int b = 0; b < 2; ++b)
+    for (int k = 0; k < kStops; ++k) {
+      expected.push_back({b, k});
+      if (b == 0 && k == kStops - 1) expected.push_back({0, 3});
+    }
+  EXPECT_EQ(camera.shutters(), expected);
+  EXPECT_EQ(Events("missed_exposure"), 1);
+  EXPECT_EQ(Events("stray_exposure"), 0);
+  EXPECT_EQ(Events("stray_trigger"), 0);
 }
 
 }  // namespace

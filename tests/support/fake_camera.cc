@@ -28,20 +28,37 @@ cv::Mat Rendered(const render::Scene& scene, int block, double alpha_deg, int32_
 }  // namespace
 
 FakeCamera::FakeCamera(const render::Scene& scene, const station::Drive& drive, const station::SessionPlan& plan,
-                       int64_t lag_us)
-    : scene_(scene), drive_(drive), lag_us_(lag_us) {
+                       int64_t lag_us, capture::TriggerMode mode)
+    : scene_(scene), drive_(drive), lag_us_(lag_us), mode_(mode) {
   for (size_t b = 0; b < plan.stops.size() && b < scene.blocks.size(); ++b)
     for (int32_t position : plan.stops[b]) Rendered(scene_, static_cast<int>(b), drive_.Degrees(position), position);
 }
 
 void FakeCamera::OnShutter(const capture::Shot& shot) {
+  if (mode_ == capture::TriggerMode::kLine) Expose(shot);
+}
+
+void FakeCamera::Trigger(const capture::ShotRequest& request) {
+  capture::Shot shot;
+  shot.block = request.block;
+  shot.stop = request.stop;
+  shot.position = request.position;
+  shot.t_trigger_us = capture::HostTimeUs();
+  const bool exposed = Expose(shot);
+  std::lock_guard<std::mutex> l(mu_);
+  if (unplugged_) return;  // its notice is the unplug
+  notices_.push_back({capture::CameraNotice::Kind::kExposed, request.block, request.stop, shot.t_trigger_us + 1000, exposed,
+                      exposed ? "" : "fake camera: the capture failed"});
+}
+
+bool FakeCamera::Expose(const capture::Shot& shot) {
   std::lock_guard<std::mutex> l(mu_);
   shutters_.push_back({shot.block, shot.stop});
-  if (unplugged_) return;
+  if (unplugged_) return false;
   auto drop = drops_.find({shot.block, shot.stop});
   if (drop != drops_.end() && drop->second > 0) {
     --drop->second;
-    return;
+    return false;
   }
   capture::CapturedImage out;
   out.image = Rendered(scene_, shot.block, drive_.Degrees(shot.position), shot.position);
@@ -49,6 +66,7 @@ void FakeCamera::OnShutter(const capture::Shot& shot) {
   out.frame.t_us = shot.ReferenceUs() + lag_us_;
   out.frame.id = "fake#" + std::to_string(out.frame.camera_seq);
   ready_.push_back(std::move(out));
+  return true;
 }
 
 std::optional<capture::CapturedImage> FakeCamera::Next(int timeout_ms) {

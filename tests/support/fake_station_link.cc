@@ -100,6 +100,7 @@ link::CommandResult FakeStationLink::Execute(const std::string& type, int64_t fi
       p.first = rb.first_stop;
       p.n = rb.n_positions;
       p.positions.assign(rb.positions, rb.positions + rb.n_positions);
+      p.host = rb.trigger == cib::run_block::TRIGGER_HOST;
       run_blocks_.push_back({rb.block, rb.first_stop});
     } else {
       const auto sh = Decoded<cib::shoot>(payload);
@@ -107,6 +108,7 @@ link::CommandResult FakeStationLink::Execute(const std::string& type, int64_t fi
       p.first = sh.stop;
       p.n = -1;  // a single stop
       p.positions = {sh.position};
+      p.host = sh.trigger == cib::run_block::TRIGGER_HOST;
     }
     running_ = true;
     pause_ = abort_ = false;
@@ -115,6 +117,14 @@ link::CommandResult FakeStationLink::Execute(const std::string& type, int64_t fi
     cv_.notify_all();
     JoinProgram();
     program_ = std::thread([this, p, generation] { RunProgram(p, generation); });
+    return Answer(CIB_OK, type);
+  }
+  if (fingerprint == cib::exposure_done::getHash()) {
+    const auto ed = Decoded<cib::exposure_done>(payload);
+    if (waiting_.first < 0 || exposed_) return Answer(CIB_ERR_NOT_RUNNING, type);
+    if (waiting_ != std::make_pair<int, int>(ed.block, ed.stop)) return Answer(CIB_ERR_BAD_ARGUMENT, type);
+    exposed_ = true;
+    cv_.notify_all();
     return Answer(CIB_OK, type);
   }
   if (fingerprint == cib::program_control::getHash()) {
@@ -146,8 +156,17 @@ void FakeStationLink::RunProgram(Program p, int generation) {
     l.lock();
     if (gone()) return;
     const int32_t position = p.positions[single ? 0 : static_cast<size_t>(k)];
-    if (deliver) Trigger(p.block, k, position);
-    else ++triggers_;  // shot, but its event never reaches the host
+    if (p.host) {
+      waiting_ = {p.block, k};
+      exposed_ = false;
+      cv_.wait(l, [&] { return gone() || abort_ || exposed_; });
+      waiting_ = {-1, -1};
+      if (gone()) return;
+    } else if (deliver) {
+      Trigger(p.block, k, position);
+    } else {
+      ++triggers_;  // shot, but its event never reaches the host
+    }
     if (!single && pause_ && k + 1 < end) {
       Event(cib::block_event::PAUSED, p.block, k + 1, CIB_OK);
       cv_.wait(l, [&] { return gone() || !pause_ || abort_; });

@@ -45,7 +45,9 @@ class FakeStationLink : public station::AcquisitionLink {
   std::string port_description() const override { return "fake link"; }
 
   // Runs on the program's thread at each stop it reaches, before the trigger; may call Reset or
-  // Fault. Return false to keep that stop's trigger event from the host.
+  // Fault. Return false to keep that stop's trigger event from the host. A program of a host-triggered
+// camera (trigger = TRIGGER_HOST) fires no trigger: each stop waits for the host's exposure_done,
+// which is refused as the firmware refuses it (no stop waiting, another stop).
   void OnStop(std::function<bool(int block, int stop)> hook);
   // The firmware reboots now.
   void Reset();
@@ -66,6 +68,7 @@ class FakeStationLink : public station::AcquisitionLink {
  private:
   struct Program {
     int block = 0, first = 0, n = 0;
+    bool host = false;  // trigger = TRIGGER_HOST: each stop waits for the host's exposure_done
     std::vector<int32_t> positions;
   };
   link::CommandResult Execute(const std::string& type, int64_t fingerprint, const std::vector<uint8_t>& payload);
@@ -91,6 +94,8 @@ class FakeStationLink : public station::AcquisitionLink {
   std::vector<std::string> commands_;
   std::vector<std::pair<int, int>> run_blocks_;
   int triggers_ = 0;
+  std::pair<int, int> waiting_{-1, -1};  // stop-and-wait: the (block, stop) waiting for exposure_done
+  bool exposed_ = false;                 // ... and it came
 };
 
 }  // namespace cib::testing
