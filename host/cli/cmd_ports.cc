@@ -2,15 +2,38 @@
 // this machine with their USB facts, read from sysfs without opening any (link/port_list.h), and
 // which one the station would use with this configuration (link/open_port.h's ChooseStationPort,
 // the same choice cibd and `cib run` make). Exit 0 when a station port is chosen, 1 when none or
-// several match (the line says why), 2 for a bad config.
+// several match (the line says why), 2 for a bad config. Then the cameras libgphoto2 and Aravis see,
+// each with the [camera] source that names it (`--no-cameras` skips them: GigE discovery takes about
+// a second); the cameras do not change the exit code.
 #include <iostream>
 
+#include "capture/aravis_source.h"
+#include "capture/gphoto2_session.h"
 #include "commands.h"
 #include "link/open_port.h"
 #include "link/port_list.h"
 #include "station/station_config.h"
 
 namespace {
+
+// The cameras beside the serial ports: what to write in [camera] source for each.
+void ListCameras(bool with_fake) {
+  const auto tethered = cib::capture::DetectGphoto2Cameras();
+  const auto genicam = cib::capture::ListAravisCameras(with_fake);
+  if (tethered.empty() && genicam.empty()) {
+    std::cout << "cameras: none (no camera libgphoto2 or Aravis sees: is it on, in PC/PTP mode, its cable in, "
+                 "and not held by the desktop's file manager?)\n";
+    return;
+  }
+  std::cout << "cameras ([camera] source):\n";
+  for (const auto& c : tethered) std::cout << "  gphoto2:" << c.port << "  " << c.model << " (or \"gphoto2:" << c.model << "\")\n";
+  for (const auto& c : genicam) {
+    std::cout << "  aravis:" << c.id << "  " << c.vendor << " " << c.model << ", " << c.protocol;
+    if (!c.serial.empty()) std::cout << ", serial " << c.serial;
+    if (!c.address.empty()) std::cout << ", " << c.address;
+    std::cout << "\n";
+  }
+}
 
 cib::cli::CommandRegistrar reg("ports", [](CLI::App& app) {
   auto* cmd = app.add_subcommand("ports", "list serial ports (USB VID:PID, serial, description) and the station's");
@@ -27,6 +50,10 @@ cib::cli::CommandRegistrar reg("ports", [](CLI::App& app) {
   cmd->add_option("--port", *port, "explicit port path (overrides the config)");
   cmd->add_option("--sys-class-tty", sel->sys_class_tty, "where the tty facts are read (tests)");
   cmd->add_option("--dev-dir", sel->dev_dir, "where the device nodes are (tests)");
+  auto no_cameras = std::make_shared<bool>(false);
+  auto aravis_fake = std::make_shared<bool>(false);
+  cmd->add_flag("--no-cameras", *no_cameras, "list the serial ports only (GigE camera discovery takes about a second)");
+  cmd->add_flag("--aravis-fake", *aravis_fake, "also list Aravis's in-process fake camera (tests)");
   return [=]() -> int {
     cib::link::PortSelector s = *sel;
     try {
@@ -67,12 +94,10 @@ cib::cli::CommandRegistrar reg("ports", [](CLI::App& app) {
       std::cout << (p.path == chosen ? "* " : "  ") << p.path << "  "
                 << (p.usb ? cib::link::Describe(p) : "(no USB: " + p.description + ")") << "\n";
     }
-    if (!chosen.empty()) {
-      std::cout << "station: " << chosen << "\n";
-      return cib::cli::kExitOk;
-    }
-    std::cout << "station: none: " << why << "\n";
-    return cib::cli::kExitNotConverged;
+    if (!chosen.empty()) std::cout << "station: " << chosen << "\n";
+    else std::cout << "station: none: " << why << "\n";
+    if (!*no_cameras) ListCameras(*aravis_fake);
+    return chosen.empty() ? cib::cli::kExitNotConverged : cib::cli::kExitOk;
   };
 });
 

@@ -13,6 +13,10 @@ if(TARGET cib AND TARGET cib_link)
   target_link_libraries(ports_test PRIVATE GTest::gtest_main)
   target_compile_definitions(ports_test PRIVATE CIB_CLI_PATH="$<TARGET_FILE:cib>")
   add_dependencies(ports_test cib)
+  if(TARGET cib_test_support_station)  # the cameras `cib ports` lists: libgphoto2's virtual camera
+    target_link_libraries(ports_test PRIVATE cib_test_support_station)
+    target_compile_definitions(ports_test PRIVATE CIB_PORTS_VIRTUAL_CAMERA=1)
+  endif()
   gtest_discover_tests(ports_test)
 endif()
 

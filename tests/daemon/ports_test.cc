@@ -10,6 +10,10 @@
 #include <fstream>
 #include <string>
 
+#ifdef CIB_PORTS_VIRTUAL_CAMERA
+#include "support/virtual_camera.h"
+#endif
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -90,5 +94,31 @@ TEST_F(PortsTest, AmbiguousOrBadSelection) {
   EXPECT_EQ(bad.rc, 2) << bad.text;
   EXPECT_NE(bad.text.find("--vid"), std::string::npos) << bad.text;
 }
+
+#ifdef CIB_PORTS_VIRTUAL_CAMERA
+// Beside the serial ports, the cameras, each with the [camera] source that names it: libgphoto2's
+// virtual camera (a Nikon D750 on vusb) and Aravis's in-process fake camera.
+TEST_F(PortsTest, ListsTheCamerasBesideTheSerialPortsWithTheirSources) {
+  std::string why;
+  if (!cib::testing::VirtualCamera::Use(&why)) GTEST_SKIP() << why;  // its variables reach `cib ports`
+  cib::testing::VirtualCamera::Unplug(false);
+  const Out o = Ports("--vid 0483 --pid 5740 --aravis-fake");
+  EXPECT_EQ(o.rc, 0) << o.text;
+  EXPECT_NE(o.text.find("cameras ([camera] source):\n"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("  gphoto2:usb:"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("Nikon DSC D750 (or \"gphoto2:Nikon DSC D750\")"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("  aravis:"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find(", Fake"), std::string::npos) << o.text;
+  // Unplugged, it is gone from the list; and --no-cameras lists none.
+  cib::testing::VirtualCamera::Unplug(true);
+  const Out gone = Ports("--vid 0483 --pid 5740");
+  cib::testing::VirtualCamera::Unplug(false);
+  EXPECT_EQ(gone.rc, 0) << gone.text;
+  EXPECT_EQ(gone.text.find("Nikon DSC D750"), std::string::npos) << gone.text;
+  const Out ports_only = Ports("--vid 0483 --pid 5740 --no-cameras");
+  EXPECT_EQ(ports_only.text.find("camera"), std::string::npos) << ports_only.text;
+  EXPECT_EQ(ports_only.rc, 0);
+}
+#endif
 
 }  // namespace
