@@ -146,7 +146,7 @@ TEST_F(Gphoto2Session, AUsbSessionWaitsAtEachStopForTheCameraAndPairsEveryPictur
   std::sort(exposure.begin(), exposure.end());
   std::sort(lag.begin(), lag.end());
   std::cout << "usb session: " << r.summary.reshoots << " re-shots; settled stop -> exposure_done (ms): median "
-            << wait[wait.size() / 2] << ", max " << wait.back() << "; of it the camera, trigger -> capture complete: median "
+            << wait[wait.size() / 2] << ", max " << wait.back() << "; of it the camera, trigger -> exposure done: median "
             << exposure[exposure.size() / 2] << ", max " << exposure.back() << "; settled -> the host's trigger: median "
             << lag[lag.size() / 2] << ", max " << lag.back() << "\n";
 }
