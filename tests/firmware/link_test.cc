@@ -25,7 +25,7 @@ TEST_F(LinkTest, IdentifyListsTypesAndBootId) {
   const cib_identify_reply& r = rx_.identities[0];
   EXPECT_EQ(r.n_types, CIB_N_LINK_TYPES);
   EXPECT_EQ(r.type_fingerprints[0], __cib_identify_request_get_hash());
-  EXPECT_EQ(r.type_fingerprints[CIB_N_LINK_TYPES - 1], __cib_block_event_get_hash());
+  EXPECT_EQ(r.type_fingerprints[CIB_N_LINK_TYPES - 1], __cib_exposure_done_get_hash());  // the last appended
   EXPECT_EQ(r.boot_id, core_boot_id());
   EXPECT_EQ(r.clock_hz, 72000000);
   EXPECT_EQ(r.port, CIB_IDENTIFY_REPLY_PORT_HOST);

@@ -13,6 +13,10 @@
 
 #include "link_client.h"
 
+extern "C" {
+#include "cib_link_types.h" /* CIB_N_LINK_TYPES */
+}
+
 namespace cibtest {
 namespace {
 
@@ -121,7 +125,7 @@ TEST_P(Scenario, IdentifyAndHome) {
   const cib_identify_reply& id = link_.rx.identities[0];
   EXPECT_EQ(id.protocol_version, 1);
   EXPECT_EQ(id.port, qemu() ? CIB_IDENTIFY_REPLY_PORT_MPS2_AN385 : CIB_IDENTIFY_REPLY_PORT_HOST);
-  EXPECT_EQ(id.n_types, 21);
+  EXPECT_EQ(id.n_types, CIB_N_LINK_TYPES);
   Home();
   EXPECT_EQ(link_.rx.homings.back().position, 0);
   ASSERT_TRUE(link_.WaitFor([&] { return !link_.rx.statuses.empty() && link_.rx.statuses.back().homed; }, 3000));
