@@ -88,6 +88,19 @@ class Gphoto2Session : public ::testing::Test {
     EXPECT_GE(checked, 60);
   }
 
+  // A whole session: 60 good stops, none lost or mis-paired, both blocks adjusted, the originals kept.
+  void CheckComplete(const RunResult& r) {
+    ASSERT_EQ(r.exit_code, 0) << r.message;
+    EXPECT_EQ(r.summary.good_stops, 60);
+    EXPECT_EQ(r.summary.flagged, 0);
+    EXPECT_EQ(r.summary.orphans, 0);
+    ASSERT_EQ(r.summary.solutions.size(), 2u);
+    EXPECT_TRUE(r.summary.solutions[1].converged);
+    testing::CheckFrames(r.session_dir);
+    testing::CheckImagesShowTheirStops(r.session_dir);
+    CheckOriginals(r.session_dir);
+  }
+
   std::string Events(const std::string& dir) {
     std::ifstream f(dir + "/events.jsonl");
     std::stringstream ss;
@@ -101,15 +114,8 @@ class Gphoto2Session : public ::testing::Test {
 
 TEST_F(Gphoto2Session, ACableSessionPairsEveryPictureWithItsStopAndKeepsItByteForByte) {
   const RunResult r = RunSession(Options("[camera]\nsource = \"gphoto2:\"\n\n[trigger]\nmode = \"cable\"\n"));
-  ASSERT_EQ(r.exit_code, 0) << r.message;
-  EXPECT_EQ(r.summary.good_stops, 60);
-  EXPECT_EQ(r.summary.flagged, 0);
-  EXPECT_EQ(r.summary.orphans, 0);
-  ASSERT_EQ(r.summary.solutions.size(), 2u);
-  EXPECT_TRUE(r.summary.solutions[1].converged);
-  testing::CheckFrames(r.session_dir);
-  testing::CheckImagesShowTheirStops(r.session_dir);
-  CheckOriginals(r.session_dir);
+  CheckComplete(r);
+  if (HasFatalFailure()) return;
   std::cout << "cable session: " << r.summary.reshoots << " re-shots, lag " << r.summary.pairing_lag_ms << " ms\n";
 }
 
@@ -117,16 +123,9 @@ TEST_F(Gphoto2Session, ACableSessionPairsEveryPictureWithItsStopAndKeepsItByteFo
 // waits there until the host reports the exposure done (no shutter line, no trigger events).
 TEST_F(Gphoto2Session, AUsbSessionWaitsAtEachStopForTheCameraAndPairsEveryPicture) {
   const RunResult r = RunSession(Options("[camera]\nsource = \"gphoto2:\"\n\n[trigger]\nmode = \"usb\"\n"));
-  ASSERT_EQ(r.exit_code, 0) << r.message;
-  EXPECT_EQ(r.summary.good_stops, 60);
-  EXPECT_EQ(r.summary.flagged, 0);
-  EXPECT_EQ(r.summary.orphans, 0);
+  CheckComplete(r);
+  if (HasFatalFailure()) return;
   EXPECT_EQ(r.summary.missed_exposures, 0);
-  ASSERT_EQ(r.summary.solutions.size(), 2u);
-  EXPECT_TRUE(r.summary.solutions[1].converged);
-  testing::CheckFrames(r.session_dir);
-  testing::CheckImagesShowTheirStops(r.session_dir);
-  CheckOriginals(r.session_dir);
   // Every exposure was answered to a waiting program: one wait per shot, each longer than the
   // camera's own part of it (the wait begins when the bar settled, before the host's trigger).
   const int shots = 60 + r.summary.reshoots;
