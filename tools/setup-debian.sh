@@ -13,6 +13,14 @@ DEBIAN_PACKAGES=(
   # real chessboard photographs (examples/data/left01..14.jpg), used in place by the calibration
   # test and benchmark against OpenCV (tools/bench/calibrate/opencv_samples.sh)
   libopencv-dev libopencv-contrib-dev opencv-doc
+  # tethered cameras; dpkg-dev, make and patch build libgphoto2's virtual camera from Debian's
+  # own source package for the tests (tools/vcamera/build.sh)
+  libgphoto2-dev dpkg-dev make patch
+  # GenICam cameras (GigE Vision, USB3 Vision) through Aravis; aravis.pc needs libusb's; aravis-tools
+  # has arv-fake-gv-camera, Aravis's fake GigE camera the tests run on 127.0.0.1
+  libaravis-dev libusb-1.0-0-dev aravis-tools
+  # EXIF and maker notes of the cameras' files; RAW files decoded for measurement
+  libexiv2-dev libraw-dev
   # serial ports and host GPIO lines
   libserialport-dev libgpiod-dev
   # the protocol and the bus (lcm.pc needs glib's pkg-config file)
@@ -63,3 +71,8 @@ elif "$venv/bin/python" -m pip install -q --disable-pip-version-check -r "$root/
 else
   echo "setup: warning: pip could not install tools/requirements.txt into $venv (no PyPI?); the acquire.py and pycolmap tests will skip"
 fi
+
+# libgphoto2's virtual camera (the vusb port driver), which Debian's binary packages lack, built from
+# Debian's source package into build/vcamera for the tests of the gphoto2 source (cached: a second run
+# does nothing; the tests say so and skip where it was never built).
+"$root/tools/vcamera/build.sh"

@@ -50,13 +50,6 @@ std::string TimestampId() {
   return buf;
 }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 // A port that is not there, named before a session folder is made (instead of 20 s of waiting
 // for a firmware that cannot answer). An explicit port that is refused is the user's input (exit 2,
 // ConfigError); no station found by its USB ids is a station that is not connected (exit 1).
@@ -76,7 +69,10 @@ void ApplyDriveModel(StationConfig* config, link::Link& lnk, SessionStore& store
                      SessionPlan* plan, json* description, TerminalProgress& progress) {
   const std::string saved_path = store.dir() + "/drive-model.json";
   std::optional<DriveModel> saved;
-  if (resumed && fs::exists(saved_path)) saved = DriveModel::FromJson(json::parse(ReadText(saved_path)), saved_path);
+  if (resumed && fs::exists(saved_path)) {
+    std::ifstream f(saved_path);
+    saved = DriveModel::FromJson(json::parse(f), saved_path);
+  }
   std::optional<int64_t> device;
   const std::string dir = DriveModelsDir(*config);
   std::error_code ec;
@@ -97,6 +93,14 @@ void ApplyDriveModel(StationConfig* config, link::Link& lnk, SessionStore& store
   WriteFileAtomic(store.dir() + "/session.json", description->dump(1) + "\n");
 }
 
+
+// The name of a session's folder ("sessions/A3/" gives "A3").
+std::string SessionFolderName(const std::string& dir) {
+  fs::path p = fs::path(dir).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  return p.filename().string();
+}
+
 }  // namespace
 
 RunResult RunSession(const RunOptions& o) {
@@ -113,14 +117,15 @@ RunResult RunSession(const RunOptions& o) {
     if (!o.resume_dir.empty() && !fs::exists(fs::path(o.resume_dir) / "manifest.json"))
       throw ConfigError("session", "session: " + o.resume_dir + " is not a session folder (it has no manifest.json)");
     StationConfig config;
-    std::string toml_text;
     const std::string config_path = !o.resume_dir.empty() ? o.resume_dir + "/station.toml" : o.config_path;
-    if (!config_path.empty()) {
-      config = LoadStationConfig(config_path);
-      toml_text = ReadText(config_path);
-    }
+    if (!config_path.empty()) config = LoadStationConfig(config_path);
     if (!o.output.empty()) config.output_folder = o.output;
     if (!o.port.empty()) config.port = o.port;
+    // What the session records it ran with: every key, the defaults and the command line's overrides
+    // included (the emulator's pty and the heartbeat scaled to its speed are this run's, not kept).
+    const std::string ran_with = "# the configuration this session ran with (" +
+                                 (config_path.empty() ? std::string("defaults") : config_path) + ", then the command line)\n" +
+                                 StationConfigToml(config);
 
     // The synthetic camera's scene (and what the measurement knows of the targets).
     render::Scene scene = config.scene.empty() ? render::DefaultScene() : render::ReadSceneFile(config.scene);
@@ -175,6 +180,38 @@ RunResult RunSession(const RunOptions& o) {
     sel.serial = config.usb_serial;
     CheckStationPort(sel, sel.path != "auto" && !sel.path.empty());
 
+    // The camera before the session directory: one that cannot be opened leaves nothing behind.
+    // The session's id: its folder's name (a resumed session keeps its own).
+    const std::string session_name = !o.resume_dir.empty() ? SessionFolderName(o.resume_dir)
+                                     : o.session_id.empty() ? TimestampId()
+                                                            : o.session_id;
+    std::unique_ptr<capture::CameraSource> camera;
+    if (config.camera_source == "synthetic") {
+      capture::SyntheticCameraOptions co;
+      co.drop_rate = o.camera_drop_rate;
+      // Each session its own sensor noise (two sessions of one station are not the same pictures),
+      // reproducible from its id.
+      co.seed = std::hash<std::string>{}(session_name);
+      if (truth)
+        co.bar_error_deg = [&truth, drive = config.drive](const capture::Shot& s) -> std::optional<double> {
+          const std::optional<double> e = truth->BarErrorSteps(s.t_trigger_mcu_us);
+          if (!e) return std::nullopt;
+          return *e * drive.ResolutionDeg();
+        };
+      camera = std::make_unique<capture::SyntheticCamera>(scene, config.drive, co);
+    } else {
+      capture::CameraOptions co;
+      co.trigger = config.trigger_usb ? capture::TriggerMode::kHost : capture::TriggerMode::kLine;
+      co.keep_on_card = config.keep_on_card;
+      co.busy_timeout_s = config.busy_timeout_s;
+      co.trigger_line = config.trigger_line;
+      co.exposure_us = config.exposure_us;
+      co.gain = config.gain;
+      camera = capture::OpenCameraSource(config.camera_source, co);
+      progress.Line("camera: " + camera->Describe());
+    }
+    if (o.wrap_camera) camera = o.wrap_camera(std::move(camera));
+
     std::optional<SessionStore> store;
     std::optional<SessionState> resume;
     if (!o.resume_dir.empty()) {
@@ -182,8 +219,7 @@ RunResult RunSession(const RunOptions& o) {
       for (const auto& w : resume->warnings) progress.Line("resume: " + w);
       store.emplace(SessionStore::OpenForAppend(o.resume_dir));
     } else {
-      store.emplace(SessionStore::Create(config.output_folder, o.session_id.empty() ? TimestampId() : o.session_id,
-                                         plan, toml_text));
+      store.emplace(SessionStore::Create(config.output_folder, session_name, plan, ran_with));
     }
     result.session_dir = store->dir();
     progress.Line("session: " + result.session_dir);
@@ -249,24 +285,6 @@ RunResult RunSession(const RunOptions& o) {
       SessionControl* c;
       ~Unhook() { c->SetEmergencyStopper(nullptr); }
     } unhook{control};
-
-    std::unique_ptr<capture::CameraSource> camera;
-    if (config.camera_source == "synthetic") {
-      capture::SyntheticCameraOptions co;
-      co.drop_rate = o.camera_drop_rate;
-      // Each session its own sensor noise (two sessions of one station are not the same pictures),
-      // reproducible from its id.
-      co.seed = std::hash<std::string>{}(fs::path(store->dir()).filename().string());
-      if (truth)
-        co.bar_error_deg = [&truth, drive = config.drive](const capture::Shot& s) -> std::optional<double> {
-          const std::optional<double> e = truth->BarErrorSteps(s.t_trigger_mcu_us);
-          if (!e) return std::nullopt;
-          return *e * drive.ResolutionDeg();
-        };
-      camera = std::make_unique<capture::SyntheticCamera>(scene, config.drive, co);
-    } else {
-      camera = capture::OpenCameraSource(config.camera_source);
-    }
 
     // The session's state: one model, published at every change, drawn by the progress bars.
     SessionModel model(store->dir(), static_cast<int>(plan.stops.size()), config.stops_per_block);

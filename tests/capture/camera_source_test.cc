@@ -48,14 +48,14 @@ TEST(CameraSource, FilesAreReplayedInNameOrderThenTimeOut) {
 
 TEST(CameraSource, CamerasThatCannotBeOpenedSayWhich) {
   EXPECT_EQ(ErrorOf("webcam"),
-            "unknown camera source \"webcam\" (v4l2:/dev/videoN, gstreamer:PIPELINE, files:DIR, synthetic)");
+            "unknown camera source \"webcam\" (gphoto2:, gphoto2:MODEL, gphoto2:usb:BUS,DEV, aravis:, aravis:DEVICE-ID, v4l2:/dev/videoN, gstreamer:PIPELINE, files:DIR, synthetic)");
   EXPECT_EQ(ErrorOf("files:/nonexistent"), "cannot open camera files:/nonexistent: /nonexistent is not a folder");
   EXPECT_EQ(ErrorOf("v4l2:/dev/video97"),
             "cannot open camera v4l2:/dev/video97 (device missing, busy, or OpenCV built without this backend)");
   const fs::path empty = fs::temp_directory_path() / ("cib_empty_" + std::to_string(::getpid()));
   fs::create_directories(empty);
   EXPECT_EQ(ErrorOf("files:" + empty.string()),
-            "cannot open camera files:" + empty.string() + ": no images (png, jpg, tif, pgm) in " + empty.string());
+            "cannot open camera files:" + empty.string() + ": no images (png, jpg, tif, pgm, or a RAW: nef, cr2, dng, ...) in " + empty.string());
   fs::remove_all(empty);
 }
 

@@ -30,3 +30,12 @@ if(TARGET cibfw-sim AND TARGET cib_station)
   add_test(NAME DriveLearningE2e COMMAND drive_learning_test)
   set_tests_properties(DriveLearningE2e PROPERTIES TIMEOUT 1200)
 endif()
+# Sessions through libgphoto2's virtual camera (tests/support; skipped, saying why, when
+# tools/vcamera/build.sh has not built it).
+if(TARGET cibfw-sim)
+  add_executable(gphoto2_session_test gphoto2_session_test.cc)
+  target_link_libraries(gphoto2_session_test PRIVATE cib_test_support_station GTest::gtest_main)
+  target_compile_definitions(gphoto2_session_test PRIVATE CIB_EMULATOR_PATH="$<TARGET_FILE:cibfw-sim>")
+  add_dependencies(gphoto2_session_test cibfw-sim)
+  gtest_discover_tests(gphoto2_session_test PROPERTIES TIMEOUT 600)
+endif()

@@ -50,7 +50,8 @@ class AcquisitionTest : public ::testing::Test {
     if (!HasFailure()) fs::remove_all(root_);
   }
 
-  AcquisitionSummary Run(const SessionState* resume = nullptr) {
+  // With the fixture's camera, or another (a host-triggered one).
+  AcquisitionSummary Run(const SessionState* resume = nullptr, capture::CameraSource* camera = nullptr) {
     AcquisitionCallbacks cb;
     cb.wait_for_turn = [](int) { return true; };
     cb.on_status = [this](const AcquisitionStatus& s) {
@@ -59,7 +60,7 @@ class AcquisitionTest : public ::testing::Test {
       last_ = s;
     };
     const json description = SessionDescription(render::SessionSubjectOf(scene_), PlanFromConfig(config_), config_);
-    Acquisition acq(config_, link_, camera_, *store_, description, cb);
+    Acquisition acq(config_, link_, camera ? *camera : camera_, *store_, description, cb);
     acq.SetControl(control_.get());
     return acq.Run(resume);
   }
@@ -312,6 +313,48 @@ TEST_F(AcquisitionTest, AnAbortStopsTheSessionAndItsResumeShootsOnlyWhatIsMissin
   EXPECT_EQ(s.solutions.back().blocks, "I+II");
 }
 
+TEST_F(AcquisitionTest, AnUnpluggedCameraHoldsTheBlockWhichGoesOnAtItsFirstMissingStopWhenItIsBack) {
+  bool once = true;
+  link_.OnStop([&](int block, int stop) {
+    if (block == 0 && stop == 3 && once) {
+      once = false;
+      camera_.Unplug();  // before stop 3's shutter edge (and before the host told it of stop 2's, perhaps)
+    }
+    return true;
+  });
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return phases().back() == Phase::kCamera; }));
+  ASSERT_TRUE(WaitFor([&] { return link_.count("program_control") == 1; }));  // the program aborted
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const int held = Frames();
+  EXPECT_GE(held, 1);
+  EXPECT_LE(held, 3);
+  camera_.Plug();
+  Join();
+  EXPECT_EQ(error_, "");
+  EXPECT_EQ(summary_.good_stops, 2 * kStops);
+  EXPECT_EQ(Events("camera_unplugged"), 1);
+  EXPECT_EQ(Events("camera_back"), 1);
+  const auto programs = link_.run_blocks();
+  ASSERT_EQ(programs.size(), 3u);
+  EXPECT_EQ(programs[1], std::make_pair(0, held));  // from the first stop without a frame
+}
+
+TEST_F(AcquisitionTest, ACameraFaultEndsTheSessionWithItsText) {
+  link_.OnStop([&](int block, int stop) {
+    if (block == 0 && stop == 2) camera_.Fault("busy or silent: gp_camera_trigger_capture has not returned in 10 s");
+    return true;
+  });
+  try {
+    Run();
+    FAIL() << "the session went on after a camera fault";
+  } catch (const AcquisitionError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera: busy or silent"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(phases().back(), Phase::kFault);
+  EXPECT_EQ(Events("camera_fault"), 1);
+}
+
 TEST_F(AcquisitionTest, AFirmwareFaultEndsTheSessionWithItsText) {
   link_.OnStop([&](int block, int stop) {
     if (block == 1 && stop == 2) link_.Fault(CIB_FAULT_LOST_STEPS, 17);
@@ -357,6 +400,34 @@ TEST_F(AcquisitionTest, AnEmergencyStopEndsTheSessionWithItsFault) {
   }
   EXPECT_EQ(Events("emergency_stop"), 1);
   EXPECT_EQ(phases().back(), Phase::kFault);
+}
+
+// Stop-and-wait: the host triggers the camera at each STOP_REACHED and answers the waiting program
+// with exposure_done once the camera has exposed; a failed exposure is answered too (the program moves
+// on) and its stop is shot again, host-triggered as well.
+TEST_F(AcquisitionTest, AHostTriggeredCameraIsFiredAtEachSettledStopAndTheProgramToldWhenItHasExposed) {
+  FakeCamera camera(scene_, config_.drive, PlanFromConfig(config_), 5000, capture::TriggerMode::kHost);
+  camera.Drop(0, 3);  // its capture fails once
+  const AcquisitionSummary s = Run(nullptr, &camera);
+  EXPECT_EQ(s.good_stops, 2 * kStops);
+  EXPECT_EQ(s.flagged, 0);
+  EXPECT_EQ(s.orphans, 0);
+  EXPECT_EQ(s.reshoots, 1);
+  EXPECT_EQ(s.missed_exposures, 1);
+  EXPECT_EQ(link_.triggers(), 0) << "the firmware fired no shutter line";
+  EXPECT_EQ(link_.count("exposure_done"), 2 * kStops + 1) << Commands();
+  EXPECT_EQ(static_cast<int>(s.stop_wait_ms.size()), 2 * kStops + 1);
+  // Each stop once in order, then the failed one again.
+  std::vector<std::pair<int, int>> expected;
+  for (int b = 0; b < 2; ++b)
+    for (int k = 0; k < kStops; ++k) {
+      expected.push_back({b, k});
+      if (b == 0 && k == kStops - 1) expected.push_back({0, 3});
+    }
+  EXPECT_EQ(camera.shutters(), expected);
+  EXPECT_EQ(Events("missed_exposure"), 1);
+  EXPECT_EQ(Events("stray_exposure"), 0);
+  EXPECT_EQ(Events("stray_trigger"), 0);
 }
 
 }  // namespace

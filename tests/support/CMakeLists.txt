@@ -4,15 +4,20 @@
 # adjustment):
 #   cib_test_support            the bus helpers (a station key, signed commands);
 #   cib_test_support_station    the station's fakes (a firmware at the level of the acquisition's
-#                               link, a camera that renders each stop's frame once);
+#                               link, a camera that renders each stop's frame once), libgphoto2's
+#                               virtual camera (built by tools/vcamera/build.sh into build/vcamera,
+#                               as tools/setup-debian.sh does), the station's camera on it, and the
+#                               checks of a stored session;
 #   cib_test_support_calibrate  board points against a rendered calibration's truth (board_truth.h,
 #                               also linked by tools/bench/calibrate/board_bench).
 add_library(cib_test_support STATIC bus_support.cc)
 target_include_directories(cib_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(cib_test_support PUBLIC cib_bus GTest::gtest)
 if(TARGET cib_station AND TARGET cib_render)
-  add_library(cib_test_support_station STATIC fake_station_link.cc fake_camera.cc)
+  add_library(cib_test_support_station STATIC fake_station_link.cc fake_camera.cc virtual_camera.cc
+                                              virtual_station_camera.cc session_checks.cc)
   target_link_libraries(cib_test_support_station PUBLIC cib_test_support cib_station cib_capture cib_render)
+  target_compile_definitions(cib_test_support_station PRIVATE CIB_VCAMERA_BUILD_DIR="${PROJECT_SOURCE_DIR}/build/vcamera")
 endif()
 if(TARGET cib_calibrate)
   add_library(cib_test_support_calibrate STATIC board_truth.cc)
