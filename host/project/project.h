@@ -3,15 +3,16 @@
 // metres, image measures in pixels. No Ceres, no OpenCV: every module can link it cheaply; JSON
 // appears only in the I/O functions at the end (files, the bus).
 //
-// Set-ups (issue 13, "The model"; not built yet): a project will hold several tripod positions. The
-// shape this file is laid out for: a `SetupSpec {id, pose (omega, phi, kappa, X0, Y0, Z0) in the
-// project frame, levelled (4 parameters), prior}` list on Project whose first entry is the datum,
-// and a set-up index on every circular BlockSpec (its omega0, phi0, kappa0 then relative to its
-// set-up). A project without set-ups has one implicit set-up at the identity, so every existing
-// document stays valid unchanged. Restrict() keeps the set-ups of the blocks it keeps.
+// Set-ups (issue 13, docs/adjust.md "Set-ups"): a project holds one or more tripod positions
+// (Project::setups, SetupSpec). A circular block belongs to one set-up (BlockSpec::setup) and is
+// described in that set-up's frame; the set-up's pose places that frame in the project's. The first
+// set-up is the datum (its pose is held); a project without set-ups has one implicit set-up at the
+// identity, so every existing document stays valid unchanged. Restrict() keeps the set-ups of the
+// blocks it keeps.
 #ifndef CIB_PROJECT_PROJECT_H
 #define CIB_PROJECT_PROJECT_H
 
+#include <array>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -58,12 +59,36 @@ struct BlockPrior {
 struct BlockSpec {
   std::string id;
   bool circular = true;  // "circular" or "free"
+  int setup = 0;         // circular: index into Project::setups (0 without set-ups); free blocks: 0, unused
   double omega_deg = 0.0, phi_deg = 0.0, kappa_deg = 0.0;  // omega0, phi0, kappa0 (deg)
   double radius_m = 0.0;
   double height_m = 0.0;
   bool estimate_height = false;
   BlockPrior prior;
   std::vector<ImageSpec> images;
+};
+
+// A-priori sigmas of a set-up's pose (a level: omega, kappa; a compass: phi; a GNSS or tape: X0..Z0).
+// Entries in pose order: omega, phi, kappa (deg), X0, Y0, Z0 (m); kNames are their JSON names (the
+// one list the parser, the writer, the checks and the engine use).
+struct SetupPrior {
+  static constexpr int kSize = 6;
+  static constexpr const char* kNames[kSize] = {"omega", "phi", "kappa", "X0", "Y0", "Z0"};
+  std::array<std::optional<double>, kSize> sigma;
+};
+
+// One tripod position (a station set-up). Its frame is the object frame of the spec for the blocks
+// it holds (origin at its rotation centre, Y along its axis). Pose in the project frame, like a free
+// image's: a point P of the project is P_s = R(omega, phi, kappa) (P - X0) in the set-up's frame, so
+// X0, Y0, Z0 is the set-up's rotation centre and R turns project axes into set-up axes. A levelled
+// set-up has 4 parameters: X0, Y0, Z0 and its heading phi (omega = kappa = 0, its axis is the
+// project's Y).
+struct SetupSpec {
+  std::string id;
+  double omega_deg = 0.0, phi_deg = 0.0, kappa_deg = 0.0;
+  double x0_m = 0.0, y0_m = 0.0, z0_m = 0.0;
+  bool levelled = false;
+  SetupPrior prior;
 };
 
 struct PointSpec {
@@ -106,6 +131,8 @@ struct Project {
   BlockModel model = BlockModel::kBasic;
   RotationOrder rotation_order = RotationOrder::kBlockThenImage;  // optional extension "rotation_order"
   double sigma_px = 1.0;
+  // Set-ups (optional field "setups"); empty: one implicit set-up, the datum, at the identity.
+  std::vector<SetupSpec> setups;
   std::vector<BlockSpec> blocks;
   std::vector<PointSpec> points;
   std::vector<ObservationSpec> observations;
@@ -119,6 +146,11 @@ struct Project {
 
 const char* ModelName(BlockModel model);
 
+// Number of set-ups: setups.size(), or 1 for a project without the field (the implicit datum set-up).
+int SetupCount(const Project& project);
+// Id of set-up s ("" for the implicit one).
+std::string SetupId(const Project& project, int s);
+
 // Checks what a project built in code must satisfy as much as a parsed one (ids unique and not
 // empty, observations and distances naming known images and points). Throws InputError naming the
 // field. ParseProject calls it; builders of projects (measurement, simulation) should too.
@@ -127,7 +159,8 @@ void ValidateProject(const Project& project);
 // The project restricted to the blocks `block_ids` (in the project's order; unknown ids are
 // ignored): their images, the observations of those images, the points those observations see and
 // every control point, and the distances between kept points. Camera, model, interface, housing and
-// warnings are kept.
+// warnings are kept; so are the set-ups of the kept circular blocks (the first of them becomes the
+// datum and loses its prior).
 Project Restrict(const Project& project, const std::vector<std::string>& block_ids);
 
 // --- JSON boundary (files, the bus) ---

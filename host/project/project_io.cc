@@ -68,12 +68,45 @@ void ParseBlockPrior(ObjectReader& block, Project* p, BlockPrior* prior) {
   pr.WarnUnknown();
 }
 
+// A circular block's "setup": the id of one of the project's set-ups (default: the first).
+int ParseBlockSetup(ObjectReader& r, const Project& p, bool circular) {
+  if (!r.Has("setup")) return 0;
+  if (!circular) throw InputError(r.Field("setup"), "a free block is in the project frame: it belongs to no set-up");
+  const std::string id = r.RequiredString("setup");
+  for (size_t s = 0; s < p.setups.size(); ++s)
+    if (p.setups[s].id == id) return static_cast<int>(s);
+  throw InputError(r.Field("setup"), "unknown set-up \"" + id + "\"" +
+                                         (p.setups.empty() ? " (the project has no \"setups\")" : ""));
+}
+
+void ParseSetupPrior(ObjectReader& setup, Project* p, SetupPrior* prior) {
+  ObjectReader pr(setup.Raw("prior"), setup.Field("prior"), &p->warnings);
+  for (int k = 0; k < SetupPrior::kSize; ++k)
+    if (pr.Has(SetupPrior::kNames[k])) prior->sigma[k] = pr.RequiredNumber(SetupPrior::kNames[k]);
+  pr.WarnUnknown();
+}
+
+void ParseSetup(const json& j, const std::string& path, Project* p, SetupSpec* s) {
+  ObjectReader r(j, path, &p->warnings);
+  s->id = r.RequiredString("id");
+  s->omega_deg = r.Number("omega", 0.0);
+  s->phi_deg = r.Number("phi", 0.0);
+  s->kappa_deg = r.Number("kappa", 0.0);
+  s->x0_m = r.Number("X0", 0.0);
+  s->y0_m = r.Number("Y0", 0.0);
+  s->z0_m = r.Number("Z0", 0.0);
+  s->levelled = r.Bool("levelled", false);
+  if (r.Has("prior")) ParseSetupPrior(r, p, &s->prior);
+  r.WarnUnknown();
+}
+
 void ParseBlock(const json& j, const std::string& path, Project* p, BlockSpec* b) {
   ObjectReader r(j, path, &p->warnings);
   b->id = r.RequiredString("id");
   const std::string type = r.String("type", "circular");
   if (type != "circular" && type != "free") throw InputError(r.Field("type"), "must be \"circular\" or \"free\"");
   b->circular = type == "circular";
+  b->setup = ParseBlockSetup(r, *p, b->circular);
   if (b->circular) {
     b->omega_deg = r.Number("omega", 0.0);
     b->phi_deg = r.Number("phi", 0.0);
@@ -227,7 +260,25 @@ void ParseRefraction(ObjectReader& r, Project* p) {
   }
 }
 
+json SetupsDocument(const std::vector<SetupSpec>& setups) {
+  json out = json::array();
+  for (const SetupSpec& s : setups) {
+    json js = {{"id", s.id}, {"omega", s.omega_deg}, {"phi", s.phi_deg}, {"kappa", s.kappa_deg},
+               {"X0", s.x0_m}, {"Y0", s.y0_m}, {"Z0", s.z0_m}, {"levelled", s.levelled}};
+    json pr = json::object();
+    for (int k = 0; k < SetupPrior::kSize; ++k)
+      if (s.prior.sigma[k]) pr[SetupPrior::kNames[k]] = *s.prior.sigma[k];
+    if (!pr.empty()) js["prior"] = pr;
+    out.push_back(js);
+  }
+  return out;
+}
+
 }  // namespace
+
+int SetupCount(const Project& project) { return project.setups.empty() ? 1 : static_cast<int>(project.setups.size()); }
+
+std::string SetupId(const Project& project, int s) { return project.setups.empty() ? "" : project.setups.at(s).id; }
 
 const char* ModelName(BlockModel model) {
   switch (model) {
@@ -248,6 +299,11 @@ Project ParseProject(const std::string& json_text) {
   Project p;
   ObjectReader r(doc, "", &p.warnings);
   ParseTopLevel(r, &p);
+  const json& setups = r.Array("setups", false);
+  for (size_t i = 0; i < setups.size(); ++i) {
+    p.setups.emplace_back();
+    ParseSetup(setups[i], Indexed("setups", i), &p, &p.setups.back());
+  }
   const json& blocks = r.Array("blocks", true);
   for (size_t i = 0; i < blocks.size(); ++i) {
     p.blocks.emplace_back();
@@ -297,11 +353,13 @@ nlohmann::json ProjectDocument(const Project& p) {
   doc["model"] = ModelName(p.model);
   if (p.rotation_order == RotationOrder::kImageThenBlock) doc["rotation_order"] = "eq30";
   doc["sigma_px"] = p.sigma_px;
+  if (!p.setups.empty()) doc["setups"] = SetupsDocument(p.setups);
   doc["blocks"] = json::array();
   for (const BlockSpec& b : p.blocks) {
     json jb;
     jb["id"] = b.id;
     jb["type"] = b.circular ? "circular" : "free";
+    if (b.circular && !p.setups.empty()) jb["setup"] = p.setups.at(b.setup).id;
     if (b.circular) {
       jb["omega"] = b.omega_deg;
       jb["phi"] = b.phi_deg;

@@ -59,6 +59,43 @@ void ValidateBlocks(const Project& p, std::unordered_set<std::string>* image_ids
   }
 }
 
+// Set-ups: ids unique, priors positive, a levelled set-up without tilt, the first (the datum, held)
+// without a prior, every set-up with a circular block, each circular block in a set-up.
+void ValidateSetups(const Project& p) {
+  std::unordered_set<std::string> ids;
+  for (size_t i = 0; i < p.setups.size(); ++i) {
+    const SetupSpec& s = p.setups[i];
+    const std::string path = Indexed("setups", i);
+    if (s.id.empty()) throw InputError(path + ".id", "must not be empty");
+    if (!ids.insert(s.id).second) throw InputError(path + ".id", "duplicate set-up id \"" + s.id + "\"");
+    for (int k = 0; k < SetupPrior::kSize; ++k) {
+      if (!s.prior.sigma[k]) continue;
+      const std::string field = path + ".prior." + SetupPrior::kNames[k];
+      if (i == 0) throw InputError(field, "the first set-up is the datum (held at its pose): it takes no prior");
+      if (s.levelled && (k == 0 || k == 2))
+        throw InputError(field, "a levelled set-up holds omega and kappa at 0: no prior on them");
+      RequirePositive(*s.prior.sigma[k], field);
+    }
+    if (s.levelled && s.omega_deg != 0.0) throw InputError(path + ".omega", "a levelled set-up has omega = 0 (its axis is the project's Y)");
+    if (s.levelled && s.kappa_deg != 0.0) throw InputError(path + ".kappa", "a levelled set-up has kappa = 0 (its axis is the project's Y)");
+  }
+  std::vector<int> circular_of_setup(SetupCount(p), 0);
+  for (size_t b = 0; b < p.blocks.size(); ++b) {
+    const BlockSpec& bs = p.blocks[b];
+    const int limit = bs.circular ? SetupCount(p) : 1;
+    if (bs.setup < 0 || bs.setup >= limit)
+      throw InputError(Indexed("blocks", b) + ".setup", bs.circular ? "no such set-up (index " + std::to_string(bs.setup) + ")"
+                                                                     : "a free block is in the project frame: it belongs to no set-up");
+    if (bs.circular) ++circular_of_setup[bs.setup];
+  }
+  for (size_t i = 0; i < p.setups.size(); ++i)
+    if (circular_of_setup[i] == 0)
+      throw InputError(Indexed("setups", i), "no circular block belongs to set-up \"" + p.setups[i].id + "\"");
+  if (p.setups.size() > 1 && p.interface.type != refraction::InterfaceType::kNone)
+    throw InputError("setups", "a water-surface \"interface\" with several set-ups is not supported (the surface is "
+                               "described in one station's frame)");
+}
+
 void ValidatePoints(const Project& p, std::unordered_set<std::string>* point_ids) {
   for (size_t i = 0; i < p.points.size(); ++i) {
     const PointSpec& pt = p.points[i];
@@ -102,6 +139,7 @@ void ValidateProject(const Project& p) {
   RequirePositive(p.sigma_px, "sigma_px");
   std::unordered_set<std::string> image_ids, point_ids;
   ValidateBlocks(p, &image_ids);
+  ValidateSetups(p);
   ValidatePoints(p, &point_ids);
   ValidateObservations(p, image_ids, point_ids);
   ValidateDistances(p, point_ids);
