@@ -15,6 +15,8 @@ add_library(cib_adjust STATIC
   solver.cc
   statistics.cc
   result_io.cc
+  network_statistics.cc
+  simulate_network.cc
   self_calibration.cc
   simulate_heikkinen.cc
   simulate_housing.cc

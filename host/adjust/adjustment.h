@@ -46,6 +46,11 @@ struct AdjustOptions {
   // kAuto uses our own above schur_lm_min_observations image observations.
   enum class Minimizer { kAuto, kCeres, kSchurLm } minimizer = Minimizer::kAuto;
   int schur_lm_min_observations = 20000;
+  // Ties between set-ups (network_statistics.cc): a tie is weak when the set-ups share fewer than
+  // weak_tie_min_targets targets, or when the sigma of their relative position exceeds
+  // weak_tie_ratio times the median sigma (position, trace) of the targets they share.
+  int weak_tie_min_targets = 5;
+  double weak_tie_ratio = 2.0;
   // Throws std::invalid_argument naming the bad option.
   void Check() const;
 };
@@ -132,6 +137,19 @@ struct ImageRef {
   int block = -1, image = -1;  // indices into project.blocks and its images
 };
 
+// The tie between two set-ups (docs/adjust.md "Set-ups"): the targets both see, and how well the
+// adjustment fixes their relative pose (set-up b's pose in set-up a's frame: position of b's centre,
+// rotation), from the covariance of the two poses.
+struct SetupTie {
+  int a = -1, b = -1;                 // set-up indices, a < b
+  int targets = 0;                    // points observed from both
+  double sigma_position_m = 0.0;      // sqrt(trace) of the relative position's covariance
+  double sigma_rotation_deg = 0.0;    // sqrt(trace) of the relative rotation's covariance (small angles)
+  double median_target_sigma_m = 0.0; // median sqrt(trace) of the shared targets' covariance
+  bool weak = false;
+  std::string reason;                 // why it is weak ("" when not)
+};
+
 class StatisticsEngine;
 
 class Adjustment {
@@ -163,6 +181,15 @@ class Adjustment {
   double* block_height(int b) { return heights_[b].data(); }
   double* image_params(int b, int i) { return images_[image_offset_[b] + i].data(); }  // (alpha, theta, nu) or 6
   double* point_params(int p) { return points_[p].data(); }
+  // Set-up s's pose (omega, phi, kappa in rad, X0, Y0, Z0 in m; docs/adjust.md "Set-ups"); one
+  // identity set-up for a project without set-ups.
+  double* setup_params(int s) { return setups_[s].data(); }
+  const double* setup_params(int s) const { return setups_[s].data(); }
+  int num_setups() const { return static_cast<int>(setups_.size()); }
+  // Whether set-up s's circular blocks are transformed by its pose: every set-up but a datum at the identity.
+  bool SetupHasFrame(int s) const;
+  // The ties between every pair of set-ups that share a target (network_statistics.cc). Needs statistics.
+  std::vector<SetupTie> Ties() const;
   // The camera block (self-calibration): c, cx, cy, a, b, k1, k2, k3, p1, p2 (px, px, px, 1, 1, px^-2,
   // px^-4, px^-6, px^-1, px^-1; camera_model.h CameraParameterNames). Holds the project's camera when
   // nothing is estimated; the entries not in Project::camera_estimate are held fixed.
@@ -248,6 +275,7 @@ class Adjustment {
   nlohmann::json HousingResultJson(bool with_sigma) const;
   int RejectRays(const std::vector<refraction::RefractionStatus>& status);  // returns the newly rejected
   void CheckDatumNumeric();
+  void AddNetworkResult(project::Result* res) const;  // network_statistics.cc
   SolveReport RunCeres(int max_iterations);
   SolveReport RunSchurLm(int max_iterations);
   SolveReport RunMinimizer(int max_iterations);
@@ -261,6 +289,7 @@ class Adjustment {
   // reset whenever Build() or data snooping changes the terms or the columns.
   std::unique_ptr<StatisticsEngine> engine_;
   StatisticsEngine& Engine();
+  std::vector<std::array<double, 6>> setups_;
   std::vector<std::array<double, 4>> blocks_;
   std::vector<std::array<double, 1>> heights_;
   std::vector<std::array<double, 6>> images_;

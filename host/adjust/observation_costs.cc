@@ -7,6 +7,7 @@
 #include "refracted_ray.h"
 #include "residuals.h"
 #include "self_calibrated_cost.h"
+#include "setup_frame_cost.h"
 
 namespace cib::adjust {
 
@@ -151,6 +152,11 @@ CostTerm MakeImageObservationTerm(const ImageObservationContext& ctx, const Obse
   if (ctx.tilt) t.blocks.push_back(b.tilt);
   if (ctx.housing_block) t.blocks.push_back(b.housing);
   if (ctx.self_calibrating) t.blocks.push_back(b.camera);
+  if (ctx.setup_frame) {
+    const int point_block = ctx.circular ? 3 : 1;  // [block, height,] image, point
+    t.cost.reset(new SetupFrameCost(t.cost.release(), point_block));
+    t.blocks.push_back(b.setup);
+  }
   return t;
 }
 

@@ -41,6 +41,9 @@ struct ImageObservationContext {
   // parameters [distance, thickness, n_glass, n_water] are a block after the point (housing_costs.h).
   const refraction::FlatPort* housing = nullptr;
   bool housing_block = false;
+  // A circular block of a set-up with a pose (docs/adjust.md "Set-ups"): the cost takes the point in
+  // the project frame and the set-up's pose last (setup_frame_cost.h).
+  bool setup_frame = false;
 };
 
 // True when the observation's ray is refracted (point in water and an interface present).
@@ -65,6 +68,7 @@ struct ObservationBlocks {
   double* tilt = nullptr;         // the plane's tilt (ctx.tilt)
   double* housing = nullptr;      // housing block (ctx.housing_block)
   double* camera = nullptr;       // camera block intr[10] (ctx.self_calibrating)
+  double* setup = nullptr;        // the set-up's pose (ctx.setup_frame)
 };
 
 // A cost with the parameter blocks it takes, in its order.
@@ -75,7 +79,7 @@ struct CostTerm {
 
 // The cost of an image observation (MakeImageObservationCost) and its parameter blocks, so that the
 // two cannot disagree: [block, height,] image, point, then as ctx says the interface (a refracted
-// ray with interface_block), image waves, tilt, housing, and the camera block last.
+// ray with interface_block), image waves, tilt, housing, the camera block, and the set-up's pose last.
 CostTerm MakeImageObservationTerm(const ImageObservationContext& ctx, const ObservationBlocks& b);
 
 // The fixed-camera correction of an observation (eq. 17, 20): pixel (u, v) -> (x_corr, y_corr).

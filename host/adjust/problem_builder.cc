@@ -13,6 +13,7 @@
 #include "refracted_intersection.h"
 #include "refracted_ray.h"
 #include "residuals.h"
+#include "setup_frame_cost.h"
 #include "statistics.h"
 
 namespace cib::adjust {
@@ -85,6 +86,9 @@ Adjustment::Adjustment(Project project, AdjustOptions options)
 // The project's values as the engine holds them (degrees -> radians), and the indices by id.
 void Adjustment::TakeInitialValues() {
   const Project& p = project_;
+  for (const SetupSpec& su : p.setups)
+    setups_.push_back({DegToRad(su.omega_deg), DegToRad(su.phi_deg), DegToRad(su.kappa_deg), su.x0_m, su.y0_m, su.z0_m});
+  if (setups_.empty()) setups_.push_back({0.0, 0.0, 0.0, 0.0, 0.0, 0.0});
   for (size_t b = 0; b < p.blocks.size(); ++b) {
     const BlockSpec& bs = p.blocks[b];
     blocks_.push_back({DegToRad(bs.omega_deg), DegToRad(bs.phi_deg), DegToRad(bs.kappa_deg), bs.radius_m});
@@ -162,14 +166,21 @@ void Adjustment::SetUpInterfaceBlocks() {
 
 Adjustment::~Adjustment() = default;
 
+bool Adjustment::SetupHasFrame(int s) const {
+  if (s > 0) return true;
+  for (double v : setups_[0])
+    if (v != 0.0) return true;
+  return false;
+}
+
 Pose<double> Adjustment::ImagePose(int b, int i) const {
   const BlockSpec& bs = project_.blocks[b];
   const std::array<double, 6>& im = images_[image_offset_[b] + i];
-  if (bs.circular) {
-    const std::array<double, 4>& bl = blocks_[b];
-    return CircularPose(bl[0], bl[1], bl[2], bl[3], heights_[b][0], im[0], im[1], im[2], project_.rotation_order);
-  }
-  return FreePose(im[0], im[1], im[2], im[3], im[4], im[5]);
+  if (!bs.circular) return FreePose(im[0], im[1], im[2], im[3], im[4], im[5]);
+  const std::array<double, 4>& bl = blocks_[b];
+  const Pose<double> in_setup =
+      CircularPose(bl[0], bl[1], bl[2], bl[3], heights_[b][0], im[0], im[1], im[2], project_.rotation_order);
+  return SetupHasFrame(bs.setup) ? PoseInProject(in_setup, setups_[bs.setup].data()) : in_setup;
 }
 
 int Adjustment::ParamIndex(const double* data) const {
@@ -279,6 +290,7 @@ struct ProblemBuilder {
   const Project& p;
   const bool* release_block;
   int first_circular = -1;  // index of the first circular block (the datum's alpha)
+  std::vector<int> first_of_setup;  // per set-up: its first circular block (its alpha is held)
   int quarter_image = -1;   // tilt-roll: its image nearest alpha = 90 deg (docs/adjust.md, "Datum")
   std::set<int> coupled;    // points tied to another point (not eliminated)
   int prior_index = 0;
@@ -297,6 +309,9 @@ struct ProblemBuilder {
     a.params_.clear();
     a.param_of_data_.clear();
     a.terms_.clear();
+    first_of_setup.assign(a.num_setups(), -1);
+    for (size_t b = 0; b < p.blocks.size(); ++b)
+      if (p.blocks[b].circular && first_of_setup[p.blocks[b].setup] < 0) first_of_setup[p.blocks[b].setup] = static_cast<int>(b);
     for (size_t b = 0; b < p.blocks.size() && first_circular < 0; ++b)
       if (p.blocks[b].circular) first_circular = static_cast<int>(b);
     if (first_circular >= 0 && p.model == BlockModel::kTiltRoll) quarter_image = QuarterTurnImage(p.blocks[first_circular]);
@@ -351,15 +366,29 @@ struct ProblemBuilder {
   // The datum of a circular image (spec "Circular block model"): alpha of the first image of the
   // first circular block held; theta (refined models) and nu (tilt-roll) held on every block's first
   // image, and in tilt-roll on the quarter-turn image of the first block.
+  // In a network, each set-up's first circular block holds the alpha of its first image (the
+  // set-up's heading and that alpha are one rotation about the axis).
   std::vector<int> FreeCircularImageCoordinates(size_t b, size_t i) const {
     const bool first = static_cast<int>(b) == first_circular;
+    const bool first_in_setup = static_cast<int>(b) == first_of_setup[p.blocks[b].setup];
     const bool quarter = first && static_cast<int>(i) == quarter_image;
     std::vector<int> free_local;
-    if (!(first && i == 0)) free_local.push_back(0);                                      // alpha
+    if (!(first_in_setup && i == 0)) free_local.push_back(0);                             // alpha
     if (p.model != BlockModel::kBasic && i > 0 && !quarter) free_local.push_back(1);      // theta
     if (p.model == BlockModel::kTiltRoll && i > 0 && !quarter) free_local.push_back(2);   // nu
     return free_local;
   }
+
+  // A set-up's pose: held for the first (the datum), X0, Y0, Z0 and the heading phi when levelled.
+  void AddSetup(int s) {
+    if (!a.SetupHasFrame(s)) return;
+    std::vector<int> free_local;
+    if (s > 0) free_local = SetupLevelled(s) ? std::vector<int>{1, 3, 4, 5} : std::vector<int>{0, 1, 2, 3, 4, 5};
+    AddParam(SetupName(s) + ".setup", a.setups_[s].data(), kSetupBlockSize, free_local,
+             std::vector<std::string>(SetupPrior::kNames, SetupPrior::kNames + SetupPrior::kSize));
+  }
+  bool SetupLevelled(int s) const { return !p.setups.empty() && p.setups[s].levelled; }
+  std::string SetupName(int s) const { return p.setups.empty() ? std::string("setup") : p.setups[s].id; }
 
   void AddImage(size_t b, size_t i) {
     const BlockSpec& bs = p.blocks[b];
@@ -523,6 +552,8 @@ struct ProblemBuilder {
     blocks.tilt = a.interface_tilt_.data();
     blocks.housing = a.housing_.data();
     blocks.camera = a.intrinsics_.data();
+    ctx.setup_frame = bs.circular && a.SetupHasFrame(bs.setup);
+    blocks.setup = a.setups_[bs.setup].data();
     AddTerm(TermKind::kImage, static_cast<int>(o), ob.image + "/" + ob.point, MakeImageObservationTerm(ctx, blocks),
             accepted);
   }
@@ -582,6 +613,19 @@ struct ProblemBuilder {
     }
   }
 
+  // A set-up's prior (a level, a compass, a position): its initial values as weighted observations.
+  void AddSetupPriors(int s) {
+    if (p.setups.empty()) return;
+    const SetupSpec& su = p.setups[s];
+    const double init[6] = {DegToRad(su.omega_deg), DegToRad(su.phi_deg), DegToRad(su.kappa_deg), su.x0_m, su.y0_m, su.z0_m};
+    for (int k = 0; k < SetupPrior::kSize; ++k) {
+      if (!su.prior.sigma[k] || !IsFree(a.setups_[s].data(), k)) continue;
+      const double sigma = k < 3 ? DegToRad(*su.prior.sigma[k]) : *su.prior.sigma[k];
+      AddTerm(TermKind::kPrior, prior_index++, su.id + ".prior." + SetupPrior::kNames[k],
+              new ParameterPriorCost<kSetupBlockSize>(k, init[k], sigma), {a.setups_[s].data()});
+    }
+  }
+
   void AddControlPriors(size_t k) {
     const PointSpec& ps = p.points[k];
     if (!ps.control) return;
@@ -608,6 +652,7 @@ void Adjustment::Build(const bool* release_block) {
   const Project& p = project_;
   ProblemBuilder builder(*this, release_block);
   builder.Reset();
+  for (int s = 0; s < num_setups(); ++s) builder.AddSetup(s);
   for (size_t b = 0; b < p.blocks.size(); ++b) {
     if (p.blocks[b].circular) builder.AddBlock(b);
     for (size_t i = 0; i < p.blocks[b].images.size(); ++i) builder.AddImage(b, i);
@@ -625,6 +670,7 @@ void Adjustment::Build(const bool* release_block) {
   for (size_t b = 0; b < p.blocks.size(); ++b)
     if (p.blocks[b].circular) builder.AddBlockPriors(b);
   builder.AddAmplitudeConstraints();
+  for (int s = 0; s < num_setups(); ++s) builder.AddSetupPriors(s);
   for (size_t k = 0; k < p.points.size(); ++k) builder.AddControlPriors(k);
   builder.AddInnerConstraints();
 }

@@ -24,6 +24,9 @@ using project::Project;
 using project::ProjectDocument;
 using project::ProjectToJson;
 using project::SaveProject;
+using project::SetupCount;
+using project::SetupPrior;
+using project::SetupSpec;
 
 }  // namespace cib::adjust
 

@@ -41,6 +41,7 @@ project::Result Adjustment::MakeResult(const SolveReport& report) const {
   res.model = p.model;
   res.warnings = p.warnings;  // plus gimbal locks and high camera correlations
   static const char* kBlockNames[4] = {"omega", "phi", "kappa", "radius"};
+  AddNetworkResult(&res);
   for (size_t b = 0; b < p.blocks.size(); ++b) {
     const BlockSpec& bs = p.blocks[b];
     project::BlockResult rb;

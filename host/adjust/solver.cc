@@ -196,6 +196,7 @@ SolveReport Adjustment::SolveStaged() {
 
 SolveReport Adjustment::Solve() {
   // Keep the starting values in case the direct solve wanders off and the staged one must restart.
+  const auto setups0 = setups_;
   const auto blocks0 = blocks_;
   const auto heights0 = heights_;
   const auto images0 = images_;
@@ -223,11 +224,13 @@ SolveReport Adjustment::Solve() {
   bool any_circular = false;
   for (const BlockSpec& b : project_.blocks) any_circular |= b.circular;
   if ((!rep.converged || s0 > 10.0) && options_.staged_fallback && any_circular) {
+    const auto setups1 = setups_;
     const auto blocks1 = blocks_;
     const auto heights1 = heights_;
     const auto images1 = images_;
     const auto points1 = points_;
     const auto intr1 = intrinsics_;
+    setups_ = setups0;
     blocks_ = blocks0;
     heights_ = heights0;
     images_ = images0;
@@ -238,6 +241,7 @@ SolveReport Adjustment::Solve() {
     if (staged.final_cost <= rep.final_cost || !rep.converged) {
       rep = staged;
     } else {
+      setups_ = setups1;
       blocks_ = blocks1;
       heights_ = heights1;
       images_ = images1;

@@ -61,6 +61,26 @@ struct CameraResult {
   std::optional<Correlation> correlation;
 };
 
+// A set-up's adjusted pose (docs/adjust.md "Set-ups"): values in the order and units of
+// SetupPrior::kNames (omega, phi, kappa in deg, X0, Y0, Z0 in m), their sigmas (0 where held: the
+// datum, omega and kappa of a levelled set-up; empty without statistics).
+struct SetupResult {
+  std::string id;
+  std::array<double, SetupPrior::kSize> pose{};
+  std::optional<std::array<double, SetupPrior::kSize>> sigma;
+  bool levelled = false, datum = false;
+};
+
+// The tie between two set-ups: how many targets both see and how well the network fixes their
+// relative pose; a weak tie says why.
+struct TieResult {
+  std::string a, b;  // set-up ids
+  int targets = 0;
+  std::optional<double> sigma_position_m, sigma_rotation_deg, median_target_sigma_m;  // empty without statistics
+  bool weak = false;
+  std::string reason;
+};
+
 struct PointResult {
   std::string id;
   double xyz_m[3] = {0.0, 0.0, 0.0};
@@ -85,6 +105,8 @@ struct Result {
   int redundancy = 0;
   bool staged = false;
   BlockModel model = BlockModel::kBasic;
+  std::vector<SetupResult> setups;  // only for a project with "setups"
+  std::vector<TieResult> ties;      // between every pair of set-ups that share a target
   std::vector<BlockResult> blocks;
   std::optional<CameraResult> camera;
   std::vector<PointResult> points;
@@ -97,8 +119,8 @@ struct Result {
   double seconds = 0.0;
 };
 
-// Warm start: the result's values become the initial values of the project's blocks, images and
-// (non-control) points with the same ids.
+// Warm start: the result's values become the initial values of the project's set-ups, blocks, images
+// and (non-control) points with the same ids.
 void ApplyWarmStart(const Result& result, Project* project);
 
 // --- JSON boundary ---

@@ -215,6 +215,58 @@ PointResult ReadPoint(const json& j, const std::string& path, std::vector<std::s
   return p;
 }
 
+json SetupJson(const SetupResult& s) {
+  json js = {{"id", s.id}, {"levelled", s.levelled}, {"datum", s.datum}};
+  json sig = json::object();
+  for (int k = 0; k < SetupPrior::kSize; ++k) {
+    js[SetupPrior::kNames[k]] = s.pose[k];
+    if (s.sigma) sig[SetupPrior::kNames[k]] = (*s.sigma)[k];
+  }
+  js["sigma"] = s.sigma ? sig : json(nullptr);
+  return js;
+}
+
+json TieJson(const TieResult& t) {
+  json jt = {{"setups", {t.a, t.b}}, {"targets", t.targets}, {"sigma_position", OrNull(t.sigma_position_m)},
+             {"sigma_rotation", OrNull(t.sigma_rotation_deg)}, {"median_target_sigma", OrNull(t.median_target_sigma_m)},
+             {"weak", t.weak}};
+  if (!t.reason.empty()) jt["reason"] = t.reason;
+  return jt;
+}
+
+SetupResult ReadSetup(const json& j, const std::string& path, std::vector<std::string>* unknown) {
+  ObjectReader r(j, path, unknown);
+  SetupResult s;
+  s.id = r.RequiredString("id");
+  for (int k = 0; k < SetupPrior::kSize; ++k) s.pose[k] = r.RequiredNumber(SetupPrior::kNames[k]);
+  s.levelled = r.Bool("levelled", false);
+  s.datum = r.Bool("datum", false);
+  if (r.Has("sigma") && !r.Raw("sigma").is_null()) {
+    ObjectReader sr(r.Raw("sigma"), r.Field("sigma"), unknown);
+    std::array<double, SetupPrior::kSize> sig{};
+    for (int k = 0; k < SetupPrior::kSize; ++k) sig[k] = sr.RequiredNumber(SetupPrior::kNames[k]);
+    s.sigma = sig;
+  }
+  return s;
+}
+
+TieResult ReadTie(const json& j, const std::string& path, std::vector<std::string>* unknown) {
+  ObjectReader r(j, path, unknown);
+  TieResult t;
+  const json& ids = r.Array("setups", true);
+  if (ids.size() != 2 || !ids[0].is_string() || !ids[1].is_string())
+    throw InputError(r.Field("setups"), "must be [\"A\", \"B\"] (two set-up ids)");
+  t.a = ids[0].get<std::string>();
+  t.b = ids[1].get<std::string>();
+  t.targets = static_cast<int>(r.RequiredNumber("targets"));
+  t.sigma_position_m = OptionalNumber(r, "sigma_position");
+  t.sigma_rotation_deg = OptionalNumber(r, "sigma_rotation");
+  t.median_target_sigma_m = OptionalNumber(r, "median_target_sigma");
+  t.weak = r.Bool("weak", false);
+  t.reason = r.String("reason", "");
+  return t;
+}
+
 ObservationResult ReadObservation(const json& j, const std::string& path, std::vector<std::string>* unknown) {
   ObjectReader r(j, path, unknown);
   ObservationResult o;
@@ -242,6 +294,10 @@ Result ReadResult(const json& doc, const std::string& what) {
   res.staged = r.Bool("staged", false);
   const std::string model = r.String("model", "basic");
   res.model = model == "tilt" ? BlockModel::kTilt : model == "tilt-roll" ? BlockModel::kTiltRoll : BlockModel::kBasic;
+  const json& setups = r.Array("setups", false);
+  for (size_t i = 0; i < setups.size(); ++i) res.setups.push_back(ReadSetup(setups[i], Indexed(r.Field("setups"), i), &unknown));
+  const json& ties = r.Array("ties", false);
+  for (size_t i = 0; i < ties.size(); ++i) res.ties.push_back(ReadTie(ties[i], Indexed(r.Field("ties"), i), &unknown));
   const json& blocks = r.Array("blocks", false);
   for (size_t i = 0; i < blocks.size(); ++i) res.blocks.push_back(ReadBlock(blocks[i], Indexed(r.Field("blocks"), i), &unknown));
   if (r.Has("camera")) res.camera = ReadCamera(r.Raw("camera"), r.Field("camera"), &unknown);
@@ -269,6 +325,12 @@ json ResultDocument(const Result& res) {
   doc["redundancy"] = res.redundancy;
   doc["staged"] = res.staged;
   doc["model"] = ModelName(res.model);
+  if (!res.setups.empty()) {
+    doc["setups"] = json::array();
+    for (const SetupResult& s : res.setups) doc["setups"].push_back(SetupJson(s));
+    doc["ties"] = json::array();
+    for (const TieResult& t : res.ties) doc["ties"].push_back(TieJson(t));
+  }
   doc["blocks"] = json::array();
   for (const BlockResult& b : res.blocks) doc["blocks"].push_back(b.circular ? CircularBlockJson(b, res.model) : FreeBlockJson(b));
   if (res.camera) doc["camera"] = CameraJson(*res.camera);
@@ -339,6 +401,12 @@ void ApplyWarmStart(const Result& result, Project* project) {
       }
     }
   }
+  for (SetupSpec& su : project->setups)
+    for (const SetupResult& r : result.setups)
+      if (r.id == su.id) {
+        su.omega_deg = r.pose[0], su.phi_deg = r.pose[1], su.kappa_deg = r.pose[2];
+        su.x0_m = r.pose[3], su.y0_m = r.pose[4], su.z0_m = r.pose[5];
+      }
   for (PointSpec& pt : project->points) {
     auto it = points.find(pt.id);
     if (it == points.end() || pt.control) continue;

@@ -1,7 +1,7 @@
 # Tests of the adjustment engine (host/adjust).
 foreach(t residuals_test jacobian_test statistics_test adjustment_test refraction_adjust_test
           housing_adjust_test
-          self_calibration_test datum_gauge_test inner_constraints_test)
+          self_calibration_test datum_gauge_test inner_constraints_test network_test)
   add_executable(adjust_${t} ${t}.cc)
   target_link_libraries(adjust_${t} PRIVATE cib_adjust GTest::gtest_main)
   gtest_discover_tests(adjust_${t} DISCOVERY_TIMEOUT 60)
