@@ -17,6 +17,7 @@ add_library(cib_adjust STATIC
   result_io.cc
   network_statistics.cc
   simulate_network.cc
+  network_merge.cc
   self_calibration.cc
   simulate_heikkinen.cc
   simulate_housing.cc

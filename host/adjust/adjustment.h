@@ -312,6 +312,10 @@ class Adjustment {
   friend class StatisticsEngine;
 };
 
+// One line per set-up (pose and sigma) and per tie (targets, relative sigmas, WEAK and why); empty for
+// a project without set-ups (network_statistics.cc). Part of `cib report`'s summary and `cib network`'s.
+std::string SetupsText(const Adjustment& adj);
+
 }  // namespace cib::adjust
 
 #endif  // CIB_ADJUST_ADJUSTMENT_H

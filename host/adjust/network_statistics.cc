@@ -145,6 +145,33 @@ std::vector<SetupTie> Adjustment::Ties() const {
   return ties;
 }
 
+std::string SetupsText(const Adjustment& adj) {
+  const Project& p = adj.project();
+  if (p.setups.empty()) return "";
+  std::string o;
+  char line[400];
+  for (int s = 0; s < adj.num_setups(); ++s) {
+    const double* v = adj.setup_params(s);
+    auto sg = [&](int k) { return adj.SetupHasFrame(s) ? adj.Sigma(v, k) : 0.0; };
+    std::snprintf(line, sizeof line,
+                  "set-up %s%s: X0 %.4f +- %.4f, Y0 %.4f +- %.4f, Z0 %.4f +- %.4f m; omega %.4f +- %.4f, phi %.4f +- %.4f, "
+                  "kappa %.4f +- %.4f deg\n",
+                  p.setups[s].id.c_str(), s == 0 ? " (datum)" : p.setups[s].levelled ? " (levelled)" : "", v[3], sg(3), v[4],
+                  sg(4), v[5], sg(5), RadToDeg(v[0]), RadToDeg(sg(0)), RadToDeg(v[1]), RadToDeg(sg(1)), RadToDeg(v[2]),
+                  RadToDeg(sg(2)));
+    o += line;
+  }
+  for (const SetupTie& t : adj.Ties()) {
+    std::snprintf(line, sizeof line,
+                  "tie %s-%s: %d common targets, relative position sigma %.4f m, rotation sigma %.4f deg "
+                  "(median target sigma %.4f m)%s%s\n",
+                  p.setups[t.a].id.c_str(), p.setups[t.b].id.c_str(), t.targets, t.sigma_position_m, t.sigma_rotation_deg,
+                  t.median_target_sigma_m, t.weak ? ": WEAK: " : "", t.reason.c_str());
+    o += line;
+  }
+  return o;
+}
+
 // The set-ups and ties of cib-result/1 (only for a project with "setups"); a weak tie is also a
 // line of "warnings".
 void Adjustment::AddNetworkResult(project::Result* res) const {

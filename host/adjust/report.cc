@@ -56,6 +56,7 @@ std::string ReportText(const Adjustment& adj, const SolveReport& rep) {
   std::snprintf(line, sizeof line, "model %s; observations (rows) %d, unknowns %d, redundancy %d, sigma0 %.4f\n",
                 ModelName(p.model), st.rows, st.unknowns, st.redundancy, st.sigma0);
   o << line;
+  o << SetupsText(adj);
   Adjustment& a = const_cast<Adjustment&>(adj);
   for (size_t b = 0; b < p.blocks.size(); ++b) {
     const BlockSpec& bs = p.blocks[b];

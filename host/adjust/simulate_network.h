@@ -21,7 +21,7 @@ struct NetworkScenario {
   double spacing_m = 5.0;           // between consecutive set-ups, along X
   double room_width_m = 8.0;        // walls at Z = +-width/2
   int targets_per_wall_m = 2;       // targets per metre of wall (each wall), heights in +-1.2 m
-  double max_range_m = 9.0;         // a set-up sees targets up to this horizontal distance
+  double max_range_m = 14.0;        // a set-up sees targets up to this horizontal distance
   int images_per_block = 24;
   double radius_m = 0.5;
   int width_px = 1280, height_px = 1024;

@@ -24,7 +24,7 @@ function(cib_program name)
 endfunction()
 
 if(TARGET cib_adjust)  # the adjustment engine: Ceres, no OpenCV
-  cib_program(adjust SOURCES cmd_adjust.cc cmd_simulate.cc cmd_export.cc LIBS cib_adjust cib_refraction_sim)
+  cib_program(adjust SOURCES cmd_adjust.cc cmd_simulate.cc cmd_export.cc cmd_network.cc LIBS cib_adjust cib_refraction_sim)
 endif()
 if(TARGET cib_measure AND TARGET cib_calibrate)  # images: OpenCV
   cib_program(image SOURCES cmd_render.cc cmd_measure.cc cmd_calibrate.cc cmd_report.cc

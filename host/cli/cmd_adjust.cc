@@ -28,7 +28,10 @@ int RunAdjust(const std::string& project_path, const std::string& out_path, cons
     if (rep.converged && snoop) rejected = adj.Snoop();
     std::ofstream out(out_path);
     if (!out) throw InputError("--out", "cannot write " + out_path);
-    out << cib::project::ResultToJson(adj.MakeResult(rep)) << "\n";
+    const cib::project::Result result = adj.MakeResult(rep);
+    out << cib::project::ResultToJson(result) << "\n";
+    for (const std::string& w : result.warnings)  // a network's weak ties (docs/adjust.md "Set-ups")
+      if (w.rfind("tie ", 0) == 0) std::cerr << "cib adjust: warning: " << w << "\n";
     if (!quiet) {
       std::cout << (rep.converged ? "converged" : "NOT converged") << " in " << rep.iterations << " iterations"
                 << (rep.staged ? " (staged)" : "") << ", sigma0 = " << adj.statistics().sigma0
