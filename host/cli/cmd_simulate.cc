@@ -3,6 +3,7 @@
 // cib-project/1 with its ground truth beside it.
 // `cib simulate okamoto` and `cib simulate tank`: the two-media scenarios of docs/refraction.md
 // through the engine (okamoto_simulation.h, tank_engine.h), same --runs --seed --json --write-project.
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "okamoto_engine.h"
 #include "okamoto_simulation.h"
 #include "simulate_heikkinen.h"
+#include "simulate_network.h"
 #include "tank_engine.h"
 
 namespace {
@@ -145,6 +147,37 @@ int RunTank(const cib::adjust::refraction::TankSimulationOptions& o, const std::
   return j["with_refraction"]["converged_runs"].get<int>() == o.runs ? cib::cli::kExitOk : cib::cli::kExitNotConverged;
 }
 
+// `cib simulate network`: one simulated network of set-ups (simulate_network.h) adjusted with every
+// statistic: its size, the time of the whole adjustment, sigma0, the largest error of a set-up pose
+// coordinate in units of its sigma, each set-up and tie (docs/adjust.md "Set-ups").
+int RunNetworkScenario(const NetworkScenario& sc, const std::string& write_dir) {
+  NetworkTruth truth;
+  const auto t0 = std::chrono::steady_clock::now();
+  Project p = MakeNetworkProject(sc, &truth);
+  if (!write_dir.empty()) {
+    std::filesystem::create_directories(write_dir);
+    SaveProject(p, write_dir + "/project.json");
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  Adjustment adj(std::move(p));
+  const SolveReport rep = adj.Solve();
+  const auto t2 = std::chrono::steady_clock::now();
+  double worst = 0.0;
+  for (int su = 1; su < adj.num_setups(); ++su)
+    for (int k = 0; k < 6; ++k) {
+      const double sigma = adj.Sigma(adj.setup_params(su), k);
+      if (sigma > 0.0) worst = std::max(worst, std::abs(adj.setup_params(su)[k] - truth.setups[su][k]) / sigma);
+    }
+  const Statistics& st = adj.statistics();
+  std::printf("network: %d set-ups, %zu images, %zu targets, %d rows, %d unknowns; %s in %d iterations\n", sc.setups,
+              [&] { size_t n = 0; for (const auto& b : adj.project().blocks) n += b.images.size(); return n; }(),
+              adj.project().points.size(), st.rows, st.unknowns, rep.converged ? "converged" : "NOT converged", rep.iterations);
+  std::printf("simulate %.3f s; adjustment with every statistic %.3f s; sigma0 %.4f; largest set-up pose error %.2f sigma\n",
+              std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(), st.sigma0, worst);
+  std::cout << SetupsText(adj);
+  return rep.converged ? cib::cli::kExitOk : cib::cli::kExitNotConverged;
+}
+
 cib::cli::CommandRegistrar reg("simulate", [](CLI::App& app) {
   auto* cmd = app.add_subcommand("simulate", cib::cli::Summary("simulate"));
   auto s = std::make_shared<HeikkinenScenario>();
@@ -156,7 +189,13 @@ cib::cli::CommandRegistrar reg("simulate", [](CLI::App& app) {
   auto seed = std::make_shared<uint64_t>(1);
   auto no_staged = std::make_shared<bool>(false);
   auto quiet = std::make_shared<bool>(false);
-  cmd->add_option("scenario", *scenario, "scenario name: heikkinen, okamoto or tank")->required();
+  cmd->add_option("scenario", *scenario, "scenario name: heikkinen, okamoto, tank or network")->required();
+  auto net = std::make_shared<NetworkScenario>();
+  cmd->add_option("--setups", net->setups, "network: set-ups along the room")->capture_default_str();
+  cmd->add_option("--spacing", net->spacing_m, "network: distance between set-ups (m)")->capture_default_str();
+  cmd->add_option("--weak-setup", net->weak_setup, "network: this set-up (0-based, >= 1) shares only --weak-targets targets");
+  cmd->add_option("--weak-targets", net->weak_targets, "network: targets the weak set-up shares")->capture_default_str();
+  cmd->add_flag("--levelled", net->levelled, "network: every set-up but the first is levelled (4 parameters)");
   auto okamoto = std::make_shared<cib::adjust::refraction::OkamotoSimulationOptions>();
   auto photography = std::make_shared<std::string>("simultaneous");
   cmd->add_option("--depth", okamoto->depth_m, "okamoto: water depth (m); Tables 2-7 have 5, 10, 20")->capture_default_str();
@@ -169,7 +208,8 @@ cib::cli::CommandRegistrar reg("simulate", [](CLI::App& app) {
   cmd->add_option("--seed", *seed, "random seed (scene and noise)")->capture_default_str();
   cmd->add_option("--points", s->points, "tie points")->capture_default_str();
   cmd->add_option("--radius", s->radius_m, "bar radius (m)")->capture_default_str();
-  cmd->add_option("--images-per-block", s->images_per_block, "images per circular block")->capture_default_str();
+  auto* ipb_opt = cmd->add_option("--images-per-block", s->images_per_block, "images per circular block (network: default 24)")
+                      ->capture_default_str();
   cmd->add_option("--blocks", s->blocks, "1 or 2 circular blocks")->capture_default_str();
   cmd->add_option("--min-distance", s->min_distance_m, "minimum point distance (m)")->capture_default_str();
   cmd->add_option("--max-distance", s->max_distance_m, "maximum point distance (m)")->capture_default_str();
@@ -204,6 +244,14 @@ cib::cli::CommandRegistrar reg("simulate", [](CLI::App& app) {
         o.seed = *seed;
         return RunOkamoto(o, *json_path, *write_dir);
       }
+      if (*scenario == "network") {
+        NetworkScenario o = *net;
+        o.seed = *seed;
+        if (noise_opt->count()) o.noise_px = s->noise_px;
+        if (ipb_opt->count()) o.images_per_block = s->images_per_block;
+        o.Check();
+        return RunNetworkScenario(o, *write_dir);
+      }
       if (*scenario == "tank") {
         cib::adjust::refraction::TankSimulationOptions o;
         o.runs = refr_runs;
@@ -216,7 +264,7 @@ cib::cli::CommandRegistrar reg("simulate", [](CLI::App& app) {
       return cib::cli::kExitInvalidInput;
     }
     if (*scenario != "heikkinen") {
-      std::cerr << "cib simulate: scenario: unknown \"" << *scenario << "\" (known: heikkinen, okamoto, tank)\n";
+      std::cerr << "cib simulate: scenario: unknown \"" << *scenario << "\" (known: heikkinen, okamoto, tank, network)\n";
       return cib::cli::kExitInvalidInput;
     }
     HeikkinenScenario sc = *s;
