@@ -4,6 +4,7 @@
 find_package(nlohmann_json REQUIRED)
 
 add_library(cib_project STATIC
+  json_stream.cc
   project_io.cc
   validate.cc
   restrict.cc

@@ -1,11 +1,14 @@
 // cib-project/1 text <-> Project. The parser reads the shape of the document (types, required
 // fields, defaults); what the values must satisfy is ValidateProject's (validate.cc), so projects
 // built in code are held to the same rules. Unknown fields become warnings.
+#include <cmath>
 #include <fstream>
-#include <sstream>
+#include <functional>
+#include <limits>
 #include <unordered_set>
 
 #include "project/json_reader.h"
+#include "project/json_stream.h"
 #include "project/project.h"
 
 namespace cib::project {
@@ -238,14 +241,20 @@ const char* ModelName(BlockModel model) {
   return "basic";
 }
 
-Project ParseProject(const std::string& json_text) {
-  json doc;
-  try {
-    doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
-    throw InputError("(document)", std::string("not valid JSON: ") + e.what());
-  }
+namespace {
+
+// The document read by StreamedDocument: everything but the observations as JSON, the observations
+// straight into the project (their default sigma, the top-level "sigma_px", is known only at the
+// end: NaN until then).
+Project ParseStreamed(const std::function<json(const StreamedDocument::ElementFn&)>& parse) {
   Project p;
+  std::vector<std::string> observation_warnings;
+  const json doc = parse([&](const json& element, size_t, const std::string& path) {
+    Project scratch;  // ParseObservation's warnings and default sigma
+    scratch.sigma_px = std::numeric_limits<double>::quiet_NaN();
+    p.observations.push_back(ParseObservation(element, path, &scratch));
+    observation_warnings.insert(observation_warnings.end(), scratch.warnings.begin(), scratch.warnings.end());
+  });
   ObjectReader r(doc, "", &p.warnings);
   ParseTopLevel(r, &p);
   const json& blocks = r.Array("blocks", true);
@@ -258,16 +267,16 @@ Project ParseProject(const std::string& json_text) {
     p.points.emplace_back();
     ParsePoint(points[i], Indexed("points", i), &p, &p.points.back());
   }
+  r.Array("observations", true);  // present (and an array), read above
+  p.warnings.insert(p.warnings.end(), observation_warnings.begin(), observation_warnings.end());
   std::unordered_set<std::string> point_ids;
   for (const PointSpec& pt : p.points) point_ids.insert(pt.id);
-  const json& obs = r.Array("observations", true);
-  p.observations.reserve(obs.size());
-  for (size_t i = 0; i < obs.size(); ++i) {
-    p.observations.push_back(ParseObservation(obs[i], Indexed("observations", i), &p));
+  for (ObservationSpec& o : p.observations) {
+    if (std::isnan(o.sigma_px)) o.sigma_px = p.sigma_px;
     // A point that is only observed is created without coordinates (the engine intersects it).
-    if (point_ids.insert(p.observations.back().point).second) {
+    if (point_ids.insert(o.point).second) {
       PointSpec pt;
-      pt.id = p.observations.back().point;
+      pt.id = o.point;
       p.points.push_back(pt);
     }
   }
@@ -279,12 +288,18 @@ Project ParseProject(const std::string& json_text) {
   return p;
 }
 
+}  // namespace
+
+Project ParseProject(const std::string& json_text) {
+  return ParseStreamed([&](const StreamedDocument::ElementFn& fn) {
+    return StreamedDocument::Parse(json_text, "observations", fn);
+  });
+}
+
 Project LoadProject(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseProject(ss.str());
+  return ParseStreamed([&](const StreamedDocument::ElementFn& fn) { return StreamedDocument::Parse(in, "observations", fn); });
 }
 
 nlohmann::json ProjectDocument(const Project& p) {

@@ -1,6 +1,11 @@
 // What a cib-project/1 must satisfy beyond its shape, for parsed projects and projects built in
-// code alike. Every refusal names the field by its JSON path.
+// code alike: every value finite, and what is physically and logically possible (docs/adjust.md,
+// "Refused input"). Every refusal names the field by its JSON path and says the value.
 #include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "project/json_reader.h"  // Indexed
@@ -9,11 +14,21 @@
 namespace cib::project {
 namespace {
 
+std::string Value(double v) {
+  std::ostringstream s;
+  s << std::setprecision(9) << v;
+  return s.str();
+}
+void RequireFinite(double v, const std::string& field) {
+  if (!std::isfinite(v)) throw InputError(field, "must be finite, got " + Value(v));
+}
 void RequirePositive(double v, const std::string& field) {
-  if (!(v > 0.0)) throw InputError(field, "must be > 0");
+  RequireFinite(v, field);
+  if (!(v > 0.0)) throw InputError(field, "must be > 0, got " + Value(v));
 }
 void RequireNonNegative(double v, const std::string& field) {
-  if (!(v >= 0.0)) throw InputError(field, "must be >= 0");
+  RequireFinite(v, field);
+  if (!(v >= 0.0)) throw InputError(field, "must be >= 0, got " + Value(v));
 }
 
 void ValidateCamera(const Project& p) {
@@ -21,7 +36,15 @@ void ValidateCamera(const Project& p) {
   RequirePositive(c.width, "camera.width");
   RequirePositive(c.height, "camera.height");
   RequirePositive(c.c, "camera.c");
-  if (!(c.a != 0.0)) throw InputError("camera.a", "must not be 0");
+  const std::pair<const char*, double> values[] = {{"cx", c.cx}, {"cy", c.cy}, {"b", c.b},   {"k1", c.k1},
+                                                   {"k2", c.k2}, {"k3", c.k3}, {"p1", c.p1}, {"p2", c.p2}};
+  for (const auto& [key, value] : values) RequireFinite(value, std::string("camera.") + key);
+  // The affinity scales y (eq. 17): a < 0 mirrors the image (a solution with every Y and omega
+  // flipped fits as well as the true one), a = 0 flattens it.
+  if (!(c.a > 0.0)) {
+    RequireFinite(c.a, "camera.a");
+    throw InputError("camera.a", "must be > 0, got " + Value(c.a) + " (a negative affinity mirrors the image)");
+  }
   for (size_t i = 0; i < p.camera_estimate.size(); ++i) {
     const std::string& name = p.camera_estimate[i];
     if (CameraParameterIndex(name.c_str()) < 0)
@@ -46,12 +69,23 @@ void ValidateBlocks(const Project& p, std::unordered_set<std::string>* image_ids
     const BlockSpec& b = p.blocks[i];
     const std::string path = Indexed("blocks", i);
     if (b.circular) {
+      RequireFinite(b.omega_deg, path + ".omega");
+      RequireFinite(b.phi_deg, path + ".phi");
+      RequireFinite(b.kappa_deg, path + ".kappa");
       RequirePositive(b.radius_m, path + ".radius");
+      RequireFinite(b.height_m, path + ".height");
       ValidateBlockPrior(b.prior, path + ".prior");
     }
     if (b.images.empty()) throw InputError(path + ".images", "must not be empty");
-    for (size_t k = 0; k < b.images.size(); ++k)
-      if (b.images[k].id.empty()) throw InputError(Indexed(path + ".images", k) + ".id", "must not be empty");
+    for (size_t k = 0; k < b.images.size(); ++k) {
+      const ImageSpec& im = b.images[k];
+      const std::string ip = Indexed(path + ".images", k);
+      if (im.id.empty()) throw InputError(ip + ".id", "must not be empty");
+      const std::pair<const char*, double> values[] = {
+          {"alpha", im.alpha_deg}, {"theta", im.theta_deg}, {"nu", im.nu_deg}, {"omega", im.omega_deg},
+          {"phi", im.phi_deg},     {"kappa", im.kappa_deg}, {"X0", im.x0_m},   {"Y0", im.y0_m}, {"Z0", im.z0_m}};
+      for (const auto& [key, value] : values) RequireFinite(value, ip + "." + key);
+    }
     if (!block_ids.insert(b.id).second) throw InputError(path + ".id", "duplicate block id \"" + b.id + "\"");
     for (size_t k = 0; k < b.images.size(); ++k)
       if (!image_ids->insert(b.images[k].id).second)
@@ -63,6 +97,8 @@ void ValidatePoints(const Project& p, std::unordered_set<std::string>* point_ids
   for (size_t i = 0; i < p.points.size(); ++i) {
     const PointSpec& pt = p.points[i];
     const std::string path = Indexed("points", i);
+    static const char* kAxes[3] = {"X", "Y", "Z"};
+    for (int k = 0; k < 3; ++k) RequireFinite(pt.xyz_m[k], path + "." + kAxes[k]);
     if (pt.control) {
       if (!pt.has_xyz) throw InputError(path + ".sigma", "a control point needs X, Y, Z");
       for (double v : pt.sigma_m) RequireNonNegative(v, path + ".sigma");
@@ -72,14 +108,29 @@ void ValidatePoints(const Project& p, std::unordered_set<std::string>* point_ids
   }
 }
 
+// Observations name known images and points, lie on the sensor (pixel centres from 0 to width - 1:
+// half a pixel of margin), and a point is measured once in an image (twice would count it twice).
 void ValidateObservations(const Project& p, const std::unordered_set<std::string>& image_ids,
                           const std::unordered_set<std::string>& point_ids) {
+  std::unordered_map<std::string, size_t> first;  // "image\npoint" -> first observation
+  first.reserve(p.observations.size());
+  const double u_max = p.camera.width - 0.5, v_max = p.camera.height - 0.5;
   for (size_t i = 0; i < p.observations.size(); ++i) {
     const ObservationSpec& o = p.observations[i];
     const std::string path = Indexed("observations", i);
     if (!image_ids.count(o.image)) throw InputError(path + ".image", "unknown image \"" + o.image + "\"");
     if (!point_ids.count(o.point)) throw InputError(path + ".point", "unknown point \"" + o.point + "\"");
+    RequireFinite(o.u_px, path + ".u");
+    RequireFinite(o.v_px, path + ".v");
+    if (!(o.u_px >= -0.5 && o.u_px <= u_max))
+      throw InputError(path + ".u", "must be on the sensor (-0.5 .. " + Value(u_max) + " px), got " + Value(o.u_px));
+    if (!(o.v_px >= -0.5 && o.v_px <= v_max))
+      throw InputError(path + ".v", "must be on the sensor (-0.5 .. " + Value(v_max) + " px), got " + Value(o.v_px));
     RequirePositive(o.sigma_px, path + ".sigma");
+    const auto [it, fresh] = first.emplace(o.image + '\n' + o.point, i);
+    if (!fresh)
+      throw InputError(path, "point \"" + o.point + "\" is observed in image \"" + o.image + "\" again (first in " +
+                                 Indexed("observations", it->second) + "): one measurement of a point per image");
   }
 }
 
