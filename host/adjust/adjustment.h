@@ -119,14 +119,25 @@ struct CameraEstimate {
   static constexpr double kHighCorrelation = 0.9;
 };
 
+// How a solve ended. converged is true only when the output is what it claims: a failure (values
+// that cannot be evaluated, a step that overflowed, a fit that exploded or never left the initial
+// values) sets converged false and says why in `failure` (docs/adjust.md, "Failures").
 struct SolveReport {
   bool converged = false;
   int iterations = 0;
   bool staged = false;  // the staged fallback was used
   double initial_cost = 0.0, final_cost = 0.0;
+  double sigma0 = 0.0;  // sqrt(2 final_cost / redundancy): eq. 45 from the final cost (statistics or not)
   std::string message;
+  std::string failure;  // why the output is not a solution (empty: it is, or it did not converge)
   double seconds = 0.0;
 };
+
+// sigma0 beyond which a solution is a failure (diverged): the fit would be a thousand times worse
+// than the observations' sigma claim. Between kPoorFitSigma0 and this a fit is only poor, unless
+// its parameters never moved from the initial values.
+constexpr double kDivergedSigma0 = 1e3;
+constexpr double kPoorFitSigma0 = 10.0;
 
 struct ImageRef {
   int block = -1, image = -1;  // indices into project.blocks and its images
@@ -154,6 +165,8 @@ class Adjustment {
   const Statistics& statistics() const { return stats_; }
   const std::vector<Term>& terms() const { return terms_; }
   const std::vector<ParamBlock>& params() const { return params_; }
+  // Every coordinate held for the datum, with its value and rule (the result's "datum").
+  const std::vector<project::DatumHold>& datum_holds() const { return datum_holds_; }
   int reduced_size() const { return n_reduced_; }
   int num_eliminated_points() const { return n_eliminated_; }
   ceres::Problem& problem() { return *problem_; }
@@ -248,6 +261,11 @@ class Adjustment {
   nlohmann::json HousingResultJson(bool with_sigma) const;
   int RejectRays(const std::vector<refraction::RefractionStatus>& status);  // returns the newly rejected
   void CheckDatumNumeric();
+  // Divergence and evaluation checks (solver.cc): why the terms cannot be evaluated at the current
+  // values (empty if they can), and why a finished solve is not a solution (empty if it is).
+  std::string EvaluationFailure() const;
+  std::string SolutionFailure(const SolveReport& rep, const std::vector<double>& start) const;
+  std::vector<double> Values() const;  // every parameter block's values, in params_ order
   SolveReport RunCeres(int max_iterations);
   SolveReport RunSchurLm(int max_iterations);
   SolveReport RunMinimizer(int max_iterations);
@@ -278,6 +296,7 @@ class Adjustment {
   std::vector<ParamBlock> params_;
   std::unordered_map<const double*, int> param_of_data_;
   std::vector<Term> terms_;
+  std::vector<project::DatumHold> datum_holds_;  // every coordinate held for the datum (Build)
   int n_reduced_ = 0, n_eliminated_ = 0;
   Statistics stats_;
   friend class StatisticsEngine;

@@ -11,6 +11,9 @@
 #define CIB_ADJUST_CAMERA_MODEL_H
 
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
 
 #include "project/camera.h"  // CameraIntrinsics, RotationOrder, camera parameter names
 
@@ -317,6 +320,43 @@ inline bool ProjectToPixel(const CameraIntrinsics& cam, const Pose<double>& pose
   if (!UncorrectObservation(cam, xc, yc, &x, &y)) return false;
   ImageToPixel(cam, x, y, u, v);
   return true;
+}
+
+// What is legal in a camera but suspicious, one line naming each value (docs/adjust.md, "Refused
+// input and warnings"): a distortion (eq. 20) that moves an image corner by more than the frame's
+// diagonal, an affinity a more than 5 % from 1 or a skew b beyond 0.05 (a lens's are within 0.1 %).
+inline std::vector<std::string> CameraWarnings(const CameraIntrinsics& cam, const std::string& field = "camera") {
+  std::vector<std::string> out;
+  char line[320];
+  const double diagonal = std::hypot(cam.width, cam.height);
+  double dist[7];
+  DistortionArray(cam, dist);
+  double worst = 0.0, worst_u = 0.0, worst_v = 0.0;
+  for (const double u : {-0.5, cam.width - 0.5})
+    for (const double v : {-0.5, cam.height - 0.5}) {
+      double x, y, xc, yc;
+      PixelToImage(cam, u, v, &x, &y);
+      CorrectObservation(dist, x, y, &xc, &yc);
+      const double xl = x + cam.b * y, yl = cam.a * y;  // eq. 17 alone: the distortion is the rest
+      const double moved = std::hypot(xc - xl, yc - yl);
+      if (!(moved <= worst)) worst = moved, worst_u = u, worst_v = v;
+    }
+  if (!(worst <= diagonal)) {
+    std::snprintf(line, sizeof line,
+                  "%s: the distortion (k1 = %g, k2 = %g, k3 = %g, p1 = %g, p2 = %g) moves the image corner (%g, %g) by "
+                  "%.3g px, more than the frame's diagonal (%.0f px)",
+                  field.c_str(), cam.k1, cam.k2, cam.k3, cam.p1, cam.p2, worst_u, worst_v, worst, diagonal);
+    out.push_back(line);
+  }
+  if (!(std::abs(cam.a - 1.0) <= 0.05)) {
+    std::snprintf(line, sizeof line, "%s.a = %g is far from 1 (a lens's affinity is within 0.1 %%)", field.c_str(), cam.a);
+    out.push_back(line);
+  }
+  if (!(std::abs(cam.b) <= 0.05)) {
+    std::snprintf(line, sizeof line, "%s.b = %g is far from 0 (a lens's skew is within 0.001)", field.c_str(), cam.b);
+    out.push_back(line);
+  }
+  return out;
 }
 
 constexpr double kPi = 3.14159265358979323846;

@@ -73,13 +73,16 @@ void CheckIntersectionInWater(const Project& p, const std::vector<int>& obs, siz
 Adjustment::Adjustment(Project project, AdjustOptions options)
     : project_(std::move(project)), options_(options) {
   options_.Check();
+  for (std::string& w : CameraWarnings(project_.camera)) project_.warnings.push_back(std::move(w));
   TakeInitialValues();
   CheckDatumStructure();
   IntersectPointsWithoutCoordinates();
   SetUpInterfaceBlocks();
   CheckRefraction();
   Build();
-  if (options_.numeric_rank_check) CheckDatumNumeric();
+  // Values whose residuals cannot be formed (a point behind a camera, an overflow) are Solve()'s
+  // failure, named there; the rank of such a Jacobian means nothing.
+  if (options_.numeric_rank_check && EvaluationFailure().empty()) CheckDatumNumeric();
 }
 
 // The project's values as the engine holds them (degrees -> radians), and the indices by id.
@@ -297,6 +300,7 @@ struct ProblemBuilder {
     a.params_.clear();
     a.param_of_data_.clear();
     a.terms_.clear();
+    a.datum_holds_.clear();
     for (size_t b = 0; b < p.blocks.size() && first_circular < 0; ++b)
       if (p.blocks[b].circular) first_circular = static_cast<int>(b);
     if (first_circular >= 0 && p.model == BlockModel::kTiltRoll) quarter_image = QuarterTurnImage(p.blocks[first_circular]);
@@ -350,15 +354,35 @@ struct ProblemBuilder {
 
   // The datum of a circular image (spec "Circular block model"): alpha of the first image of the
   // first circular block held; theta (refined models) and nu (tilt-roll) held on every block's first
-  // image, and in tilt-roll on the quarter-turn image of the first block.
-  std::vector<int> FreeCircularImageCoordinates(size_t b, size_t i) const {
+  // image, and in tilt-roll on the quarter-turn image of the first block. Every hold is recorded for
+  // the result's "datum", with its rule.
+  std::vector<int> FreeCircularImageCoordinates(size_t b, size_t i) {
     const bool first = static_cast<int>(b) == first_circular;
     const bool quarter = first && static_cast<int>(i) == quarter_image;
+    const ImageSpec& im = p.blocks[b].images[i];
+    static const char* kQuarter =
+        "tilt-roll: the quarter-turn image of the first block (a constraint, not only datum: docs/adjust.md, \"Datum\")";
     std::vector<int> free_local;
-    if (!(first && i == 0)) free_local.push_back(0);                                      // alpha
-    if (p.model != BlockModel::kBasic && i > 0 && !quarter) free_local.push_back(1);      // theta
-    if (p.model == BlockModel::kTiltRoll && i > 0 && !quarter) free_local.push_back(2);   // nu
+    if (first && i == 0)
+      Hold(im.id + ".alpha", im.alpha_deg, "spec: alpha of the first image of the first circular block");
+    else
+      free_local.push_back(0);
+    if (p.model != BlockModel::kBasic && i == 0)
+      Hold(im.id + ".theta", im.theta_deg, "spec: theta of the first image of every block");
+    else if (p.model == BlockModel::kTiltRoll && quarter)
+      Hold(im.id + ".theta", im.theta_deg, kQuarter);
+    else if (p.model != BlockModel::kBasic)
+      free_local.push_back(1);
+    if (p.model == BlockModel::kTiltRoll && i == 0)
+      Hold(im.id + ".nu", im.nu_deg, "spec: nu of the first image of every block");
+    else if (p.model == BlockModel::kTiltRoll && quarter)
+      Hold(im.id + ".nu", im.nu_deg, kQuarter);
+    else if (p.model == BlockModel::kTiltRoll)
+      free_local.push_back(2);
     return free_local;
+  }
+  void Hold(std::string parameter, double value, const char* reason) {
+    a.datum_holds_.push_back({std::move(parameter), value, reason});
   }
 
   void AddImage(size_t b, size_t i) {

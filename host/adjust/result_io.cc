@@ -35,7 +35,9 @@ project::Result Adjustment::MakeResult(const SolveReport& report) const {
   project::Result res;
   res.converged = report.converged;
   res.iterations = report.iterations;
-  res.sigma0 = st.valid ? st.sigma0 : 0.0;
+  res.sigma0 = st.valid ? st.sigma0 : report.sigma0;
+  res.failure = report.failure;
+  res.datum = datum_holds_;
   res.redundancy = st.valid ? st.redundancy : 0;
   res.staged = report.staged;
   res.model = p.model;

@@ -1,8 +1,10 @@
 // Solving: Levenberg-Marquardt in Ceres with a Schur linear solver (points eliminated first, eq.
 // 36-37), chosen by the size of the reduced system; the staged release of thesis 6.1 when the
 // direct solve fails; data snooping (thesis 6.4.2) by iterative rejection.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include <glog/logging.h>
 
@@ -63,7 +65,7 @@ SolveReport Adjustment::RunCeres(int max_iterations) {
   ceres::Solve(o, problem_.get(), &summary);
   SolveReport rep;
   rep.converged = summary.termination_type == ceres::CONVERGENCE && summary.IsSolutionUsable();
-  rep.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  rep.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
   rep.initial_cost = summary.initial_cost;
   rep.final_cost = summary.final_cost;
   rep.message = summary.message;
@@ -194,7 +196,70 @@ SolveReport Adjustment::SolveStaged() {
   return total;
 }
 
+std::vector<double> Adjustment::Values() const {
+  std::vector<double> v;
+  for (const ParamBlock& pb : params_) v.insert(v.end(), pb.data, pb.data + pb.size);
+  return v;
+}
+
+// The first active term whose residual cannot be formed or is not finite, named by its field.
+std::string Adjustment::EvaluationFailure() const {
+  double e[3];
+  std::vector<const double*> pars;
+  for (const Term& t : terms_) {
+    if (!t.active) continue;
+    pars.assign(t.blocks.begin(), t.blocks.end());
+    const bool ok = t.cost->Evaluate(pars.data(), e, nullptr);
+    bool finite = ok;
+    for (int r = 0; r < t.rows && finite; ++r) finite = std::isfinite(e[r]);
+    if (finite) continue;
+    std::string field;
+    switch (t.kind) {
+      case TermKind::kImage: field = "observations[" + std::to_string(t.index) + "] (" + t.label + ")"; break;
+      case TermKind::kDistance: field = "distances[" + std::to_string(t.index) + "] (" + t.label + ")"; break;
+      default: field = t.label; break;
+    }
+    return field + (ok ? ": its residual is not finite" : ": its residual cannot be formed (point behind the camera?)");
+  }
+  return "";
+}
+
+// A finished solve that is no solution: values that are not finite (a step overflowed), a sigma0
+// that exploded, or a poor fit whose parameters never left their initial values.
+std::string Adjustment::SolutionFailure(const SolveReport& rep, const std::vector<double>& start) const {
+  for (const ParamBlock& pb : params_)
+    for (int l = 0; l < pb.size; ++l)
+      if (!std::isfinite(pb.data[l]))
+        return "a step overflowed: " + pb.name + "." + pb.coord_names[l] + " is not finite after " +
+               std::to_string(rep.iterations) + " iterations";
+  if (!std::isfinite(rep.final_cost)) return "a step overflowed: the cost is not finite";
+  const std::string residual = EvaluationFailure();
+  if (!residual.empty()) return "at the solution " + residual;
+  const std::vector<double> now = Values();
+  bool moved = now.size() != start.size();
+  for (size_t k = 0; k < now.size() && !moved; ++k) moved = std::abs(now[k] - start[k]) > 1e-12 * (1.0 + std::abs(start[k]));
+  char s0[32];
+  std::snprintf(s0, sizeof s0, "%.3g", rep.sigma0);
+  if (rep.sigma0 > kDivergedSigma0)
+    return std::string("diverged: sigma0 = ") + s0 + " after " + std::to_string(rep.iterations) +
+           " iterations (the solution does not fit the observations" +
+           (moved ? "" : "; no parameter moved from its initial value") + "): check the camera and the initial values";
+  if (rep.sigma0 > kPoorFitSigma0 && !moved)
+    return std::string("no parameter moved from its initial value and sigma0 = ") + s0 +
+           ": the solve made no progress (check the camera and the initial values)";
+  return "";
+}
+
 SolveReport Adjustment::Solve() {
+  // Values that cannot be evaluated at the start stop here, named (Ceres would only say "failed").
+  const std::string at_start = EvaluationFailure();
+  if (!at_start.empty()) {
+    SolveReport rep;
+    rep.failure = "at the initial values " + at_start;
+    rep.message = rep.failure;
+    return rep;
+  }
+  const std::vector<double> start = Values();
   // Keep the starting values in case the direct solve wanders off and the staged one must restart.
   const auto blocks0 = blocks_;
   const auto heights0 = heights_;
@@ -259,6 +324,18 @@ SolveReport Adjustment::Solve() {
     rep.converged = again.converged;
     rep.final_cost = again.final_cost;
     rep.message = again.message;
+  }
+  {
+    int n = 0;
+    for (const Term& t : terms_)
+      if (t.active) n += t.rows;
+    const int redundancy = n - (n_reduced_ + 3 * n_eliminated_);
+    rep.sigma0 = redundancy > 0 ? std::sqrt(2.0 * rep.final_cost / redundancy) : 0.0;
+  }
+  rep.failure = SolutionFailure(rep, start);
+  if (!rep.failure.empty()) {
+    rep.converged = false;
+    rep.message = rep.failure;
   }
   if (options_.statistics && rep.converged) ComputeStatistics();
   return rep;

@@ -1,39 +1,55 @@
 // `cib adjust PROJECT.json --out RESULT.json`: the spec's contract (cib-project/1 in, cib-result/1
-// out; exit 0 converged, 1 not converged with the result still written, 2 invalid input with a
-// one-line message naming the field and no result file).
+// out; exit 0 converged, 1 not converged or a failure with the result still written and the reason
+// on stderr, 2 invalid input with a one-line message naming the field and no result file).
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <vector>
 
 #include "adjustment.h"
 #include "commands.h"
 
 namespace {
 
-int RunAdjust(const std::string& project_path, const std::string& out_path, const std::string& warm_start,
-              bool snoop, bool no_stats, bool verbose, bool quiet, int max_iterations, bool no_staged) {
+struct AdjustArgs {
+  std::string project, out, warm_start, table;
+  bool snoop = false, no_stats = false, verbose = false, quiet = false, no_staged = false;
+  int max_iterations = 100;
+};
+
+void Warn(const std::vector<std::string>& warnings, size_t from) {
+  for (size_t i = from; i < warnings.size(); ++i) std::cerr << "cib adjust: warning: " << warnings[i] << "\n";
+}
+
+int RunAdjust(const AdjustArgs& a) {
   using namespace cib::adjust;
   try {
-    Project project = LoadProject(project_path);
-    for (const std::string& w : project.warnings) std::cerr << "cib adjust: warning: " << w << "\n";
-    if (!warm_start.empty()) cib::project::ApplyWarmStart(cib::project::LoadResult(warm_start, "--warm-start"), &project);
+    Project project = LoadProject(a.project);
+    Warn(project.warnings, 0);
+    const size_t warned = project.warnings.size();
+    if (!a.warm_start.empty()) cib::project::ApplyWarmStart(cib::project::LoadResult(a.warm_start, "--warm-start"), &project);
     AdjustOptions options;
-    options.snooping = snoop;
-    options.statistics = !no_stats;
-    options.verbose = verbose;
-    options.max_iterations = max_iterations;
-    options.staged_fallback = !no_staged;
+    options.snooping = a.snoop;
+    options.statistics = !a.no_stats;
+    options.verbose = a.verbose;
+    options.max_iterations = a.max_iterations;
+    options.staged_fallback = !a.no_staged;
     Adjustment adj(std::move(project), options);
+    Warn(adj.project().warnings, warned);  // the engine's (suspicious camera values, ...)
     SolveReport rep = adj.Solve();
     int rejected = 0;
-    if (rep.converged && snoop) rejected = adj.Snoop();
-    std::ofstream out(out_path);
-    if (!out) throw InputError("--out", "cannot write " + out_path);
-    out << cib::project::ResultToJson(adj.MakeResult(rep)) << "\n";
-    if (!quiet) {
+    if (rep.converged && a.snoop) rejected = adj.Snoop();
+    const cib::project::Result result = adj.MakeResult(rep);
+    std::ofstream out(a.out);
+    if (!out) throw InputError("--out", "cannot write " + a.out);
+    out << cib::project::ResultToJson(result) << "\n";
+    if (!a.table.empty()) cib::project::SaveObservationTable(adj.project(), result, a.table);
+    if (!rep.failure.empty()) std::cerr << "cib adjust: " << rep.failure << "\n";
+    if (!a.quiet) {
       std::cout << (rep.converged ? "converged" : "NOT converged") << " in " << rep.iterations << " iterations"
-                << (rep.staged ? " (staged)" : "") << ", sigma0 = " << adj.statistics().sigma0
+                << (rep.staged ? " (staged)" : "") << ", sigma0 = " << result.sigma0
                 << ", redundancy = " << adj.statistics().redundancy;
-      if (snoop) std::cout << ", rejected = " << rejected;
+      if (a.snoop) std::cout << ", rejected = " << rejected;
       std::cout << ", " << rep.seconds << " s\n";
     }
     return rep.converged ? cib::cli::kExitOk : cib::cli::kExitNotConverged;
@@ -45,25 +61,18 @@ int RunAdjust(const std::string& project_path, const std::string& out_path, cons
 
 cib::cli::CommandRegistrar reg("adjust", [](CLI::App& app) {
   auto* cmd = app.add_subcommand("adjust", cib::cli::Summary("adjust"));
-  auto project = std::make_shared<std::string>();
-  auto out = std::make_shared<std::string>();
-  auto warm = std::make_shared<std::string>();
-  auto snoop = std::make_shared<bool>(false);
-  auto no_stats = std::make_shared<bool>(false);
-  auto verbose = std::make_shared<bool>(false);
-  auto quiet = std::make_shared<bool>(false);
-  auto max_it = std::make_shared<int>(100);
-  auto no_staged = std::make_shared<bool>(false);
-  cmd->add_option("--max-iterations", *max_it, "iteration limit of the solver")->capture_default_str();
-  cmd->add_flag("--no-staged", *no_staged, "no staged fallback (thesis 6.1) when the direct solve fails");
-  cmd->add_option("project", *project, "cib-project/1 JSON file")->required();
-  cmd->add_option("--out", *out, "cib-result/1 JSON file to write")->required();
-  cmd->add_option("--warm-start", *warm, "previous cib-result/1: initial values by id");
-  cmd->add_flag("--snoop", *snoop, "data snooping with iterative rejection (alpha 0.001)");
-  cmd->add_flag("--no-stats", *no_stats, "skip covariances and reliability");
-  cmd->add_flag("--verbose", *verbose, "print the solver's iterations");
-  cmd->add_flag("--quiet", *quiet, "no summary line");
-  return [=]() { return RunAdjust(*project, *out, *warm, *snoop, *no_stats, *verbose, *quiet, *max_it, *no_staged); };
+  auto a = std::make_shared<AdjustArgs>();
+  cmd->add_option("--max-iterations", a->max_iterations, "iteration limit of the solver")->capture_default_str();
+  cmd->add_flag("--no-staged", a->no_staged, "no staged fallback (thesis 6.1) when the direct solve fails");
+  cmd->add_option("project", a->project, "cib-project/1 JSON file")->required();
+  cmd->add_option("--out", a->out, "cib-result/1 JSON file to write (compact)")->required();
+  cmd->add_option("--warm-start", a->warm_start, "previous cib-result/1: initial values by id");
+  cmd->add_option("--table", a->table, "also write the per-observation statistics as CSV");
+  cmd->add_flag("--snoop", a->snoop, "data snooping with iterative rejection (alpha 0.001)");
+  cmd->add_flag("--no-stats", a->no_stats, "skip covariances and reliability");
+  cmd->add_flag("--verbose", a->verbose, "print the solver's iterations");
+  cmd->add_flag("--quiet", a->quiet, "no summary line");
+  return [a]() { return RunAdjust(*a); };
 });
 
 }  // namespace

@@ -5,6 +5,7 @@ find_package(nlohmann_json REQUIRED)
 
 add_library(cib_project STATIC
   json_stream.cc
+  observation_table.cc
   project_io.cc
   validate.cc
   restrict.cc

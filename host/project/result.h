@@ -6,6 +6,7 @@
 #define CIB_PROJECT_RESULT_H
 
 #include <array>
+#include <ostream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -78,13 +79,22 @@ struct ObservationResult {
   std::string reason;  // why it was rejected before the solve (refraction status), empty otherwise
 };
 
+// A parameter the engine held for the datum (spec "Circular block model"; docs/adjust.md, "Datum").
+struct DatumHold {
+  std::string parameter;  // "I-00.alpha": the image (or block) and the coordinate
+  double value = 0.0;     // the value it is held at (degrees for angles)
+  std::string reason;     // the rule that holds it
+};
+
 struct Result {
   bool converged = false;
+  std::string failure;  // why the output is not a solution (empty when it is, or just did not converge)
   int iterations = 0;
   double sigma0 = 0.0;
   int redundancy = 0;
   bool staged = false;
   BlockModel model = BlockModel::kBasic;
+  std::vector<DatumHold> datum;  // every parameter held for the datum
   std::vector<BlockResult> blocks;
   std::optional<CameraResult> camera;
   std::vector<PointResult> points;
@@ -103,11 +113,17 @@ void ApplyWarmStart(const Result& result, Project* project);
 
 // --- JSON boundary ---
 nlohmann::json ResultDocument(const Result& result);
-std::string ResultToJson(const Result& result);  // indented by 1
+std::string ResultToJson(const Result& result);  // compact: one line (a result of 500k observations is 25 % smaller)
 void SaveResult(const Result& result, const std::string& path);
 // Throws InputError naming the field (prefixed with `what`, e.g. "--warm-start").
 Result ParseResult(const std::string& json_text, const std::string& what = "result");
 Result LoadResult(const std::string& path, const std::string& what = "result");
+
+// --- the per-observation statistics as CSV (observation_table.cc; `cib adjust --table`) ---
+extern const char* const kObservationTableHeader;  // the column names, in order
+// One row per observation of `result`, its measured u, v, sigma from `project`; empty cells for null.
+void WriteObservationTable(const Project& project, const Result& result, std::ostream& out);
+void SaveObservationTable(const Project& project, const Result& result, const std::string& path);  // InputError
 
 }  // namespace cib::project
 

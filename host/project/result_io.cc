@@ -236,12 +236,18 @@ Result ReadResult(const json& doc, const std::string& what) {
   if (r.String("format", "") != "cib-result/1") throw InputError(r.Field("format"), "must be \"cib-result/1\"");
   Result res;
   res.converged = r.Bool("converged", false);
+  res.failure = r.String("failure", "");
   res.iterations = static_cast<int>(r.Number("iterations", 0));
   res.sigma0 = r.Number("sigma0", 0.0);
   res.redundancy = static_cast<int>(r.Number("redundancy", 0));
   res.staged = r.Bool("staged", false);
   const std::string model = r.String("model", "basic");
   res.model = model == "tilt" ? BlockModel::kTilt : model == "tilt-roll" ? BlockModel::kTiltRoll : BlockModel::kBasic;
+  const json& datum = r.Array("datum", false);
+  for (size_t i = 0; i < datum.size(); ++i) {
+    ObjectReader h(datum[i], Indexed(r.Field("datum"), i), &unknown);
+    res.datum.push_back({h.RequiredString("parameter"), h.Number("value", 0.0), h.String("reason", "")});
+  }
   const json& blocks = r.Array("blocks", false);
   for (size_t i = 0; i < blocks.size(); ++i) res.blocks.push_back(ReadBlock(blocks[i], Indexed(r.Field("blocks"), i), &unknown));
   if (r.Has("camera")) res.camera = ReadCamera(r.Raw("camera"), r.Field("camera"), &unknown);
@@ -269,6 +275,10 @@ json ResultDocument(const Result& res) {
   doc["redundancy"] = res.redundancy;
   doc["staged"] = res.staged;
   doc["model"] = ModelName(res.model);
+  if (!res.failure.empty()) doc["failure"] = res.failure;
+  doc["datum"] = json::array();
+  for (const DatumHold& h : res.datum)
+    doc["datum"].push_back({{"parameter", h.parameter}, {"value", h.value}, {"reason", h.reason}});
   doc["blocks"] = json::array();
   for (const BlockResult& b : res.blocks) doc["blocks"].push_back(b.circular ? CircularBlockJson(b, res.model) : FreeBlockJson(b));
   if (res.camera) doc["camera"] = CameraJson(*res.camera);
@@ -285,7 +295,7 @@ json ResultDocument(const Result& res) {
   return doc;
 }
 
-std::string ResultToJson(const Result& result) { return ResultDocument(result).dump(1); }
+std::string ResultToJson(const Result& result) { return ResultDocument(result).dump(); }
 
 void SaveResult(const Result& result, const std::string& path) {
   std::ofstream out(path);

@@ -4,7 +4,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
+#include <vector>
 
 #include <unistd.h>
 
@@ -18,19 +20,24 @@ namespace {
 
 struct CmdResult {
   int code;
-  std::string err;
+  std::string err, out;
 };
 
-CmdResult Cib(const std::string& args) {
-  // One stderr file per call: ctest runs the cases of this file in parallel processes.
-  static int calls = 0;
-  const std::string err_file = std::filesystem::temp_directory_path() /
-                               ("cib_adjust_cli_err_" + std::to_string(getpid()) + "_" + std::to_string(calls++) + ".txt");
-  const int status = std::system((std::string(CIB_EXE) + " " + args + " >/dev/null 2>" + err_file).c_str());
-  std::ifstream in(err_file);
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
   std::stringstream ss;
   ss << in.rdbuf();
-  return {WEXITSTATUS(status), ss.str()};
+  return ss.str();
+}
+
+CmdResult Cib(const std::string& args) {
+  // One output file per call: ctest runs the cases of this file in parallel processes.
+  static int calls = 0;
+  const std::string base = std::filesystem::temp_directory_path() /
+                           ("cib_adjust_cli_" + std::to_string(getpid()) + "_" + std::to_string(calls++));
+  const int status =
+      std::system((std::string(CIB_EXE) + " " + args + " >" + base + ".out 2>" + base + ".err").c_str());
+  return {WEXITSTATUS(status), Slurp(base + ".err"), Slurp(base + ".out")};
 }
 
 std::string Dir() {
@@ -107,6 +114,157 @@ TEST(CibAdjust, NotConvergedExit1ResultStillWritten) {
   std::ifstream in(d + "/slow_result.json");
   ASSERT_TRUE(in.good());
   EXPECT_FALSE(nlohmann::json::parse(in)["converged"].get<bool>());
+}
+
+// Every held parameter is listed in the result's "datum" with its rule (spec "Circular block model").
+TEST(CibAdjust, DatumListsEveryHold) {
+  const std::string d = Dir();
+  HeikkinenScenario s;
+  s.points = 25;
+  s.images_per_block = 12;
+  s.noise_px = 0.2;
+  s.model = BlockModel::kTiltRoll;
+  const HeikkinenTruth truth = MakeHeikkinenScene(s);
+  std::mt19937_64 rng(1);
+  SaveProject(MakeHeikkinenProject(s, truth, rng, nullptr), d + "/tiltroll.json");
+  const CmdResult r = Cib("adjust " + d + "/tiltroll.json --out " + d + "/tiltroll_result.json --no-stats");
+  ASSERT_NE(r.code, 2) << r.err;
+  std::ifstream in(d + "/tiltroll_result.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  std::vector<std::string> held;
+  for (const auto& h : j["datum"]) held.push_back(h["parameter"].get<std::string>());
+  EXPECT_EQ(held, (std::vector<std::string>{"I-00.alpha", "I-00.theta", "I-00.nu", "I-03.theta", "I-03.nu",
+                                            "II-00.theta", "II-00.nu"}));
+  EXPECT_NE(j["datum"][3]["reason"].get<std::string>().find("a constraint"), std::string::npos);
+  EXPECT_EQ(j["datum"][0]["reason"].get<std::string>().rfind("spec:", 0), 0u);
+}
+
+// Issue 15: what has no meaning is refused naming the field and the value (exit 2, no result file).
+TEST(CibAdjust, MeaninglessInputIsRefusedByFieldAndValue) {
+  const std::string d = Dir();
+  const nlohmann::json good = nlohmann::json::parse(ProjectToJson(Small()));
+  struct Case {
+    const char* name;
+    std::function<std::string(nlohmann::json&)> edit;  // edits the document, returns its text
+    const char* says;
+  };
+  auto text = [](nlohmann::json& j) { return j.dump(); };
+  const std::vector<Case> cases = {
+      {"a_negative", [&](nlohmann::json& j) { j["camera"]["a"] = -1; return text(j); }, "camera.a: must be > 0, got -1"},
+      {"a_zero", [&](nlohmann::json& j) { j["camera"]["a"] = 0; return text(j); }, "camera.a: must be > 0, got 0"},
+      {"c_zero", [&](nlohmann::json& j) { j["camera"]["c"] = 0; return text(j); }, "camera.c: must be > 0, got 0"},
+      {"sigma_negative", [&](nlohmann::json& j) { j["observations"][0]["sigma"] = -1; return text(j); },
+       "observations[0].sigma: must be > 0, got -1"},
+      {"sigma_px_zero", [&](nlohmann::json& j) { j["sigma_px"] = 0; return text(j); }, "sigma_px: must be > 0, got 0"},
+      {"twice", [&](nlohmann::json& j) { j["observations"].push_back(j["observations"][5]); return text(j); },
+       "is observed in image"},
+      {"list_20_times",
+       [&](nlohmann::json& j) {
+         const nlohmann::json one = j["observations"];
+         for (int k = 1; k < 20; ++k)
+           for (const auto& o : one) j["observations"].push_back(o);
+         return text(j);
+       },
+       "again (first in observations[0])"},
+      {"u_1e400",
+       [&](nlohmann::json& j) {
+         j["observations"][3]["u"] = 123456.5;
+         std::string t = text(j);
+         t.replace(t.find("123456.5"), 8, "1e400");
+         return t;
+       },
+       "observations[3].u: number out of range: 1e400"},
+      {"k1_1e400",
+       [&](nlohmann::json& j) {
+         j["camera"]["k1"] = 654321.5;
+         std::string t = text(j);
+         t.replace(t.find("654321.5"), 8, "-1e400");
+         return t;
+       },
+       "camera.k1: number out of range: -1e400"},
+      {"u_off_the_sensor", [&](nlohmann::json& j) { j["observations"][0]["u"] = 1e308; return text(j); },
+       "observations[0].u: must be on the sensor"},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json j = good;
+    const std::string path = d + "/" + c.name + ".json", out = d + "/" + c.name + "_result.json";
+    std::ofstream(path) << c.edit(j);
+    std::filesystem::remove(out);
+    const CmdResult r = Cib("adjust " + path + " --out " + out);
+    EXPECT_EQ(r.code, 2) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.name;
+  }
+}
+
+// Issue 15: a solve that could not do its job says so with its reason (exit 1, never "converged"),
+// and the result says "converged": false with the reason.
+TEST(CibAdjust, DivergenceIsAFailureWithItsReason) {
+  const std::string d = Dir();
+  const nlohmann::json good = nlohmann::json::parse(ProjectToJson(Small()));
+  struct Case {
+    const char* name;
+    std::function<void(nlohmann::json&)> edit;
+    const char* says;
+  };
+  const std::vector<Case> cases = {
+      {"k1_1e6", [](nlohmann::json& j) { j["camera"]["k1"] = 1e6; }, "diverged: sigma0 = "},
+      {"point_1e308", [](nlohmann::json& j) { j["points"][0]["X"] = 1e308; }, "at the initial values observations["},
+      {"radius_1e308", [](nlohmann::json& j) { j["blocks"][0]["radius"] = 1e308; }, "at the initial values observations["},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json j = good;
+    c.edit(j);
+    const std::string path = d + "/" + c.name + ".json", out = d + "/" + c.name + "_result.json";
+    std::ofstream(path) << j.dump();
+    const CmdResult r = Cib("adjust " + path + " --out " + out);
+    EXPECT_EQ(r.code, 1) << c.name << ": " << r.err << r.out;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_EQ(r.out.find("converged in"), r.out.find("NOT converged in") + 4) << c.name << ": " << r.out;
+    std::ifstream in(out);
+    ASSERT_TRUE(in.good()) << c.name;
+    const nlohmann::json res = nlohmann::json::parse(in);
+    EXPECT_FALSE(res["converged"].get<bool>()) << c.name;
+    EXPECT_NE(res.value("failure", std::string()).find(c.says), std::string::npos) << c.name;
+    EXPECT_GE(res["iterations"].get<int>(), 0) << c.name;
+  }
+}
+
+// Issue 15: legal but suspicious values are named in a warning.
+TEST(CibAdjust, SuspiciousCameraValuesAreWarnings) {
+  const std::string d = Dir();
+  nlohmann::json j = nlohmann::json::parse(ProjectToJson(Small()));
+  j["camera"]["k1"] = 1e6;
+  j["camera"]["a"] = 0.8;
+  std::ofstream(d + "/suspicious.json") << j.dump();
+  const CmdResult r = Cib("adjust " + d + "/suspicious.json --out " + d + "/suspicious_result.json");
+  EXPECT_NE(r.err.find("warning: camera: the distortion (k1 = 1e+06, k2 = 0, k3 = 0, p1 = 0, p2 = 0) moves the image "
+                       "corner"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("warning: camera.a = 0.8 is far from 1"), std::string::npos) << r.err;
+}
+
+// The per-observation statistics as CSV (issue 13, "Speed and scale").
+TEST(CibAdjust, TableOfObservations) {
+  const std::string d = Dir();
+  const Project p = Small();
+  SaveProject(p, d + "/table.json");
+  const CmdResult r = Cib("adjust " + d + "/table.json --out " + d + "/table_result.json --table " + d + "/table.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(d + "/table.csv");
+  std::string header, first;
+  std::getline(in, header);
+  std::getline(in, first);
+  EXPECT_EQ(header.rfind("image,point,u_px,v_px,sigma_px,vx_px,vy_px,r_x,r_y,w_x,w_y,", 0), 0u) << header;
+  EXPECT_EQ(first.rfind(p.observations[0].image + "," + p.observations[0].point + ",", 0), 0u) << first;
+  size_t lines = 2;
+  for (std::string l; std::getline(in, l);) ++lines;
+  EXPECT_EQ(lines, p.observations.size() + 1);
+  // The result is compact (one line) and means what the indented form meant.
+  const std::string text = Slurp(d + "/table_result.json");
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1);
+  EXPECT_EQ(nlohmann::json::parse(text)["observations"].size(), p.observations.size());
 }
 
 }  // namespace
