@@ -21,7 +21,14 @@ class ObjectReader {
   using json = nlohmann::json;
   ObjectReader(const json& j, std::string path, std::vector<std::string>* warnings)
       : j_(j), path_(std::move(path)), warnings_(warnings) {
-    if (!j_.is_object()) throw InputError(path_.empty() ? "(document)" : path_, "must be an object");
+    if (!j_.is_object()) throw InputError(path_.empty() ? "(document)" : path_, "must be an object" + Got(j_));
+  }
+
+  // ", got VALUE" for a refusal of a value of the wrong type (long values cut at 40 characters).
+  static std::string Got(const json& v) {
+    std::string text = v.dump();
+    if (text.size() > 40) text = text.substr(0, 37) + "...";
+    return ", got " + text;
   }
 
   std::string Field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
@@ -56,7 +63,7 @@ class ObjectReader {
     used_.insert(key);
     if (!j_.contains(key)) throw InputError(Field(key), "missing");
     const json& v = j_.at(key);
-    if (!v.is_string()) throw InputError(Field(key), "must be a string");
+    if (!v.is_string()) throw InputError(Field(key), "must be a string" + Got(v));
     return v.get<std::string>();
   }
   const json& Array(const std::string& key, bool required) {
@@ -66,7 +73,7 @@ class ObjectReader {
       if (required) throw InputError(Field(key), "missing");
       return kEmpty;
     }
-    if (!j_.at(key).is_array()) throw InputError(Field(key), "must be an array");
+    if (!j_.at(key).is_array()) throw InputError(Field(key), "must be an array" + Got(j_.at(key)));
     return j_.at(key);
   }
   // Warn about every key that no Has/Number/... call asked for.
@@ -77,7 +84,7 @@ class ObjectReader {
 
   // A finite number, or InputError naming `field`.
   static double NumberValue(const json& v, const std::string& field) {
-    if (!v.is_number()) throw InputError(field, "must be a number");
+    if (!v.is_number()) throw InputError(field, "must be a number" + Got(v));
     const double d = v.get<double>();
     if (!std::isfinite(d)) throw InputError(field, "must be finite");
     return d;

@@ -6,14 +6,15 @@ namespace cib::project {
 
 using nlohmann::json;
 
-json StreamedDocument::Parse(std::istream& in, const std::string& streamed_key, const ElementFn& on_element) {
-  StreamedDocument doc(streamed_key, on_element);
+json StreamedDocument::Parse(std::istream& in, const std::string& document, const std::string& streamed_key,
+                             const ElementFn& on_element) {
+  StreamedDocument doc(document, streamed_key, on_element);
   json::sax_parse(in, &doc);
   return std::move(doc.root_);
 }
 
 json StreamedDocument::Parse(const std::string& text, const std::string& streamed_key, const ElementFn& on_element) {
-  StreamedDocument doc(streamed_key, on_element);
+  StreamedDocument doc("(document)", streamed_key, on_element);
   json::sax_parse(text, &doc);
   return std::move(doc.root_);
 }
@@ -78,7 +79,7 @@ bool StreamedDocument::Close() {
 bool StreamedDocument::parse_error(std::size_t, const std::string& last_token, const nlohmann::detail::exception& ex) {
   if (ex.id == 406)  // out_of_range: number overflow ("1e400")
     throw InputError(ChildPath(), "number out of range: " + last_token + " (must be a finite number)");
-  throw InputError("(document)", std::string("not valid JSON: ") + ex.what());
+  throw InputError(document_, std::string("not valid JSON: ") + ex.what());
 }
 
 }  // namespace cib::project

@@ -23,9 +23,11 @@ class StreamedDocument : public nlohmann::json_sax<nlohmann::json> {
   // path ("observations[12]"). The document's `streamed_key` holds an empty array.
   using ElementFn = std::function<void(const json& element, size_t index, const std::string& path)>;
 
-  // Parses the whole input; throws InputError ("(document)" for JSON that is not valid, the value's
-  // path for a number out of range). Returns the document without the streamed elements.
-  static json Parse(std::istream& in, const std::string& streamed_key, const ElementFn& on_element);
+  // Parses the whole input; throws InputError (`document`, the file's name or "(document)", for JSON
+  // that is not valid; the value's path for a number out of range). Returns the document without
+  // the streamed elements.
+  static json Parse(std::istream& in, const std::string& document, const std::string& streamed_key,
+                    const ElementFn& on_element);
   static json Parse(const std::string& text, const std::string& streamed_key, const ElementFn& on_element);
 
   bool null() override { return Value(nullptr); }
@@ -46,8 +48,8 @@ class StreamedDocument : public nlohmann::json_sax<nlohmann::json> {
   bool parse_error(std::size_t position, const std::string& last_token, const nlohmann::detail::exception& ex) override;
 
  private:
-  StreamedDocument(std::string streamed_key, const ElementFn& on_element)
-      : streamed_key_(std::move(streamed_key)), on_element_(on_element) {}
+  StreamedDocument(std::string document, std::string streamed_key, const ElementFn& on_element)
+      : document_(std::move(document)), streamed_key_(std::move(streamed_key)), on_element_(on_element) {}
 
   // An open array or object: the value (null for the streamed array itself), the key of the value
   // being read in an object, the count of elements so far in an array, and its path.
@@ -68,6 +70,7 @@ class StreamedDocument : public nlohmann::json_sax<nlohmann::json> {
   bool Open(json container, bool array);
   bool Close();
 
+  std::string document_;
   std::string streamed_key_;
   const ElementFn& on_element_;
   json root_;

@@ -299,7 +299,7 @@ Project ParseProject(const std::string& json_text) {
 Project LoadProject(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot be read");
-  return ParseStreamed([&](const StreamedDocument::ElementFn& fn) { return StreamedDocument::Parse(in, "observations", fn); });
+  return ParseStreamed([&](const StreamedDocument::ElementFn& fn) { return StreamedDocument::Parse(in, path, "observations", fn); });
 }
 
 nlohmann::json ProjectDocument(const Project& p) {
