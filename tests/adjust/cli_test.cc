@@ -122,10 +122,11 @@ TEST(CibAdjust, DatumListsEveryHold) {
   HeikkinenScenario s;
   s.points = 25;
   s.images_per_block = 12;
-  s.noise_px = 0.2;
+  s.noise_px = 0.3;
   s.model = BlockModel::kTiltRoll;
+  s.seed = 7;  // the scene of datum_gauge_test.cc
   const HeikkinenTruth truth = MakeHeikkinenScene(s);
-  std::mt19937_64 rng(1);
+  std::mt19937_64 rng(3);
   SaveProject(MakeHeikkinenProject(s, truth, rng, nullptr), d + "/tiltroll.json");
   const CmdResult r = Cib("adjust " + d + "/tiltroll.json --out " + d + "/tiltroll_result.json --no-stats");
   ASSERT_NE(r.code, 2) << r.err;
