@@ -14,6 +14,9 @@ add_library(cib_adjust STATIC
   solver.cc
   statistics.cc
   result_io.cc
+  network_statistics.cc
+  simulate_network.cc
+  network_merge.cc
   self_calibration.cc
   opencv_camera.cc       # OpenCV's rational model without OpenCV (COLMAP export)
   simulate_heikkinen.cc

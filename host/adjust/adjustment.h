@@ -46,6 +46,11 @@ struct AdjustOptions {
   // kAuto uses our own above schur_lm_min_observations image observations.
   enum class Minimizer { kAuto, kCeres, kSchurLm } minimizer = Minimizer::kAuto;
   int schur_lm_min_observations = 20000;
+  // Ties between set-ups (network_statistics.cc): a tie is weak when the set-ups share fewer than
+  // weak_tie_min_targets targets, or when the sigma of their relative position exceeds
+  // weak_tie_ratio times the median sigma (position, trace) of the targets they share.
+  int weak_tie_min_targets = 5;
+  double weak_tie_ratio = 2.0;
   // Throws std::invalid_argument naming the bad option.
   void Check() const;
 };
@@ -119,17 +124,41 @@ struct CameraEstimate {
   static constexpr double kHighCorrelation = 0.9;
 };
 
+// How a solve ended. converged is true only when the output is what it claims: a failure (values
+// that cannot be evaluated, a step that overflowed, a fit that exploded or never left the initial
+// values) sets converged false and says why in `failure` (docs/adjust.md, "Failures").
 struct SolveReport {
   bool converged = false;
   int iterations = 0;
   bool staged = false;  // the staged fallback was used
   double initial_cost = 0.0, final_cost = 0.0;
+  double sigma0 = 0.0;  // sqrt(2 final_cost / redundancy): eq. 45 from the final cost (statistics or not)
   std::string message;
+  std::string failure;  // why the output is not a solution (empty: it is, or it did not converge)
   double seconds = 0.0;
 };
 
+// sigma0 beyond which a solution is a failure (diverged): the fit would be a thousand times worse
+// than the observations' sigma claim. Between kPoorFitSigma0 and this a fit is only poor, unless
+// its parameters never moved from the initial values.
+constexpr double kDivergedSigma0 = 1e3;
+constexpr double kPoorFitSigma0 = 10.0;
+
 struct ImageRef {
   int block = -1, image = -1;  // indices into project.blocks and its images
+};
+
+// The tie between two set-ups (docs/adjust.md "Set-ups"): the targets both see, and how well the
+// adjustment fixes their relative pose (set-up b's pose in set-up a's frame: position of b's centre,
+// rotation), from the covariance of the two poses.
+struct SetupTie {
+  int a = -1, b = -1;                 // set-up indices, a < b
+  int targets = 0;                    // points observed from both
+  double sigma_position_m = 0.0;      // sqrt(trace) of the relative position's covariance
+  double sigma_rotation_deg = 0.0;    // sqrt(trace) of the relative rotation's covariance (small angles)
+  double median_target_sigma_m = 0.0; // median sqrt(trace) of the shared targets' covariance
+  bool weak = false;
+  std::string reason;                 // why it is weak ("" when not)
 };
 
 class StatisticsEngine;
@@ -154,6 +183,8 @@ class Adjustment {
   const Statistics& statistics() const { return stats_; }
   const std::vector<Term>& terms() const { return terms_; }
   const std::vector<ParamBlock>& params() const { return params_; }
+  // Every coordinate held for the datum, with its value and rule (the result's "datum").
+  const std::vector<project::DatumHold>& datum_holds() const { return datum_holds_; }
   int reduced_size() const { return n_reduced_; }
   int num_eliminated_points() const { return n_eliminated_; }
   ceres::Problem& problem() { return *problem_; }
@@ -163,6 +194,15 @@ class Adjustment {
   double* block_height(int b) { return heights_[b].data(); }
   double* image_params(int b, int i) { return images_[image_offset_[b] + i].data(); }  // (alpha, theta, nu) or 6
   double* point_params(int p) { return points_[p].data(); }
+  // Set-up s's pose (omega, phi, kappa in rad, X0, Y0, Z0 in m; docs/adjust.md "Set-ups"); one
+  // identity set-up for a project without set-ups.
+  double* setup_params(int s) { return setups_[s].data(); }
+  const double* setup_params(int s) const { return setups_[s].data(); }
+  int num_setups() const { return static_cast<int>(setups_.size()); }
+  // Whether set-up s's circular blocks are transformed by its pose: every set-up but a datum at the identity.
+  bool SetupHasFrame(int s) const;
+  // The ties between every pair of set-ups that share a target (network_statistics.cc). Needs statistics.
+  std::vector<SetupTie> Ties() const;
   // The camera block (self-calibration): c, cx, cy, a, b, k1, k2, k3, p1, p2 (px, px, px, 1, 1, px^-2,
   // px^-4, px^-6, px^-1, px^-1; camera_model.h CameraParameterNames). Holds the project's camera when
   // nothing is estimated; the entries not in Project::camera_estimate are held fixed.
@@ -248,6 +288,12 @@ class Adjustment {
   nlohmann::json HousingResultJson(bool with_sigma) const;
   int RejectRays(const std::vector<refraction::RefractionStatus>& status);  // returns the newly rejected
   void CheckDatumNumeric();
+  void AddNetworkResult(project::Result* res) const;  // network_statistics.cc
+  // Divergence and evaluation checks (solver.cc): why the terms cannot be evaluated at the current
+  // values (empty if they can), and why a finished solve is not a solution (empty if it is).
+  std::string EvaluationFailure() const;
+  std::string SolutionFailure(const SolveReport& rep, const std::vector<double>& start) const;
+  std::vector<double> Values() const;  // every parameter block's values, in params_ order
   SolveReport RunCeres(int max_iterations);
   SolveReport RunSchurLm(int max_iterations);
   SolveReport RunMinimizer(int max_iterations);
@@ -261,6 +307,7 @@ class Adjustment {
   // reset whenever Build() or data snooping changes the terms or the columns.
   std::unique_ptr<StatisticsEngine> engine_;
   StatisticsEngine& Engine();
+  std::vector<std::array<double, 6>> setups_;
   std::vector<std::array<double, 4>> blocks_;
   std::vector<std::array<double, 1>> heights_;
   std::vector<std::array<double, 6>> images_;
@@ -278,10 +325,15 @@ class Adjustment {
   std::vector<ParamBlock> params_;
   std::unordered_map<const double*, int> param_of_data_;
   std::vector<Term> terms_;
+  std::vector<project::DatumHold> datum_holds_;  // every coordinate held for the datum (Build)
   int n_reduced_ = 0, n_eliminated_ = 0;
   Statistics stats_;
   friend class StatisticsEngine;
 };
+
+// One line per set-up (pose and sigma) and per tie (targets, relative sigmas, WEAK and why); empty for
+// a project without set-ups (network_statistics.cc). Part of `cib report`'s summary and `cib network`'s.
+std::string SetupsText(const Adjustment& adj);
 
 }  // namespace cib::adjust
 

@@ -35,12 +35,15 @@ project::Result Adjustment::MakeResult(const SolveReport& report) const {
   project::Result res;
   res.converged = report.converged;
   res.iterations = report.iterations;
-  res.sigma0 = st.valid ? st.sigma0 : 0.0;
+  res.sigma0 = st.valid ? st.sigma0 : report.sigma0;
+  res.failure = report.failure;
+  res.datum = datum_holds_;
   res.redundancy = st.valid ? st.redundancy : 0;
   res.staged = report.staged;
   res.model = p.model;
   res.warnings = p.warnings;  // plus gimbal locks and high camera correlations
   static const char* kBlockNames[4] = {"omega", "phi", "kappa", "radius"};
+  AddNetworkResult(&res);
   for (size_t b = 0; b < p.blocks.size(); ++b) {
     const BlockSpec& bs = p.blocks[b];
     project::BlockResult rb;

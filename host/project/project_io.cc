@@ -1,11 +1,14 @@
 // cib-project/1 text <-> Project. The parser reads the shape of the document (types, required
 // fields, defaults); what the values must satisfy is ValidateProject's (validate.cc), so projects
 // built in code are held to the same rules. Unknown fields become warnings.
+#include <cmath>
 #include <fstream>
-#include <sstream>
+#include <functional>
+#include <limits>
 #include <unordered_set>
 
 #include "project/json_reader.h"
+#include "project/json_stream.h"
 #include "project/project.h"
 
 namespace cib::project {
@@ -68,12 +71,45 @@ void ParseBlockPrior(ObjectReader& block, Project* p, BlockPrior* prior) {
   pr.WarnUnknown();
 }
 
+// A circular block's "setup": the id of one of the project's set-ups (default: the first).
+int ParseBlockSetup(ObjectReader& r, const Project& p, bool circular) {
+  if (!r.Has("setup")) return 0;
+  if (!circular) throw InputError(r.Field("setup"), "a free block is in the project frame: it belongs to no set-up");
+  const std::string id = r.RequiredString("setup");
+  for (size_t s = 0; s < p.setups.size(); ++s)
+    if (p.setups[s].id == id) return static_cast<int>(s);
+  throw InputError(r.Field("setup"), "unknown set-up \"" + id + "\"" +
+                                         (p.setups.empty() ? " (the project has no \"setups\")" : ""));
+}
+
+void ParseSetupPrior(ObjectReader& setup, Project* p, SetupPrior* prior) {
+  ObjectReader pr(setup.Raw("prior"), setup.Field("prior"), &p->warnings);
+  for (int k = 0; k < SetupPrior::kSize; ++k)
+    if (pr.Has(SetupPrior::kNames[k])) prior->sigma[k] = pr.RequiredNumber(SetupPrior::kNames[k]);
+  pr.WarnUnknown();
+}
+
+void ParseSetup(const json& j, const std::string& path, Project* p, SetupSpec* s) {
+  ObjectReader r(j, path, &p->warnings);
+  s->id = r.RequiredString("id");
+  s->omega_deg = r.Number("omega", 0.0);
+  s->phi_deg = r.Number("phi", 0.0);
+  s->kappa_deg = r.Number("kappa", 0.0);
+  s->x0_m = r.Number("X0", 0.0);
+  s->y0_m = r.Number("Y0", 0.0);
+  s->z0_m = r.Number("Z0", 0.0);
+  s->levelled = r.Bool("levelled", false);
+  if (r.Has("prior")) ParseSetupPrior(r, p, &s->prior);
+  r.WarnUnknown();
+}
+
 void ParseBlock(const json& j, const std::string& path, Project* p, BlockSpec* b) {
   ObjectReader r(j, path, &p->warnings);
   b->id = r.RequiredString("id");
   const std::string type = r.String("type", "circular");
   if (type != "circular" && type != "free") throw InputError(r.Field("type"), "must be \"circular\" or \"free\"");
   b->circular = type == "circular";
+  b->setup = ParseBlockSetup(r, *p, b->circular);
   if (b->circular) {
     b->omega_deg = r.Number("omega", 0.0);
     b->phi_deg = r.Number("phi", 0.0);
@@ -227,7 +263,25 @@ void ParseRefraction(ObjectReader& r, Project* p) {
   }
 }
 
+json SetupsDocument(const std::vector<SetupSpec>& setups) {
+  json out = json::array();
+  for (const SetupSpec& s : setups) {
+    json js = {{"id", s.id}, {"omega", s.omega_deg}, {"phi", s.phi_deg}, {"kappa", s.kappa_deg},
+               {"X0", s.x0_m}, {"Y0", s.y0_m}, {"Z0", s.z0_m}, {"levelled", s.levelled}};
+    json pr = json::object();
+    for (int k = 0; k < SetupPrior::kSize; ++k)
+      if (s.prior.sigma[k]) pr[SetupPrior::kNames[k]] = *s.prior.sigma[k];
+    if (!pr.empty()) js["prior"] = pr;
+    out.push_back(js);
+  }
+  return out;
+}
+
 }  // namespace
+
+int SetupCount(const Project& project) { return project.setups.empty() ? 1 : static_cast<int>(project.setups.size()); }
+
+std::string SetupId(const Project& project, int s) { return project.setups.empty() ? "" : project.setups.at(s).id; }
 
 const char* ModelName(BlockModel model) {
   switch (model) {
@@ -238,16 +292,27 @@ const char* ModelName(BlockModel model) {
   return "basic";
 }
 
-Project ParseProject(const std::string& json_text) {
-  json doc;
-  try {
-    doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
-    throw InputError("(document)", std::string("not valid JSON: ") + e.what());
-  }
+namespace {
+
+// The document read by StreamedDocument: everything but the observations as JSON, the observations
+// straight into the project (their default sigma, the top-level "sigma_px", is known only at the
+// end: NaN until then).
+Project ParseStreamed(const std::function<json(const StreamedDocument::ElementFn&)>& parse) {
   Project p;
+  std::vector<std::string> observation_warnings;
+  const json doc = parse([&](const json& element, size_t, const std::string& path) {
+    Project scratch;  // ParseObservation's warnings and default sigma
+    scratch.sigma_px = std::numeric_limits<double>::quiet_NaN();
+    p.observations.push_back(ParseObservation(element, path, &scratch));
+    observation_warnings.insert(observation_warnings.end(), scratch.warnings.begin(), scratch.warnings.end());
+  });
   ObjectReader r(doc, "", &p.warnings);
   ParseTopLevel(r, &p);
+  const json& setups = r.Array("setups", false);
+  for (size_t i = 0; i < setups.size(); ++i) {
+    p.setups.emplace_back();
+    ParseSetup(setups[i], Indexed("setups", i), &p, &p.setups.back());
+  }
   const json& blocks = r.Array("blocks", true);
   for (size_t i = 0; i < blocks.size(); ++i) {
     p.blocks.emplace_back();
@@ -258,16 +323,16 @@ Project ParseProject(const std::string& json_text) {
     p.points.emplace_back();
     ParsePoint(points[i], Indexed("points", i), &p, &p.points.back());
   }
+  r.Array("observations", true);  // present (and an array), read above
+  p.warnings.insert(p.warnings.end(), observation_warnings.begin(), observation_warnings.end());
   std::unordered_set<std::string> point_ids;
   for (const PointSpec& pt : p.points) point_ids.insert(pt.id);
-  const json& obs = r.Array("observations", true);
-  p.observations.reserve(obs.size());
-  for (size_t i = 0; i < obs.size(); ++i) {
-    p.observations.push_back(ParseObservation(obs[i], Indexed("observations", i), &p));
+  for (ObservationSpec& o : p.observations) {
+    if (std::isnan(o.sigma_px)) o.sigma_px = p.sigma_px;
     // A point that is only observed is created without coordinates (the engine intersects it).
-    if (point_ids.insert(p.observations.back().point).second) {
+    if (point_ids.insert(o.point).second) {
       PointSpec pt;
-      pt.id = p.observations.back().point;
+      pt.id = o.point;
       p.points.push_back(pt);
     }
   }
@@ -279,12 +344,18 @@ Project ParseProject(const std::string& json_text) {
   return p;
 }
 
+}  // namespace
+
+Project ParseProject(const std::string& json_text) {
+  return ParseStreamed([&](const StreamedDocument::ElementFn& fn) {
+    return StreamedDocument::Parse(json_text, "observations", fn);
+  });
+}
+
 Project LoadProject(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseProject(ss.str());
+  return ParseStreamed([&](const StreamedDocument::ElementFn& fn) { return StreamedDocument::Parse(in, path, "observations", fn); });
 }
 
 nlohmann::json ProjectDocument(const Project& p) {
@@ -297,11 +368,13 @@ nlohmann::json ProjectDocument(const Project& p) {
   doc["model"] = ModelName(p.model);
   if (p.rotation_order == RotationOrder::kImageThenBlock) doc["rotation_order"] = "eq30";
   doc["sigma_px"] = p.sigma_px;
+  if (!p.setups.empty()) doc["setups"] = SetupsDocument(p.setups);
   doc["blocks"] = json::array();
   for (const BlockSpec& b : p.blocks) {
     json jb;
     jb["id"] = b.id;
     jb["type"] = b.circular ? "circular" : "free";
+    if (b.circular && !p.setups.empty()) jb["setup"] = p.setups.at(b.setup).id;
     if (b.circular) {
       jb["omega"] = b.omega_deg;
       jb["phi"] = b.phi_deg;

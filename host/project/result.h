@@ -6,6 +6,7 @@
 #define CIB_PROJECT_RESULT_H
 
 #include <array>
+#include <ostream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -61,6 +62,26 @@ struct CameraResult {
   std::optional<Correlation> correlation;
 };
 
+// A set-up's adjusted pose (docs/adjust.md "Set-ups"): values in the order and units of
+// SetupPrior::kNames (omega, phi, kappa in deg, X0, Y0, Z0 in m), their sigmas (0 where held: the
+// datum, omega and kappa of a levelled set-up; empty without statistics).
+struct SetupResult {
+  std::string id;
+  std::array<double, SetupPrior::kSize> pose{};
+  std::optional<std::array<double, SetupPrior::kSize>> sigma;
+  bool levelled = false, datum = false;
+};
+
+// The tie between two set-ups: how many targets both see and how well the network fixes their
+// relative pose; a weak tie says why.
+struct TieResult {
+  std::string a, b;  // set-up ids
+  int targets = 0;
+  std::optional<double> sigma_position_m, sigma_rotation_deg, median_target_sigma_m;  // empty without statistics
+  bool weak = false;
+  std::string reason;
+};
+
 struct PointResult {
   std::string id;
   double xyz_m[3] = {0.0, 0.0, 0.0};
@@ -78,13 +99,24 @@ struct ObservationResult {
   std::string reason;  // why it was rejected before the solve (refraction status), empty otherwise
 };
 
+// A parameter the engine held for the datum (spec "Circular block model"; docs/adjust.md, "Datum").
+struct DatumHold {
+  std::string parameter;  // "I-00.alpha": the image (or block) and the coordinate
+  double value = 0.0;     // the value it is held at (degrees for angles)
+  std::string reason;     // the rule that holds it
+};
+
 struct Result {
   bool converged = false;
+  std::string failure;  // why the output is not a solution (empty when it is, or just did not converge)
   int iterations = 0;
   double sigma0 = 0.0;
   int redundancy = 0;
   bool staged = false;
   BlockModel model = BlockModel::kBasic;
+  std::vector<SetupResult> setups;  // only for a project with "setups"
+  std::vector<TieResult> ties;      // between every pair of set-ups that share a target
+  std::vector<DatumHold> datum;  // every parameter held for the datum
   std::vector<BlockResult> blocks;
   std::optional<CameraResult> camera;
   std::vector<PointResult> points;
@@ -97,17 +129,23 @@ struct Result {
   double seconds = 0.0;
 };
 
-// Warm start: the result's values become the initial values of the project's blocks, images and
-// (non-control) points with the same ids.
+// Warm start: the result's values become the initial values of the project's set-ups, blocks, images
+// and (non-control) points with the same ids.
 void ApplyWarmStart(const Result& result, Project* project);
 
 // --- JSON boundary ---
 nlohmann::json ResultDocument(const Result& result);
-std::string ResultToJson(const Result& result);  // indented by 1
+std::string ResultToJson(const Result& result);  // compact: one line (a result of 500k observations is 25 % smaller)
 void SaveResult(const Result& result, const std::string& path);
 // Throws InputError naming the field (prefixed with `what`, e.g. "--warm-start").
 Result ParseResult(const std::string& json_text, const std::string& what = "result");
 Result LoadResult(const std::string& path, const std::string& what = "result");
+
+// --- the per-observation statistics as CSV (observation_table.cc; `cib adjust --table`) ---
+extern const char* const kObservationTableHeader;  // the column names, in order
+// One row per observation of `result`, its measured u, v, sigma from `project`; empty cells for null.
+void WriteObservationTable(const Project& project, const Result& result, std::ostream& out);
+void SaveObservationTable(const Project& project, const Result& result, const std::string& path);  // InputError
 
 }  // namespace cib::project
 
