@@ -93,22 +93,22 @@ struct Pose {
 };
 
 // Circular block pose (spec "Circular block model"): M_i = Rz(theta) Rx(nu) Ry(alpha),
-// R_i = R(omega0, phi0, kappa0) M_i, and the camera at the end of a rigid bar of length r that M_i
-// turns: C_i = (0, h, 0) + r M_i^T e_x (spec, changed 2026-12-18). For nu = 0 this is exactly eq. 46,
-// (r cos(alpha) cos(theta), h + r sin(theta), -r sin(alpha) cos(theta)), with the sign of Z of eq. (31)
-// and the appendices (eq. 27 prints +r sin(alpha): see seeds/README); with nu != 0 it adds the
-// second-order theta nu terms that eq. 48 drops. Angles in radians, radius and height in metres.
+// R_i = R(omega0, phi0, kappa0) M_i, C_i = (r cos(alpha) cos(theta), h + r sin(theta), -r sin(alpha) cos(theta)).
+// The sign of Z follows eq. (31) and the appendices (eq. 27 prints +r sin(alpha): see seeds/README).
+// Angles in radians, radius and height in metres.
 template <typename T>
 Pose<T> CircularPose(const T& omega0, const T& phi0, const T& kappa0, const T& radius, const T& height,
                      const T& alpha, const T& theta, const T& nu,
                      RotationOrder order = RotationOrder::kBlockThenImage) {
+  using std::cos;
+  using std::sin;
   const Mat3<T> r0 = RotationOpk(omega0, phi0, kappa0);
   const Mat3<T> m = Multiply(RotationTheta(theta), Multiply(RotationNu(nu), RotationAlpha(alpha)));
   Pose<T> pose;
   pose.cam_from_object = order == RotationOrder::kBlockThenImage ? Multiply(r0, m) : Multiply(m, r0);
-  pose.center[0] = radius * m.m[0][0];  // M^T e_x: the first row of M
-  pose.center[1] = height + radius * m.m[0][1];
-  pose.center[2] = radius * m.m[0][2];
+  pose.center[0] = radius * cos(alpha) * cos(theta);
+  pose.center[1] = height + radius * sin(theta);
+  pose.center[2] = -radius * sin(alpha) * cos(theta);
   return pose;
 }
 

@@ -7,8 +7,8 @@
 // elementary factor: dR/dangle is the same product with that factor replaced by its derivative.
 // With d = P - C, p = R d (camera coordinates), x = -c p0/p2, y = -c p1/p2:
 //   dp/dP = R, dp/dC = -R, dp/dangle = (dR/dangle) d - R dC/dangle,
-// and the centre terms of r, alpha, theta and nu: the rigid-bar centre C = h e_y + r M^T e_x
-// (camera_model.h; eq. 46 with the sign of eq. 31 for nu = 0), so dC/dangle = r (dM/dangle)^T e_x.
+// and the centre terms of alpha and theta.
+//   C = (r ca ct, h + r st, -r sa ct) (eq. 46 with the sign of eq. 31).
 #ifndef CIB_ADJUST_CIRCULAR_ANALYTIC_COST_H
 #define CIB_ADJUST_CIRCULAR_ANALYTIC_COST_H
 
@@ -34,7 +34,7 @@ struct CircularPoseTerms {
   Eigen::Matrix3d rot;
   Eigen::Matrix3d d_rot[6];
   Eigen::Vector3d centre;
-  Eigen::Vector3d rot_dc_r, rot_dc_alpha, rot_dc_theta, rot_dc_nu;  // R dC/dr, R dC/dalpha, R dC/dtheta, R dC/dnu
+  Eigen::Vector3d rot_dc_r, rot_dc_alpha, rot_dc_theta;  // R dC/dr, R dC/dalpha, R dC/dtheta
 };
 
 // Computes the pose terms of eq. (46)-(49) (and the derivatives when asked).
@@ -78,13 +78,8 @@ inline void ComputeCircularPoseTerms(const double* block, double h, const double
   ry(al, &f[slot[3]], &df[slot[3]]);
   rz(th, &f[slot[4]], &df[slot[4]]);
   rx(nu, &f[slot[5]], &df[slot[5]]);
-  // M = Rz(theta) Rx(nu) Ry(alpha) and the centre on the bar, C = h e_y + r M^T e_x (row 0 of M).
-  const M3& mz = f[slot[4]];
-  const M3& mx = f[slot[5]];
-  const M3& my = f[slot[3]];
-  const M3 xy = mx * my;
-  const V3 bar = (mz * xy).row(0).transpose();
-  out->centre = r * bar + V3(0.0, h, 0.0);
+  const double ca = std::cos(al), sa = std::sin(al), ct = std::cos(th), st = std::sin(th);
+  out->centre = V3(r * ca * ct, h + r * st, -r * sa * ct);
   // Prefix products pre[k] = f[0] ... f[k-1] and suffixes suf[k] = f[k] ... f[5]; R = pre[6], and
   // dR/dangle = pre[k] df[k] suf[k+1] for the angle in factor k.
   M3 pre[7], suf[7];
@@ -96,10 +91,9 @@ inline void ComputeCircularPoseTerms(const double* block, double h, const double
   if (!with_derivatives) return;
   for (int k = 5; k >= 0; --k) suf[k] = f[k] * suf[k + 1];
   for (int a = 0; a < 6; ++a) out->d_rot[a] = pre[slot[a]] * df[slot[a]] * suf[slot[a] + 1];
-  out->rot_dc_r = out->rot * bar;
-  out->rot_dc_alpha = out->rot * (r * (mz * mx * df[slot[3]]).row(0).transpose());
-  out->rot_dc_theta = out->rot * (r * (df[slot[4]] * xy).row(0).transpose());
-  out->rot_dc_nu = out->rot * (r * (mz * df[slot[5]] * my).row(0).transpose());
+  out->rot_dc_r = out->rot * V3(ca * ct, st, -sa * ct);
+  out->rot_dc_alpha = out->rot * V3(-r * sa * ct, 0.0, -r * ca * ct);
+  out->rot_dc_theta = out->rot * V3(-r * ca * st, r * ct, r * sa * st);
 }
 
 // The pose terms of (block, h, image) from this thread's table, computed on a miss. Entries are
@@ -159,7 +153,7 @@ class CircularObservationAnalyticCost : public ceres::SizedCostFunction<2, 4, 1,
       Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> j(jacobians[2]);
       j.col(0) = dres * (pose.d_rot[3] * d - pose.rot_dc_alpha);
       j.col(1) = dres * (pose.d_rot[4] * d - pose.rot_dc_theta);
-      j.col(2) = dres * (pose.d_rot[5] * d - pose.rot_dc_nu);
+      j.col(2) = dres * (pose.d_rot[5] * d);
     }
     if (jacobians[3]) {  // X, Y, Z
       Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> j(jacobians[3]);

@@ -282,7 +282,7 @@ struct ProblemBuilder {
   const Project& p;
   const bool* release_block;
   int first_circular = -1;  // index of the first circular block (the datum's alpha)
-  int quarter_image = -1;   // tilt-roll: its image nearest a quarter turn (docs/adjust.md, "Datum")
+  int quarter_image = -1;   // tilt-roll: its image nearest alpha = 90 deg (docs/adjust.md, "Datum")
   std::set<int> coupled;    // points tied to another point (not eliminated)
   int prior_index = 0;
 
@@ -306,19 +306,20 @@ struct ProblemBuilder {
     if (first_circular >= 0 && p.model == BlockModel::kTiltRoll) quarter_image = QuarterTurnImage(p.blocks[first_circular]);
   }
 
-  // Tilt-roll: with the rigid-bar centre (camera_model.h) the spec's datum leaves one exact gauge
-  // freedom, a turn about the X axis (through the first image's centre) that the rolls of the
-  // mounts and the images' tilts and rolls follow exactly. nu of the first block's image nearest a
-  // quarter turn (the largest |sin alpha|, where that turn moves nu most) removes it, and releasing
-  // it changes no residual and no estimable quantity: tests/adjust/datum_gauge_test.cc
-  // (TiltRollDatum.EveryHoldIsDatumOnly). docs/adjust.md, "Datum".
+  // Tilt-roll: with theta_i and nu_i free every image's rotation is free and the projection centres
+  // lie on a sphere of radius r, so the scene may turn about the X axis (through the first image's
+  // centre) without changing any residual. The spec's datum (theta = nu = 0 on the first image of
+  // every block) leaves that turn, and the numeric rank check finds a second defect in the
+  // omega0 / nu_i / kappa0 group (docs/adjust.md, "Datum"). Holding theta and nu also on the image of
+  // the first block nearest alpha = 90 deg removes both: the plane of rotation is then the plane of
+  // the centre, the first image and that quarter-turn image.
   static int QuarterTurnImage(const BlockSpec& bs) {
     int quarter = -1;
-    double best = 0.0;
+    double best = 1e9;
     for (size_t i = 1; i < bs.images.size(); ++i) {
-      const double s = std::abs(std::sin(DegToRad(bs.images[i].alpha_deg)));
-      if (s > best + 1e-12) {
-        best = s;
+      const double d = std::abs(std::remainder(bs.images[i].alpha_deg - 90.0, 360.0));
+      if (d < best && d < 45.0) {
+        best = d;
         quarter = static_cast<int>(i);
       }
     }
@@ -353,12 +354,14 @@ struct ProblemBuilder {
 
   // The datum of a circular image (spec "Circular block model"): alpha of the first image of the
   // first circular block held; theta (refined models) and nu (tilt-roll) held on every block's first
-  // image, and in tilt-roll nu of the quarter-turn image of the first block (QuarterTurnImage). Every
-  // hold is recorded for the result's "datum".
+  // image, and in tilt-roll on the quarter-turn image of the first block. Every hold is recorded for
+  // the result's "datum", with its rule.
   std::vector<int> FreeCircularImageCoordinates(size_t b, size_t i) {
     const bool first = static_cast<int>(b) == first_circular;
     const bool quarter = first && static_cast<int>(i) == quarter_image;
     const ImageSpec& im = p.blocks[b].images[i];
+    static const char* kQuarter =
+        "tilt-roll: the quarter-turn image of the first block (a constraint, not only datum: docs/adjust.md, \"Datum\")";
     std::vector<int> free_local;
     if (first && i == 0)
       Hold(im.id + ".alpha", im.alpha_deg, "spec: alpha of the first image of the first circular block");
@@ -366,13 +369,14 @@ struct ProblemBuilder {
       free_local.push_back(0);
     if (p.model != BlockModel::kBasic && i == 0)
       Hold(im.id + ".theta", im.theta_deg, "spec: theta of the first image of every block");
+    else if (p.model == BlockModel::kTiltRoll && quarter)
+      Hold(im.id + ".theta", im.theta_deg, kQuarter);
     else if (p.model != BlockModel::kBasic)
       free_local.push_back(1);
     if (p.model == BlockModel::kTiltRoll && i == 0)
       Hold(im.id + ".nu", im.nu_deg, "spec: nu of the first image of every block");
-    else if (quarter)
-      Hold(im.id + ".nu", im.nu_deg,
-           "gauge: tilt-roll's turn about X, nu of the quarter-turn image (datum only: tests/adjust/datum_gauge_test.cc)");
+    else if (p.model == BlockModel::kTiltRoll && quarter)
+      Hold(im.id + ".nu", im.nu_deg, kQuarter);
     else if (p.model == BlockModel::kTiltRoll)
       free_local.push_back(2);
     return free_local;

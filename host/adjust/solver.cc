@@ -35,7 +35,7 @@ SolveReport Adjustment::RunCeres(int max_iterations) {
   o.max_num_iterations = max_iterations;
   o.function_tolerance = options_.function_tolerance;
   o.parameter_tolerance = options_.parameter_tolerance;
-  o.gradient_tolerance = 1e-10;
+  o.gradient_tolerance = 1e-16;
   o.num_threads = options_.num_threads;
   o.minimizer_progress_to_stdout = options_.verbose;
   o.logging_type = options_.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;

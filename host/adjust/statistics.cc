@@ -396,25 +396,9 @@ const Statistics& Adjustment::ComputeStatistics() {
 }
 
 void Adjustment::CheckDatumNumeric() {
-  // Tilt-roll at theta = nu = 0, where adjustments start, is a singular point of the model: one more
-  // direction is null there that the theta nu terms of the rigid-bar centre determine everywhere else
-  // (tests/adjust/datum_gauge_test.cc). The rank is the model's at a generic point: the free theta and
-  // nu are moved by +-0.5 deg for the check (signs from the image's index), and restored.
-  std::vector<std::pair<double*, double>> moved;
-  if (project_.model == BlockModel::kTiltRoll)
-    for (const ParamBlock& pb : params_) {
-      if (pb.size != 3 || pb.point >= 0 || pb.coord_names[1] != "theta") continue;
-      const uint64_t h = (reinterpret_cast<uintptr_t>(pb.data) >> 3) * 0x9E3779B97F4A7C15ull;
-      for (int l = 1; l < 3; ++l) {
-        if (pb.col[l] < 0) continue;
-        moved.push_back({&pb.data[l], pb.data[l]});
-        pb.data[l] += DegToRad(0.5) * (((h >> (40 + l)) & 1) ? 1.0 : -1.0);
-      }
-    }
   StatisticsEngine& engine = Engine();
   engine.Assemble();
   const std::vector<std::string> defects = engine.RankDefects();
-  for (const auto& [value, initial] : moved) *value = initial;
   if (defects.empty()) return;
   std::string list;
   for (size_t i = 0; i < defects.size() && i < 5; ++i) list += (i ? ", " : "") + defects[i];

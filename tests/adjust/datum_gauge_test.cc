@@ -1,21 +1,20 @@
-// The tilt-roll datum (docs/adjust.md, "Datum"; spec "Circular block model", changed 2026-12-18).
-// With the camera at the end of a rigid bar, C_i = h e_y + r M_i^T e_x, the model has exact gauge
-// freedoms: a turn of the whole scene about the rotation centre, which the images' M_i follow, and a
-// roll of each block's camera mount against its bar (R0 -> R0 Rx(b), M_i -> Rx(b)^T M_i). The engine
-// holds the spec's datum (alpha of the first image of the first block; theta and nu of every block's
-// first image) and, for tilt-roll, nu of the first block's quarter-turn image. What this file shows,
-// on a small simulated scene (two blocks of 12 images, 25 points), with the dense Jacobian of every
-// coordinate (our own ceres::Problem over the engine's cost functions, no manifolds), columns scaled
-// to unit norm:
-//  (a) at a generic point (the noisy solution) the model has exactly 6 null directions with no image
-//      coordinate held, the spec's datum leaves exactly 1, the engine's none;
-//  (b) every hold is datum only: held at another value, the adjustment reaches the same cost and the
-//      same point-to-point distances (every estimable quantity of the points), and the quarter-turn
-//      hold released leaves the cost where it is;
-//  (c) the former extra hold (theta and nu of the quarter-turn image) was a constraint: theta held
-//      as well moves the minimum;
-//  (d) at theta = nu = 0 exactly (where adjustments start) one more direction is singular, which
-//      theta nu terms determine (weakly) everywhere else; the rank check tests a generic point.
+// The tilt-roll datum (docs/adjust.md, "Datum"): besides the spec's datum (alpha of the first image of
+// the first block, theta and nu of the first image of every block) the engine holds theta and nu of
+// the image of the first block nearest alpha = 90 deg. Is that extra hold pure gauge?
+//
+// Test on a small simulated scene (two blocks of 12 images, 25 points), with the dense Jacobian of
+// every coordinate (our own ceres::Problem over the engine's cost functions, no manifolds), columns
+// scaled to unit norm. What it shows (docs/adjust.md, "Datum"):
+//  (a) at theta = nu = 0 the spec's datum leaves exactly d = 2 null directions (singular values at
+//      round-off, clear gap); the extra hold removes exactly those: its d columns span a complement of
+//      the null space and without them the Jacobian has full column rank;
+//  (b) at the noisy solution the two singular values are small but far above round-off: the model has
+//      no exact gauge freedom there (the centre formula is not the rigid-bar position r M^T e_x, so the
+//      scene turns about the centre only to first order at theta = nu = 0);
+//  (c) so the hold is a real constraint: released, LM reaches a lower cost at another geometry, and
+//      held at other values the minimum moves.
+//  (d) the proposed fix, a rigid-bar centre r M^T e_x, has 6 exact gauge freedoms at the same noisy
+//      point (the spec's model only 1), so a datum for it can be proved pure gauge.
 // Plus: the model tilt has no defect with the spec's datum alone.
 #include <algorithm>
 #include <cmath>
@@ -111,6 +110,12 @@ std::vector<int> SpecFree(Adjustment& adj, const Columns& cols) {
   return {free.begin(), free.end()};
 }
 
+std::string ColumnName(const Adjustment& adj, const Columns& cols, int c) {
+  for (size_t pi = adj.params().size(); pi-- > 0;)
+    if (cols.offset[pi] <= c) return adj.params()[pi].name + "." + adj.params()[pi].coord_names[c - cols.offset[pi]];
+  return "?";
+}
+
 // Columns `keep` of J, each scaled to unit norm.
 Eigen::MatrixXd Scaled(const Eigen::MatrixXd& jac, const std::vector<int>& keep) {
   Eigen::MatrixXd a(jac.rows(), static_cast<Eigen::Index>(keep.size()));
@@ -196,126 +201,193 @@ double MaxAbsDiff(const std::vector<double>& a, const std::vector<double>& b) {
   return m;
 }
 
+double RelativeDistanceError(const Snapshot& s, const HeikkinenTruth& truth) {
+  double sum = 0.0;
+  size_t k = 0;
+  const size_t n = truth.points.size();
+  for (size_t a = 0; a < n; ++a)
+    for (size_t b = a + 1; b < n; ++b, ++k) {
+      double d2 = 0.0;
+      for (int c = 0; c < 3; ++c) d2 += (truth.points[a][c] - truth.points[b][c]) * (truth.points[a][c] - truth.points[b][c]);
+      sum += (s.distances[k] - std::sqrt(d2)) * (s.distances[k] - std::sqrt(d2));
+    }
+  return std::sqrt(sum / static_cast<double>(k));
+}
+
 struct Scene2 {
   HeikkinenScenario s = Scene(BlockModel::kTiltRoll, 2);
   HeikkinenTruth truth = MakeHeikkinenScene(s);
   std::unique_ptr<Adjustment> adj;
   std::unique_ptr<Columns> cols;
-  std::vector<int> engine, spec, all;  // free columns: the engine's datum, the spec's alone, no image coordinate held
+  std::vector<int> engine, spec, extra;  // free columns: engine datum, spec datum; extra = held by the engine only
   Scene2() {
     std::mt19937_64 rng(3);
     adj = std::make_unique<Adjustment>(MakeHeikkinenProject(s, truth, rng, nullptr));
     cols = std::make_unique<Columns>(*adj);
     engine = EngineFree(*adj, *cols);
     spec = SpecFree(*adj, *cols);
-    all = spec;
-    for (size_t b = 0; b < adj->project().blocks.size(); ++b) {
-      const int pi = adj->ParamIndex(adj->image_params(static_cast<int>(b), 0));
-      for (int l = 0; l < 3; ++l) all.push_back(cols->offset[pi] + l);
-    }
-    std::sort(all.begin(), all.end());
-    all.erase(std::unique(all.begin(), all.end()), all.end());
+    std::set_difference(spec.begin(), spec.end(), engine.begin(), engine.end(), std::back_inserter(extra));
   }
-  // The column of coordinate `local` of image i of block b.
-  int Column(int b, int i, int local) const { return cols->offset[adj->ParamIndex(adj->image_params(b, i))] + local; }
 };
 
-int ExactNulls(const Eigen::VectorXd& s) {
-  int d = 0;
-  while (d < s.size() && s(s.size() - 1 - d) < kNullTol * s(0)) ++d;
-  return d;
-}
-
-// (a) and (d).
-TEST(TiltRollDatum, RigidBarGaugeAndTheHoldsThatRemoveIt) {
+// (a), (b): at theta = nu = 0 (the truth, which is also where every adjustment starts) the spec's datum
+// leaves exactly two null directions and the quarter-turn image's theta, nu remove them; at the
+// noisy solution the same two singular values are small but not zero: no exact gauge freedom.
+TEST(TiltRollDatum, SpecDefectIsExactOnlyAtZeroTiltAndRoll) {
   Scene2 sc;
   Adjustment& adj = *sc.adj;
-  // The engine's holds: the spec's five and nu of I-03 (12 images: I-03 at alpha = 90 deg).
-  std::vector<std::string> held;
-  for (const project::DatumHold& h : adj.datum_holds()) held.push_back(h.parameter);
-  EXPECT_EQ(held, (std::vector<std::string>{"I-00.alpha", "I-00.theta", "I-00.nu", "I-03.nu", "II-00.theta", "II-00.nu"}));
-  ASSERT_EQ(sc.spec.size(), sc.engine.size() + 1);
+  ASSERT_EQ(sc.extra.size(), 2u);
+  EXPECT_EQ(ColumnName(adj, *sc.cols, sc.extra[0]), "I-03.image.theta");  // 12 images: I-03 at alpha = 90 deg
+  EXPECT_EQ(ColumnName(adj, *sc.cols, sc.extra[1]), "I-03.image.nu");
 
   Eigen::MatrixXd jac;
-  Evaluate(adj, &jac, nullptr, nullptr);  // at the truth, theta = nu = 0
-  const Eigen::VectorXd st = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac, sc.engine)).singularValues();
-  PrintSmallest("engine datum at theta = nu = 0 (the truth)", st);
-  EXPECT_EQ(Defect(st), 1) << "at theta = nu = 0 one direction is determined only at second order";
-
-  {
-    const SolveReport rep = adj.Solve();
-    EXPECT_TRUE(rep.converged) << rep.message << " | " << rep.failure << " sigma0 " << rep.sigma0 << " it " << rep.iterations;
+  Evaluate(adj, &jac, nullptr, nullptr);  // at the truth (no perturbation of the initial values)
+  const Eigen::MatrixXd a_spec = Scaled(jac, sc.spec);
+  const Eigen::BDCSVD<Eigen::MatrixXd> svd(a_spec, Eigen::ComputeThinV);
+  PrintSmallest("tilt-roll, 2 blocks, spec datum at the truth", svd.singularValues());
+  EXPECT_EQ(Defect(svd.singularValues()), 2);
+  // The null-space basis on the held coordinates (orthonormal basis of scaled coordinates: its
+  // smallest singular value is the sine of the angle between the null space and the kept columns).
+  const Eigen::Index n = a_spec.cols();
+  Eigen::Matrix2d restricted;
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Index row = std::find(sc.spec.begin(), sc.spec.end(), sc.extra[k]) - sc.spec.begin();
+    restricted.row(k) = svd.matrixV().block(row, n - 2, 1, 2);
   }
-  Evaluate(adj, &jac, nullptr, nullptr);  // a generic point
-  const Eigen::VectorXd s_all = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac, sc.all)).singularValues();
-  PrintSmallest("no image coordinate held, at the solution", s_all);
-  EXPECT_EQ(Defect(s_all), 6);
-  const Eigen::VectorXd s_spec = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac, sc.spec)).singularValues();
-  PrintSmallest("spec datum, at the solution", s_spec);
-  EXPECT_EQ(ExactNulls(s_spec), 1);
-  const Eigen::VectorXd s_engine = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac, sc.engine)).singularValues();
-  PrintSmallest("engine datum, at the solution", s_engine);
-  EXPECT_EQ(ExactNulls(s_engine), 0);
+  const Eigen::Vector2d rs = Eigen::JacobiSVD<Eigen::Matrix2d>(restricted).singularValues();
+  std::printf("null basis on the held theta, nu: singular values %.3g %.3g\n", rs(0), rs(1));
+  EXPECT_GT(rs(1), 0.01) << "the held columns do not span a complement of the null space";
+  const Eigen::VectorXd se = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac, sc.engine)).singularValues();
+  PrintSmallest("tilt-roll, 2 blocks, engine datum at the truth", se);
+  EXPECT_EQ(Defect(se), 0);
+
+  ASSERT_TRUE(adj.Solve().converged);
+  Evaluate(adj, &jac, nullptr, nullptr);
+  const Eigen::VectorXd ss = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac, sc.spec)).singularValues();
+  PrintSmallest("tilt-roll, 2 blocks, spec datum at the solution", ss);
+  // Both far above round-off (1e-9): the directions are only weakly determined, not free.
+  EXPECT_GT(ss(n - 1), 1e3 * kNullTol * ss(0));
+  EXPECT_LT(ss(n - 2), 1e-2 * ss(n - 3)) << "the two weak directions should stand out";
+  const Eigen::VectorXd es = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac, sc.engine)).singularValues();
+  PrintSmallest("tilt-roll, 2 blocks, engine datum at the solution", es);
+  EXPECT_EQ(Defect(es), 0);
 }
 
-// (b): every hold is datum only.
-TEST(TiltRollDatum, EveryHoldIsDatumOnly) {
+// (c): the hold is a real constraint, not gauge. Released, LM finds a lower cost at a different
+// geometry (point-to-point distances change); held at other values, the minimum changes too.
+TEST(TiltRollDatum, ExtraHoldIsARealConstraint) {
   Scene2 sc;
   Adjustment& adj = *sc.adj;
-  {
-    const SolveReport rep = adj.Solve();
-    EXPECT_TRUE(rep.converged) << rep.message << " | " << rep.failure << " sigma0 " << rep.sigma0 << " it " << rep.iterations;
-  }
-  SolveWithFree(adj, *sc.cols, sc.engine);  // the held minimum, to tight tolerances
+  const Columns& cols = *sc.cols;
+  ASSERT_TRUE(adj.Solve().converged);
+  SolveWithFree(adj, cols, sc.engine);  // the held minimum, to tight tolerances
   const Snapshot held = Take(adj);
-  const std::vector<std::pair<std::string, int>> holds = {
-      {"I-00.alpha", sc.Column(0, 0, 0)}, {"I-00.theta", sc.Column(0, 0, 1)}, {"I-00.nu", sc.Column(0, 0, 2)},
-      {"I-03.nu", sc.Column(0, 3, 2)},    {"II-00.theta", sc.Column(1, 0, 1)}, {"II-00.nu", sc.Column(1, 0, 2)}};
-  for (const auto& [name, col] : holds) {
-    Restore(adj, held);
-    // The held coordinate 0.5 deg away (its block and local index from the column).
-    int pi = 0;
-    while (pi + 1 < static_cast<int>(sc.cols->offset.size()) && sc.cols->offset[pi + 1] <= col) ++pi;
-    adj.params()[pi].data[col - sc.cols->offset[pi]] += 0.5 * M_PI / 180.0;
-    SolveWithFree(adj, *sc.cols, sc.engine);
-    const Snapshot moved = Take(adj);
-    const double dcost = std::abs(moved.cost - held.cost) / held.cost;
-    const double ddist = MaxAbsDiff(held.distances, moved.distances);
-    std::printf("%s held 0.5 deg away: cost %.12g (relative change %.2g), max change of a distance %.2g m\n", name.c_str(),
-                moved.cost, dcost, ddist);
-    EXPECT_LT(dcost, 1e-9) << name;
-    EXPECT_LT(ddist, 1e-7) << name;
-  }
-  // Released (the spec's datum alone), from the held solution nudged along nu of I-03: same minimum.
-  Restore(adj, held);
-  adj.image_params(0, 3)[2] += 1e-3;
-  SolveWithFree(adj, *sc.cols, sc.spec);
+  // Released: LM on the spec's datum alone, from the held solution nudged along theta, nu.
+  adj.image_params(0, 3)[1] += 1e-3;
+  adj.image_params(0, 3)[2] -= 1e-3;
+  SolveWithFree(adj, cols, sc.spec);
   const Snapshot released = Take(adj);
-  std::printf("I-03.nu released: cost %.12g (held %.12g)\n", released.cost, held.cost);
-  EXPECT_LT(std::abs(released.cost - held.cost) / held.cost, 1e-9);
-  EXPECT_LT(MaxAbsDiff(held.distances, released.distances), 1e-7);
+  const double theta_deg = adj.image_params(0, 3)[1] * 180.0 / M_PI, nu_deg = adj.image_params(0, 3)[2] * 180.0 / M_PI;
+  // Held at other values: theta, nu of I-03 at +0.5 deg, -0.5 deg.
+  Restore(adj, held);
+  adj.image_params(0, 3)[1] += 0.5 * M_PI / 180.0;
+  adj.image_params(0, 3)[2] -= 0.5 * M_PI / 180.0;
+  SolveWithFree(adj, cols, sc.engine);
+  const Snapshot moved = Take(adj);
+  std::printf("cost: held %.10g, released %.10g (I-03 theta %.3f deg, nu %.3f deg), held at +-0.5 deg %.10g\n",
+              held.cost, released.cost, theta_deg, nu_deg, moved.cost);
+  std::printf("max |change of a point-to-point distance|: released %.3g m, held at +-0.5 deg %.3g m\n",
+              MaxAbsDiff(held.distances, released.distances), MaxAbsDiff(held.distances, moved.distances));
+  const double err_held = RelativeDistanceError(held, sc.truth), err_released = RelativeDistanceError(released, sc.truth);
+  std::printf("rms error of point-to-point distances against the truth: held %.3g m, released %.3g m\n", err_held,
+              err_released);
+  // A gauge hold would give the same cost to 1e-9 and the same distances: both differ by far more.
+  EXPECT_LT(released.cost, held.cost * (1.0 - 1e-3));
+  EXPECT_GT(MaxAbsDiff(held.distances, released.distances), 1e-3);
+  EXPECT_GT(moved.cost, held.cost * (1.0 + 1e-6));
+  EXPECT_GT(MaxAbsDiff(held.distances, moved.distances), 1e-5);
+  // The simulated truth has theta = nu = 0 everywhere, so here the hold is right and the released
+  // (noise-fitted) geometry is worse.
+  EXPECT_LT(err_held, err_released);
 }
 
-// (c): the former hold of theta and nu of the quarter-turn image was a constraint.
-TEST(TiltRollDatum, HoldingThetaOfTheQuarterTurnImageTooIsAConstraint) {
+// The proposal of docs/adjust.md: the rigid-bar centre C = h e_y + r M^T e_x (M = Rz(theta) Rx(nu)
+// Ry(alpha)). Same rows as the engine's (image terms re-modelled, the distance term as is), rank only.
+struct RigidBarProjection {
+  double c, sigma;
+  template <typename T>
+  bool operator()(const T* block, const T* height, const T* image, const T* point, T* res) const {
+    Pose<T> pose = CircularPose(block[0], block[1], block[2], block[3], height[0], image[0], image[1], image[2]);
+    const Mat3<T> m = Multiply(RotationTheta(image[1]), Multiply(RotationNu(image[2]), RotationAlpha(image[0])));
+    for (int k = 0; k < 3; ++k) pose.center[k] = block[3] * m.m[0][k];
+    pose.center[1] += height[0];
+    T pc[3];
+    PointInCamera(pose, point, pc);
+    res[0] = -T(c / sigma) * pc[0] / pc[2];
+    res[1] = -T(c / sigma) * pc[1] / pc[2];
+    return true;
+  }
+};
+
+Eigen::MatrixXd RigidBarJacobian(const Adjustment& adj) {
+  ceres::Problem::Options o;
+  o.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem prob(o);
+  std::vector<std::unique_ptr<ceres::CostFunction>> own;
+  for (const ParamBlock& pb : adj.params()) prob.AddParameterBlock(pb.data, pb.size);
+  for (const Term& t : adj.terms()) {
+    if (!t.active) continue;
+    ceres::CostFunction* cost = t.cost;
+    if (t.kind == TermKind::kImage) {
+      own.emplace_back(new ceres::AutoDiffCostFunction<RigidBarProjection, 2, 4, 1, 3, 3>(
+          new RigidBarProjection{adj.project().camera.c, adj.project().sigma_px}));
+      cost = own.back().get();
+    }
+    prob.AddResidualBlock(cost, nullptr, t.blocks);
+  }
+  ceres::Problem::EvaluateOptions eo;
+  for (const ParamBlock& pb : adj.params()) eo.parameter_blocks.push_back(pb.data);
+  ceres::CRSMatrix crs;
+  double cost = 0.0;
+  EXPECT_TRUE(prob.Evaluate(eo, &cost, nullptr, nullptr, &crs));
+  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int i = 0; i < crs.num_rows; ++i)
+    for (int k = crs.rows[i]; k < crs.rows[i + 1]; ++k) jac(i, crs.cols[k]) = crs.values[k];
+  return jac;
+}
+
+TEST(TiltRollDatum, RigidBarModelHasExactGauge) {
   Scene2 sc;
   Adjustment& adj = *sc.adj;
-  {
-    const SolveReport rep = adj.Solve();
-    EXPECT_TRUE(rep.converged) << rep.message << " | " << rep.failure << " sigma0 " << rep.sigma0 << " it " << rep.iterations;
+  ASSERT_TRUE(adj.Solve().converged);  // a generic point: theta, nu != 0
+  const Eigen::MatrixXd jac = RigidBarJacobian(adj);
+  // Every image coordinate free (the spec's datum released), heights held as in the engine.
+  std::vector<int> all = sc.spec;
+  for (size_t b = 0; b < adj.project().blocks.size(); ++b) {
+    const int pi = adj.ParamIndex(adj.image_params(static_cast<int>(b), 0));
+    for (int l = 0; l < 3; ++l) all.push_back(sc.cols->offset[pi] + l);
   }
-  SolveWithFree(adj, *sc.cols, sc.engine);
-  const Snapshot held = Take(adj);
-  std::vector<int> fewer;
-  for (int c : sc.engine)
-    if (c != sc.Column(0, 3, 1)) fewer.push_back(c);
-  adj.image_params(0, 3)[1] = 0.0;  // theta of I-03 held at 0, as the engine did before
-  SolveWithFree(adj, *sc.cols, fewer);
-  const Snapshot constrained = Take(adj);
-  std::printf("theta of I-03 held at 0 too: cost %.10g against %.10g, max change of a distance %.3g m\n",
-              constrained.cost, held.cost, MaxAbsDiff(held.distances, constrained.distances));
-  EXPECT_GT(constrained.cost, held.cost * (1.0 + 1e-6));
-  EXPECT_GT(MaxAbsDiff(held.distances, constrained.distances), 1e-6);
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  // Exact gauge freedom at a generic point: 6 singular values at round-off, then a clear gap.
+  const Eigen::VectorXd s_all = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac, all)).singularValues();
+  PrintSmallest("rigid bar, no image coordinate held, at the solution", s_all);
+  EXPECT_EQ(Defect(s_all), 6);
+  // The spec's datum leaves exactly one of them (and one weak direction, 6.7e-6 here).
+  const Eigen::VectorXd s_spec = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac, sc.spec)).singularValues();
+  PrintSmallest("rigid bar, spec datum, at the solution", s_spec);
+  const Eigen::Index n = s_spec.size();
+  EXPECT_LT(s_spec(n - 1), kNullTol * s_spec(0));
+  EXPECT_GT(s_spec(n - 2), 1e3 * kNullTol * s_spec(0));
+  // The engine's model for comparison: fewer exact freedoms at the same point.
+  Eigen::MatrixXd jac_model;
+  Evaluate(adj, &jac_model, nullptr, nullptr);
+  const Eigen::VectorXd s_model = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac_model, all)).singularValues();
+  PrintSmallest("spec model, no image coordinate held, at the solution", s_model);
+  int exact = 0;
+  while (s_model(s_model.size() - 1 - exact) < kNullTol * s_model(0)) ++exact;
+  std::printf("  exact null directions: %d\n", exact);
+  EXPECT_LT(exact, 6);
 }
 
 // The model tilt (theta free, nu held): the spec's datum alone already gives full column rank.
@@ -327,10 +399,7 @@ TEST(TiltRollDatum, TiltModelNeedsNoExtraHold) {
   const Columns cols(adj);
   const std::vector<int> engine = EngineFree(adj, cols), spec = SpecFree(adj, cols);
   EXPECT_EQ(engine, spec);  // the engine adds nothing to the spec's datum for tilt
-  {
-    const SolveReport rep = adj.Solve();
-    EXPECT_TRUE(rep.converged) << rep.message << " | " << rep.failure << " sigma0 " << rep.sigma0 << " it " << rep.iterations;
-  }
+  ASSERT_TRUE(adj.Solve().converged);
   Eigen::MatrixXd jac;
   Evaluate(adj, &jac, nullptr, nullptr);
   const Eigen::VectorXd sv = Eigen::BDCSVD<Eigen::MatrixXd>(Scaled(jac, spec)).singularValues();
