@@ -269,7 +269,7 @@ void StationFields(Fields& f, C& c) {
   f.String("http", "notify", &c.http_notify);
 
   f.String("drive", "models", &c.drive_models);
-  f.Number("drive", "alpha_prior_deg", 0.0, 10.0, &c.alpha_prior_deg);
+  f.Number("drive", "alpha_prior_deg", -1.0, 10.0, &c.alpha_prior_deg);
   f.Bool("drive", "correct_stops", &c.correct_stops);
 }
 
@@ -320,6 +320,9 @@ void CheckStationConfig(const Reader& r, StationConfig& c) {
       r.Fail("http.listen", "must be ADDRESS:PORT (e.g. \"127.0.0.1:8080\") or \"off\" (got \"" + c.http_listen + "\")");
   }
   if (c.drive_models.empty()) r.Fail("drive.models", "must not be empty");
+  if (c.alpha_prior_deg < 0 && c.alpha_prior_deg != -1)
+    r.Fail("drive.alpha_prior_deg", "must be -1 (the model's sigma), 0 (no priors) or a sigma in 0 .. 10 deg (got " +
+                                        std::to_string(c.alpha_prior_deg) + ")");
 }
 
 }  // namespace
