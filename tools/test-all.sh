@@ -27,7 +27,11 @@ ASAN_TARGETS="fw_unit_tests fw_scenario_tests frame_test link_stack_test roundtr
 TSAN_TARGETS="link_test link_sim_test bus_bridge_test bus_link_status_test"
 # The clock-sync accuracy tests bound a fit on a loaded machine: not a thread test, and TSan's pace
 # is not theirs. One at a time: TSan slows the link's threads several times over.
-TSAN_SKIP='_NOT_BUILT$|ClockSync'
+# Tests that are not gtest executables (scripts and whole-program runs: the command line's programs,
+# the browser and load tests, the drive's e2e suite) need targets the sanitizer steps do not build.
+NOT_SANITIZED='^cli_programs$|^web[.]|^DriveLearningE2e$'
+ASAN_SKIP="_NOT_BUILT\$|$NOT_SANITIZED"
+TSAN_SKIP="_NOT_BUILT\$|ClockSync|$NOT_SANITIZED"
 
 step "firmware images (arm-none-eabi)"
 cmake --preset arm >/dev/null
@@ -41,7 +45,7 @@ ctest --preset ci -j "$jobs" --timeout 900
 step "the host's parsers, measurement, link and bus, the firmware core and the framing under ASan + UBSan, fuzzing"
 cmake --preset asan >/dev/null
 cmake --build --preset asan -j "$jobs" --target $ASAN_TARGETS
-ctest --preset asan -j "$jobs" --timeout 900 -E "_NOT_BUILT$"
+ctest --preset asan -j "$jobs" --timeout 900 -E "$ASAN_SKIP"
 
 step "the link and the bus under ThreadSanitizer"
 cmake --preset tsan >/dev/null
