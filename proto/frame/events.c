@@ -100,7 +100,14 @@ void cib_event_rx_forget_before(struct cib_event_rx *rx, uint16_t seq) {
 }
 
 void cib_event_rx_note_sent(struct cib_event_rx *rx, uint16_t next_seq) {
-  if (!rx->synced) return;
+  if (!rx->synced) {
+    /* Joined a running firmware and no event seen yet: what it sent before is not ours, what it
+     * sends from next_seq on is (the first event lost would otherwise never be noticed). */
+    rx->synced = 1;
+    rx->highest = (uint16_t)(next_seq - 1);
+    rx->seen = ~(uint64_t)0;
+    return;
+  }
   const uint16_t last_sent = (uint16_t)(next_seq - 1);
   const int32_t ahead = cib_seq_diff(rx->highest, last_sent);
   if (ahead <= 0) return;

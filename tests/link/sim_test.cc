@@ -254,7 +254,20 @@ TEST(LinkSim, EveryTriggerOfABlockArrivesOnceOverADamagedLine) {
   ASSERT_EQ(s.link->Send(TestConfigure()).get().status, CIB_OK);
   ASSERT_EQ(s.link->Send(cib::home{}).get().status, CIB_OK);
   // A bound on liveness only: under ThreadSanitizer on a loaded machine homing took over 30 s.
-  ASSERT_TRUE(WaitFor([&] { return s.Count<cib::homing_result>() == 1; }, 120s));
+  ASSERT_TRUE(WaitFor([&] { return s.Count<cib::homing_result>() == 1; }, 120s))
+      << "events delivered " << s.link->stats().events_delivered << ", gaps " << s.link->stats().gaps
+      << ", resend requests " << s.link->stats().resend_requests << ", lost " << s.link->stats().events_lost
+      << ", faults " << s.Count<cib::fault_event>() << ", statuses " << s.Count<cib::status>() << ", resets "
+      << s.link->stats().resets << ", last status " << [&] {
+           std::lock_guard<std::mutex> l(s.mu);
+           cib::status st{};
+           for (auto it = s.messages.rbegin(); it != s.messages.rend(); ++it)
+             if (it->Decode(&st))
+               return "state " + std::to_string(st.state) + " position " + std::to_string(st.position) + " velocity " +
+                      std::to_string(st.velocity) + " homed " + std::to_string(st.homed) + " faults " +
+                      std::to_string(st.faults) + " events_sent " + std::to_string(st.events_sent);
+           return std::string("none");
+         }();
   cib::run_block b{};
   b.block = 0;
   b.n_stops = 12;

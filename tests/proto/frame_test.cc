@@ -470,6 +470,21 @@ TEST(EventRx, AfterAResetTheFirstEventsAreExpectedFromZero) {
   EXPECT_EQ(cib_event_rx_accept(&rx, 4999), CIB_EVENT_DUPLICATE);
 }
 
+TEST(EventRx, AJoinedFirmwaresFirstEventLostIsNoticedFromItsStatus) {
+  cib_event_rx rx;
+  cib_event_rx_init(&rx, 0);
+  uint16_t first, last;
+  cib_event_rx_note_sent(&rx, 7);  // first status after joining: events 0..6 were before us
+  EXPECT_EQ(cib_event_rx_missing(&rx, &first, &last), 0);
+  cib_event_rx_note_sent(&rx, 8);  // event 7 was sent and never arrived
+  ASSERT_EQ(cib_event_rx_missing(&rx, &first, &last), 1);
+  EXPECT_EQ(first, 7);
+  EXPECT_EQ(last, 7);
+  EXPECT_EQ(cib_event_rx_accept(&rx, 7), CIB_EVENT_DELIVER);  // its resend fills the gap
+  EXPECT_EQ(cib_event_rx_missing(&rx, &first, &last), 0);
+  EXPECT_EQ(cib_event_rx_accept(&rx, 6), CIB_EVENT_DUPLICATE);  // before the join
+}
+
 TEST(EventRx, EventsOlderThanTheWindowAreDuplicates) {
   cib_event_rx rx;
   cib_event_rx_init(&rx, 1);

@@ -277,7 +277,9 @@ enum cib_event_rx_verdict cib_event_rx_accept(struct cib_event_rx *rx, uint16_t 
 int cib_event_rx_missing(const struct cib_event_rx *rx, uint16_t *first, uint16_t *last);
 
 /* The firmware reported (in its status) that next_seq is the seq of its next event: events before it
- * that never arrived count as missing, so even a lost last event is noticed. */
+ * that never arrived count as missing, so even a lost last event is noticed. Before the first event
+ * of a firmware joined while running, it sets the sequence instead (events before next_seq are
+ * before the join), so that a lost first event is noticed too. */
 void cib_event_rx_note_sent(struct cib_event_rx *rx, uint16_t next_seq);
 
 /* Give up on events older than seq (the firmware reported them lost): they no longer count as missing. */
